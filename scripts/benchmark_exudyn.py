@@ -15,8 +15,8 @@ import time
 
 import numpy as np
 
-from rail_mbs.ode_reference import solve_ivp_reference
-from rail_mbs.simulation import Scenario, simulate
+from rail_mbs.mbs.ode_reference import solve_ivp_reference
+from rail_mbs.mbs.simulation import Scenario, simulate
 
 duration = float(sys.argv[1]) if len(sys.argv) > 1 else 60.0
 REPEATS = 3

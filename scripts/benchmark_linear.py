@@ -9,12 +9,12 @@ import time
 
 import numpy as np
 
-from rail_mbs.linear import LinearModel
-from rail_mbs.linear_study import POINTS
-from rail_mbs.pem import pem_psd_speeds
-from rail_mbs.ride import sperling_from_psd
-from rail_mbs.spectra import load_spectrum
-from rail_mbs.vehicle import Vehicle
+from rail_mbs.linear.model import LinearModel
+from rail_mbs.studies.linear import POINTS
+from rail_mbs.linear.pem import pem_psd_speeds
+from rail_mbs.ride.indices import sperling_from_psd
+from rail_mbs.track.spectra import load_spectrum
+from rail_mbs.vehicle.definition import Vehicle
 
 SPEEDS = (200.0, 250.0, 300.0, 350.0, 400.0)
 F = np.linspace(0.1, 40.0, 4000)

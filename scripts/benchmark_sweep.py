@@ -24,7 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from rail_mbs.sweep import open_executor, run_sweep, sweep_from_dict
+from rail_mbs.sweep.run import open_executor, run_sweep, sweep_from_dict
 
 
 def exudyn_sweep(n_cases: int, duration_s: float):

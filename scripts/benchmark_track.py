@@ -12,8 +12,8 @@ import time
 
 import numpy as np
 
-from rail_mbs.spectra import load_spectrum
-from rail_mbs.track import WheelInputs, synthesize_profile
+from rail_mbs.track.spectra import load_spectrum
+from rail_mbs.track.profile import WheelInputs, synthesize_profile
 
 WHEELS_M = [8.9 + 1.25, 8.9 - 1.25, -8.9 + 1.25, -8.9 - 1.25]   # SPEC section 1, front to back
 

@@ -6,7 +6,7 @@ Usage: python scripts/fig02_absorber_amplification.py [OUT_DIR]   (default out/f
 import sys
 from pathlib import Path
 
-from rail_mbs.absorber_plots import plot_fig2
+from rail_mbs.absorber.plots import plot_fig2
 from rail_mbs.io import save_figure
 
 if __name__ == "__main__":

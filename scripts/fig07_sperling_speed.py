@@ -2,9 +2,9 @@
 import sys
 
 from rail_mbs.io import save_figure
-from rail_mbs.linear_study import plot_fig7, ride_vs_speed
-from rail_mbs.spectra import load_spectrum
-from rail_mbs.vehicle import Vehicle
+from rail_mbs.studies.linear import plot_fig7, ride_vs_speed
+from rail_mbs.track.spectra import load_spectrum
+from rail_mbs.vehicle.definition import Vehicle
 
 out = sys.argv[1] if len(sys.argv) > 1 else "out/figures"
 vehicle, spectrum = Vehicle.load(), load_spectrum("german-high")

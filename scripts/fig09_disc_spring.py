@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from rail_mbs.io import save_figure
-from rail_mbs.isolator_plots import plot_fig9
+from rail_mbs.isolator.plots import plot_fig9
 
 if __name__ == "__main__":
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/figures")

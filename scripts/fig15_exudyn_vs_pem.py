@@ -5,9 +5,9 @@ Usage: python scripts/fig15_exudyn_vs_pem.py [OUT_DIR]   (default out/figures; 3
 """
 import sys
 
-from rail_mbs.exudyn_model import Scenario, compare_with_pem
+from rail_mbs.mbs.analysis import Scenario, compare_with_pem
 from rail_mbs.io import save_figure, write_json
-from rail_mbs.vehicle import Vehicle
+from rail_mbs.vehicle.definition import Vehicle
 
 out = sys.argv[1] if len(sys.argv) > 1 else "out/figures"
 comparison = compare_with_pem(Vehicle.load(), Scenario(speed_kmh=350.0, duration_s=300.0),

@@ -3,7 +3,7 @@ import sys
 from pathlib import Path
 
 from rail_mbs.io import write_text
-from rail_mbs.linear_study import modal_table_markdown
+from rail_mbs.studies.linear import modal_table_markdown
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "out/figures")
 table = modal_table_markdown()

@@ -5,9 +5,9 @@ Usage: python scripts/table3_modes_linear_vs_exudyn.py [OUT_DIR]   (default out/
 """
 import sys
 
-from rail_mbs.exudyn_model import compare_modes, format_mode_comparison
+from rail_mbs.mbs.analysis import compare_modes, format_mode_comparison
 from rail_mbs.io import write_json, write_text
-from rail_mbs.vehicle import Vehicle
+from rail_mbs.vehicle.definition import Vehicle
 
 out = sys.argv[1] if len(sys.argv) > 1 else "out/figures"
 vehicle = Vehicle.load()

@@ -19,14 +19,14 @@ CHECKED = ("bounce", "centre", "leading", "trailing")
 
 
 def run(speed, isolator, seed):
-    from rail_mbs.exudyn_model import Scenario, compare_with_pem
+    from rail_mbs.mbs.analysis import Scenario, compare_with_pem
 
     return compare_with_pem(scenario=Scenario(speed_kmh=speed, seed=seed, duration_s=DURATION_S),
                             isolator=isolator)
 
 
 def main():
-    from rail_mbs.exudyn_model import pooled_comparison
+    from rail_mbs.mbs.analysis import pooled_comparison
     from rail_mbs.io import save_figure, write_json
 
     out = sys.argv[1] if len(sys.argv) > 1 else "out/figures"

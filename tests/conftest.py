@@ -9,7 +9,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 @pytest.fixture
 def vehicle():
-    from rail_mbs.vehicle import Vehicle
+    from rail_mbs.vehicle.definition import Vehicle
 
     return Vehicle.load()
 

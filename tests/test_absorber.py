@@ -1,4 +1,4 @@
-"""2-DOF absorber theory (rail_mbs.absorber), the `absorber tune` command and Fig. 2."""
+"""2-DOF absorber theory (rail_mbs.absorber.theory), the `absorber tune` command and Fig. 2."""
 
 import json
 import math
@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from rail_mbs import absorber
+from rail_mbs.absorber import theory as absorber
 from rail_mbs.cli import main
 from rail_mbs.errors import InputError
 
@@ -229,7 +229,7 @@ def test_cli_bad_mass_ratio_exits_2_with_one_line(bad, capsys):
 
 
 def test_fig2_marks_p_and_q_on_the_curves():
-    from rail_mbs.absorber_plots import plot_fig2
+    from rail_mbs.absorber.plots import plot_fig2
     import matplotlib.pyplot as plt
 
     fig = plot_fig2(mass_ratio=0.1)

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from rail_mbs.covariance import pade_delay, sperling_covariance, track_shaping_filter, weighted_variance
+from rail_mbs.linear.covariance import pade_delay, sperling_covariance, track_shaping_filter, weighted_variance
 from rail_mbs.errors import InputError
-from rail_mbs.linear import LinearModel
-from rail_mbs.pem import pem_psd
-from rail_mbs.ride import sperling_from_psd, weighted_variance_from_psd
-from rail_mbs.spectra import load_spectrum
+from rail_mbs.linear.model import LinearModel
+from rail_mbs.linear.pem import pem_psd
+from rail_mbs.ride.indices import sperling_from_psd, weighted_variance_from_psd
+from rail_mbs.track.spectra import load_spectrum
 
 # a fine grid far beyond the vehicle's range, so the spectral route is an accurate integral
 F = np.concatenate([np.arange(0.002, 5, 0.002), np.arange(5, 120, 0.02)])

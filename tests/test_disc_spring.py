@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rail_mbs.disc_spring import (
+from rail_mbs.isolator.disc_spring import (
     QUASI_ZERO_ALPHA,
     DiscGeometryWarning,
     DiscSpring,

@@ -12,21 +12,21 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from rail_mbs.elements import Attachment, Body, SpringDamper
+from rail_mbs.vehicle.elements import Attachment, Body, SpringDamper
 from rail_mbs.errors import SimulationDivergedError, SnapThroughError
-from rail_mbs.exudyn_build import build_exudyn_system, build_exudyn_vehicle
-from rail_mbs.linear import LinearModel
-from rail_mbs.modal import modal_analysis
-from rail_mbs.psd import CSV_HEADER
-from rail_mbs.simulation import Scenario, integrate_model, simulate
-from rail_mbs.vehicle import GRAVITY
+from rail_mbs.mbs.build import build_exudyn_system, build_exudyn_vehicle
+from rail_mbs.linear.model import LinearModel
+from rail_mbs.linear.modal import modal_analysis
+from rail_mbs.ride.psd import CSV_HEADER
+from rail_mbs.mbs.simulation import Scenario, integrate_model, simulate
+from rail_mbs.vehicle.definition import GRAVITY
 
 SUMMARY_KEYS = ("simulated_time_s", "wall_time_s", "time_step_s", "steps", "speed_kmh",
                 "isolator", "rms_acceleration", "sperling")
 
 
 class HarmonicInputs:
-    """Stand-in for rail_mbs.track.WheelInputs: z_w = Z sin(ωt) under every wheel."""
+    """Stand-in for rail_mbs.track.profile.WheelInputs: z_w = Z sin(ωt) under every wheel."""
 
     def __init__(self, amplitude_m, frequency_hz, n_wheels):
         self.amplitude, self.omega, self.n = amplitude_m, 2 * math.pi * frequency_hz, n_wheels
@@ -92,9 +92,9 @@ def test_single_dof_base_excitation_matches_closed_form_steady_state():
 def test_vehicle_on_a_harmonic_track_matches_the_linear_frequency_response(vehicle):
     """Two track harmonics through the real wheel inputs (lags d_i/V) vs the closed form
     -w^2 c (K - w^2 M + i w C)^-1 (K_w + i w C_w) e^{-i w t_i}: lags, input route, signs."""
-    from rail_mbs.pem import kmh
-    from rail_mbs.simulation import OUTPUT_SIGNALS
-    from rail_mbs.track import TrackProfile, WheelInputs
+    from rail_mbs.linear.pem import kmh
+    from rail_mbs.mbs.simulation import OUTPUT_SIGNALS
+    from rail_mbs.track.profile import TrackProfile, WheelInputs
 
     speed = kmh(300.0)
     harmonics = ((1.1, 2e-3), (6.3, 2e-4))          # (Hz, m): car body and bogie range
@@ -155,7 +155,7 @@ def test_linearised_matrices_and_eigenvalues_equal_linear_model(vehicle, absorbe
 
 
 def test_exudyn_modes_named_like_linear_modes(vehicle):
-    from rail_mbs.exudyn_model import compare_modes, exudyn_modes
+    from rail_mbs.mbs.analysis import compare_modes, exudyn_modes
 
     lin = LinearModel.from_vehicle(vehicle)
     linear = modal_analysis(lin.M, lin.C, lin.K, lin.dofs)
@@ -205,7 +205,7 @@ def test_negative_tangent_or_wrong_equilibrium_is_a_snap_through_error(vehicle):
 
 # ------------------------------------------------------------------------------ runs
 def test_short_run_matches_pem_in_band_rms(vehicle):
-    from rail_mbs.exudyn_model import compare_with_pem
+    from rail_mbs.mbs.analysis import compare_with_pem
 
     comparison = compare_with_pem(vehicle, Scenario(speed_kmh=350.0, duration_s=80.0, seed=3),
                                   isolator="linear")
@@ -217,7 +217,7 @@ def test_short_run_matches_pem_in_band_rms(vehicle):
 
 
 def test_hslds_run_matches_pem_and_stays_near_linear_isolators(vehicle):
-    from rail_mbs.exudyn_model import compare_with_pem
+    from rail_mbs.mbs.analysis import compare_with_pem
 
     scenario = Scenario(speed_kmh=350.0, duration_s=60.0, seed=5)
     hslds = simulate(vehicle, scenario, isolator="hslds")
@@ -231,9 +231,9 @@ def test_hslds_run_matches_pem_and_stays_near_linear_isolators(vehicle):
 
 def test_hslds_run_equals_solve_ivp_of_the_same_equations(vehicle):
     """Exudyn (compiled force law, generalized-alpha) vs scipy RK45 on the small-angle ODEs
-    (rail_mbs.ode_reference): the same to integration error, far closer than the
+    (rail_mbs.mbs.ode_reference): the same to integration error, far closer than the
     linear-isolator vehicle is."""
-    from rail_mbs.ode_reference import solve_ivp_reference
+    from rail_mbs.mbs.ode_reference import solve_ivp_reference
 
     scenario = Scenario(speed_kmh=350.0, duration_s=2.0, seed=1, fade_in_m=20.0, scale=2.0)
     exudyn = simulate(vehicle, scenario, isolator="hslds")
@@ -310,8 +310,8 @@ def test_result_save_and_welch_outputs(vehicle, tmp_path):
 
 
 def test_sweep_engine_case(vehicle):
-    from rail_mbs.exudyn_model import METRICS, evaluate_case
-    from rail_mbs.sweep import _flatten_metrics
+    from rail_mbs.mbs.analysis import METRICS, evaluate_case
+    from rail_mbs.sweep.run import _flatten_metrics
 
     out = _flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
                                           "isolator": "hslds", "seed": 1}))
@@ -409,7 +409,7 @@ def test_cli_compare_writes_ratios_and_figure(run_cli, tmp_path):
 
 # ------------------------------------------------------------------------------ studies
 def test_equipment_stiffness_study_finds_the_minimum_and_plots(vehicle, tmp_path):
-    from rail_mbs.exudyn_model import equipment_stiffness_case, equipment_stiffness_study
+    from rail_mbs.mbs.analysis import equipment_stiffness_case, equipment_stiffness_study
     from rail_mbs.io import save_figure
 
     grid = np.geomspace(8e3, 8e4, 9)
@@ -426,7 +426,7 @@ def test_equipment_stiffness_study_finds_the_minimum_and_plots(vehicle, tmp_path
 
 
 def test_amplitude_study_linear_scales_exactly_and_hslds_departs(vehicle, tmp_path):
-    from rail_mbs.exudyn_model import amplitude_study
+    from rail_mbs.mbs.analysis import amplitude_study
     from rail_mbs.io import save_figure
 
     study = amplitude_study(scales=(0.5, 4.0), model=vehicle, duration_s=25.0)

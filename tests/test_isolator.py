@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from rail_mbs.cli import main
-from rail_mbs.disc_spring import QUASI_ZERO_ALPHA, DiscSpring, DiscStack
+from rail_mbs.isolator.disc_spring import QUASI_ZERO_ALPHA, DiscSpring, DiscStack
 from rail_mbs.errors import InputError, IsolatorDesignError, SnapThroughError
-from rail_mbs.isolator import HSLDSIsolator, IsolatorDesign, design_isolator
+from rail_mbs.isolator.model import HSLDSIsolator, IsolatorDesign, design_isolator
 
 MM = 1e-3
 MASS_KG, MOUNTS, TARGET = 6000.0, 4, 23.5e3
@@ -231,7 +231,7 @@ def test_cli_table_and_zero_mass(capsys):
 
 
 def test_figures_build(design):
-    from rail_mbs.isolator_plots import plot_fig9, plot_fig12, plot_fig13
+    from rail_mbs.isolator.plots import plot_fig9, plot_fig12, plot_fig13
 
     assert len(plot_fig9().axes) == 2
     fig12 = plot_fig12(design)

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from rail_mbs.linear import LinearModel
-from rail_mbs.modal import modal_analysis
+from rail_mbs.linear.model import LinearModel
+from rail_mbs.linear.modal import modal_analysis
 
 
 @pytest.fixture

@@ -5,15 +5,15 @@ import json
 import numpy as np
 import pytest
 
-from rail_mbs.absorber import optimal_frequency_ratio, tune
+from rail_mbs.absorber.theory import optimal_frequency_ratio, tune
 from rail_mbs.errors import InputError
-from rail_mbs.linear import LinearModel
-from rail_mbs.linear_study import (evaluate_case, main_system_frequencies, retune_absorber,
+from rail_mbs.linear.model import LinearModel
+from rail_mbs.studies.linear import (evaluate_case, main_system_frequencies, retune_absorber,
                                    ride_vs_speed)
-from rail_mbs.modal import modal_analysis
-from rail_mbs.pem import pem_psd
-from rail_mbs.ride import sperling_from_psd
-from rail_mbs.spectra import load_spectrum
+from rail_mbs.linear.modal import modal_analysis
+from rail_mbs.linear.pem import pem_psd
+from rail_mbs.ride.indices import sperling_from_psd
+from rail_mbs.track.spectra import load_spectrum
 
 
 def test_psd_command_writes_contract_csv(tmp_path, run_cli):

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from rail_mbs.linear import LinearModel
-from rail_mbs.pem import default_frequency_grid, pem_psd, pem_psd_speeds
-from rail_mbs.spectra import load_spectrum
+from rail_mbs.linear.model import LinearModel
+from rail_mbs.linear.pem import default_frequency_grid, pem_psd, pem_psd_speeds
+from rail_mbs.track.spectra import load_spectrum
 
 
 @pytest.fixture

@@ -9,8 +9,8 @@ import shlex
 
 import pytest
 
-from rail_mbs import report as report_module
-from rail_mbs.report import ITEMS, SPEC_ITEMS, Item, reproduce
+from rail_mbs.report import build as report_module
+from rail_mbs.report.build import ITEMS, SPEC_ITEMS, Item, reproduce
 
 # The figure each SPEC §8 item must produce (named as the scripts name them).
 EXPECTED_FIGURES = {
@@ -93,7 +93,7 @@ def test_results_json_contract(quick_report, run_cli):
     # sperling vs speed, with and without absorber, checked against a direct library call
     sp = results["sperling"]
     assert sp["speeds_kmh"][0] == 200 and sp["speeds_kmh"][-1] == 400
-    from rail_mbs.linear_study import evaluate_case
+    from rail_mbs.studies.linear import evaluate_case
 
     i = sp["speeds_kmh"].index(300.0)
     for absorber, key in ((True, "with_absorber"), (False, "without_absorber")):

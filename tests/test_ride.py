@@ -1,4 +1,4 @@
-"""Ride-quality indices (rail_mbs.ride): weightings, PSD route, time-history route."""
+"""Ride-quality indices (rail_mbs.ride.indices): weightings, PSD route, time-history route."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from rail_mbs import ride
+from rail_mbs.ride import indices as ride
 from rail_mbs.errors import InputError
 
 FS = 1000.0  # Hz, the Exudyn sensor rate

@@ -1,4 +1,4 @@
-"""Tests of rail_mbs.spectra: every formula against hand-computed values from the SPEC constants,
+"""Tests of rail_mbs.track.spectra: every formula against hand-computed values from the SPEC constants,
 unit conversions, the band, variances, and the file loader's errors."""
 
 import math
@@ -8,7 +8,7 @@ import pytest
 from scipy.integrate import quad
 
 from rail_mbs.errors import InputError, SpectrumError
-from rail_mbs.spectra import Spectrum, available_spectra, load_spectrum
+from rail_mbs.track.spectra import Spectrum, available_spectra, load_spectrum
 
 TWO_PI = 2 * math.pi
 

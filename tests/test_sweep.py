@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from rail_mbs.errors import InputError
-from rail_mbs.sweep import (
+from rail_mbs.sweep.run import (
     SweepInterrupted,
     load_sweep,
     open_executor,
@@ -133,7 +133,7 @@ def _csv(out: Path) -> bytes:
 
 
 def test_results_match_a_direct_library_call(tmp_path):
-    from rail_mbs.linear_study import evaluate_case
+    from rail_mbs.studies.linear import evaluate_case
 
     sweep = load_sweep(write(tmp_path, SMALL))
     result = run_sweep(sweep, tmp_path / "out", workers=1, progress=False)
@@ -204,7 +204,7 @@ def test_failing_case_is_recorded_and_others_finish(tmp_path, run_cli):
 def test_run_case_raises_a_picklable_one_line_error():
     import pickle
 
-    from rail_mbs.sweep import CaseFailed
+    from rail_mbs.sweep.run import CaseFailed
 
     with pytest.raises(CaseFailed) as info:
         run_case("linear", {"model": "crh-trailer", "speed_kmh": 300, "spectrum": "nope"})
@@ -285,7 +285,7 @@ def test_killed_sweep_resumes_without_duplicates(tmp_path, how, workers):
 
 
 def test_keyboard_interrupt_in_process_keeps_finished(tmp_path, monkeypatch):
-    import rail_mbs.sweep as sweep_module
+    import rail_mbs.sweep.run as sweep_module
 
     sweep = load_sweep(write(tmp_path, SMALL))
     calls = []
@@ -308,7 +308,7 @@ def test_keyboard_interrupt_in_process_keeps_finished(tmp_path, monkeypatch):
 
 
 def test_metric_missing_from_results_is_an_input_error(tmp_path, monkeypatch):
-    import rail_mbs.sweep as sweep_module
+    import rail_mbs.sweep.run as sweep_module
 
     monkeypatch.setattr(sweep_module, "engine_metrics", lambda engine: ())
     sweep = sweep_from_dict({"metrics": ["sperling.middle"], "grid": {"speed_kmh": [300]}})
@@ -329,7 +329,7 @@ def test_shared_executor_and_cli_summary(tmp_path, run_cli):
 
 
 def test_example_sweep_files_are_valid_and_match_the_studies():
-    from rail_mbs import studies
+    from rail_mbs.sweep import studies
 
     root = Path(__file__).resolve().parents[1] / "scripts" / "sweeps"
     files = {p.stem: load_sweep(p) for p in sorted(root.glob("*.toml"))}
@@ -353,7 +353,7 @@ def test_worker_death_renews_the_pool_and_blames_only_its_case(tmp_path):
     the pool is renewed, the cases in flight are re-run alone, the culprit is recorded."""
     from concurrent.futures.process import BrokenProcessPool
 
-    from rail_mbs.sweep import ExecutorInfo, SerialExecutor
+    from rail_mbs.sweep.run import ExecutorInfo, SerialExecutor
 
     class Crashy(SerialExecutor):
         def submit(self, fn, /, *args, **kwargs):
@@ -380,10 +380,10 @@ def test_worker_death_renews_the_pool_and_blames_only_its_case(tmp_path):
 
 # ------------------------------------------------------------------------------ studies
 def test_speed_study_equals_ride_vs_speed():
-    from rail_mbs import studies
-    from rail_mbs.linear_study import ride_vs_speed
-    from rail_mbs.spectra import load_spectrum
-    from rail_mbs.vehicle import Vehicle
+    from rail_mbs.sweep import studies
+    from rail_mbs.studies.linear import ride_vs_speed
+    from rail_mbs.track.spectra import load_spectrum
+    from rail_mbs.vehicle.definition import Vehicle
 
     speeds = (200.0, 300.0, 400.0)
     study = studies.speed_study(speeds_kmh=speeds, workers=1, progress=False)
@@ -400,9 +400,9 @@ def test_speed_study_equals_ride_vs_speed():
 
 
 def test_optimiser_does_not_do_worse_than_the_paper_design():
-    from rail_mbs.spectra import load_spectrum
-    from rail_mbs.studies import optimise_absorber, worst_sperling
-    from rail_mbs.vehicle import Vehicle
+    from rail_mbs.track.spectra import load_spectrum
+    from rail_mbs.sweep.studies import optimise_absorber, worst_sperling
+    from rail_mbs.vehicle.definition import Vehicle
 
     opt = optimise_absorber(speeds_kmh=(250.0, 350.0), max_evaluations=25)
     d = opt.designs
@@ -430,7 +430,7 @@ def test_optimiser_does_not_do_worse_than_the_paper_design():
 def test_parabolic_minimum():
     import numpy as np
 
-    from rail_mbs.studies import _parabolic_minimum
+    from rail_mbs.sweep.studies import _parabolic_minimum
 
     k = np.geomspace(1e4, 1e5, 9)
     y = (np.log(k) - np.log(3.3e4)) ** 2
@@ -443,7 +443,7 @@ def test_parabolic_minimum():
 # ------------------------------------------------------------------------------ plots
 def _fake_result(definition, value):
     """A finished sweep without running it: metric = value(params) for every case."""
-    from rail_mbs.sweep import SweepResult
+    from rail_mbs.sweep.run import SweepResult
 
     sweep = sweep_from_dict(definition)
     cases = sweep.expand()

@@ -1,4 +1,4 @@
-"""Tests of rail_mbs.track and rail_mbs.track_check: synthesis against its spectrum, band limit,
+"""Tests of rail_mbs.track.profile and rail_mbs.track.check: synthesis against its spectrum, band limit,
 reproducibility, fade-in and slope, measured-profile loading, wheel inputs, and the CLI."""
 
 import csv
@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from rail_mbs.errors import InputError, ProfileError
-from rail_mbs.spectra import load_spectrum
-from rail_mbs.track import TrackProfile, WheelInputs, load_profile_csv, synthesize_profile
-from rail_mbs.track_check import band_ratios, estimate_spatial_psd, plot_check, plot_fig4, rms_check
+from rail_mbs.track.spectra import load_spectrum
+from rail_mbs.track.profile import TrackProfile, WheelInputs, load_profile_csv, synthesize_profile
+from rail_mbs.track.check import band_ratios, estimate_spatial_psd, plot_check, plot_fig4, rms_check
 
 TWO_PI = 2 * math.pi
 L_B, L_W = 8.9, 1.25

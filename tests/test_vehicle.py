@@ -4,7 +4,7 @@ import math
 import pytest
 
 from rail_mbs.errors import VehicleFileError
-from rail_mbs.vehicle import Vehicle, available_models
+from rail_mbs.vehicle.definition import Vehicle, available_models
 
 BASE = """
 [car_body]

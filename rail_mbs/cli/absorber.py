@@ -36,7 +36,7 @@ def register(subparsers) -> None:
 
 
 def _tune(args) -> int:
-    from .. import absorber
+    from ..absorber import theory as absorber
 
     tuning = absorber.tune(args.mass_ratio)
     if args.json:

@@ -43,7 +43,7 @@ def register(subparsers) -> None:
 
 
 def _design(args) -> int:
-    from ..isolator_design import design_isolator
+    from ..isolator.design import design_isolator
 
     result = design_isolator(args.mass, args.mounts, frequency_hz=args.frequency,
                              target_stiffness_n_per_m=args.stiffness,

@@ -20,19 +20,19 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..modal import format_mode_table, modes_to_json
-    from ..vehicle import Vehicle
+    from ..linear.modal import format_mode_table, modes_to_json
+    from ..vehicle.definition import Vehicle
 
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:
         vehicle = vehicle.without_absorber()
     if args.engine == "exudyn":
-        from ..exudyn_model import exudyn_modes
+        from ..mbs.analysis import exudyn_modes
 
         modes = exudyn_modes(vehicle, isolator=args.isolator or (
             vehicle.absorber.isolator if vehicle.absorber else "linear"))
     else:
-        from ..linear_study import linear_modes
+        from ..studies.linear import linear_modes
 
         modes = linear_modes(vehicle)
     if args.json:

@@ -22,10 +22,10 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..io import save_figure
-    from ..linear import LinearModel
-    from ..pem import pem_psd
-    from ..spectra import load_spectrum
-    from ..vehicle import Vehicle
+    from ..linear.model import LinearModel
+    from ..linear.pem import pem_psd
+    from ..track.spectra import load_spectrum
+    from ..vehicle.definition import Vehicle
 
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:

@@ -41,7 +41,7 @@ def _command(args) -> str:
 
 
 def run(args) -> int:
-    from ..report import reproduce
+    from ..report.build import reproduce
 
     check_workers(args)
     try:

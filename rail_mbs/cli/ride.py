@@ -22,9 +22,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..linear_study import ride_report
-    from ..spectra import load_spectrum
-    from ..vehicle import Vehicle
+    from ..studies.linear import ride_report
+    from ..track.spectra import load_spectrum
+    from ..vehicle.definition import Vehicle
 
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:

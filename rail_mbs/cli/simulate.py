@@ -72,8 +72,8 @@ def register(sub) -> None:
 def resolve(args):
     """(vehicle, scenario, isolator) from the flags over the scenario file (flags win)."""
     from ..errors import InputError
-    from ..simulation import Scenario, load_scenario
-    from ..vehicle import Vehicle
+    from ..mbs.simulation import Scenario, load_scenario
+    from ..vehicle.definition import Vehicle
 
     fields, choices = ({}, {}) if args.scenario is None else load_scenario(args.scenario)
     for flag, name in _FLAG_TO_FIELD.items():
@@ -102,7 +102,7 @@ def resolve(args):
 
 def _run(args, vehicle, scenario, isolator):
     from ..errors import SimulationDivergedError
-    from ..simulation import simulate
+    from ..mbs.simulation import simulate
 
     try:
         return simulate(vehicle, scenario, isolator=isolator, user_function=args.user_function,
@@ -133,7 +133,7 @@ def run_simulate(args) -> int:
 def run_compare(args) -> int:
     from pathlib import Path
 
-    from ..exudyn_model import compare_with_pem
+    from ..mbs.analysis import compare_with_pem
     from ..io import save_figure, write_json
 
     vehicle, scenario, isolator = resolve(args)

@@ -13,7 +13,7 @@ def register(sub) -> None:
                     "varied key and per metric, and the status), DIR/cases/<key>.json per case "
                     "(re-running skips finished cases) and DIR/sweep.png for 1-D and 2-D sweeps. "
                     "Exit status: 0 all cases ok, 1 some failed (recorded in results.csv), 2 a "
-                    "bad sweep file, 130 interrupted (finished cases kept). See rail_mbs.sweep "
+                    "bad sweep file, 130 interrupted (finished cases kept). See rail_mbs.sweep.run "
                     "and docs/scaling-out.md.")
     p.add_argument("sweep_file", metavar="SWEEP.toml", help="the sweep definition")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -49,7 +49,7 @@ def check_workers(args) -> None:
 
 
 def run(args) -> int:
-    from ..sweep import SweepInterrupted, load_sweep, run_sweep
+    from ..sweep.run import SweepInterrupted, load_sweep, run_sweep
 
     check_workers(args)
     sweep = load_sweep(args.sweep_file)
@@ -76,7 +76,7 @@ def run(args) -> int:
 
 
 def _ignored_keys(sweep):
-    from ..sweep import _IGNORED
+    from ..sweep.run import _IGNORED
 
     keys = set(sweep.base) | set(sweep.grid) | {k for c in sweep.cases for k in c}
     return [k for k in _IGNORED.get(sweep.engine, ()) if k in keys]

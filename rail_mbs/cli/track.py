@@ -79,7 +79,7 @@ def register(sub) -> None:
 
 def run_spectra(args) -> int:
     from ..errors import SpectrumError
-    from ..spectra import available_spectra, load_spectrum
+    from ..track.spectra import available_spectra, load_spectrum
 
     entries = []
     for name in available_spectra():
@@ -111,8 +111,8 @@ def run_spectra(args) -> int:
 
 
 def run_synth(args) -> int:
-    from ..spectra import load_spectrum
-    from ..track import synthesize_profile
+    from ..track.spectra import load_spectrum
+    from ..track.profile import synthesize_profile
 
     spectrum = load_spectrum(args.spectrum, direction=args.direction)
     profile = synthesize_profile(spectrum, args.length, dx_m=args.dx, seed=args.seed,
@@ -127,9 +127,9 @@ def run_synth(args) -> int:
 
 def run_check(args) -> int:
     from ..io import save_figure
-    from ..spectra import load_spectrum
-    from ..track import load_profile_csv
-    from ..track_check import MIN_RELIABLE_LINES, band_ratios, plot_check, rms_check
+    from ..track.spectra import load_spectrum
+    from ..track.profile import load_profile_csv
+    from ..track.check import MIN_RELIABLE_LINES, band_ratios, plot_check, rms_check
 
     spectrum = load_spectrum(args.spectrum, direction=args.direction)
     path = Path(args.profile)

@@ -1,0 +1,126 @@
+"""Modal analysis of a damped vehicle model with physically named modes (SPEC §1).
+
+Eigenvalues of the first-order system; damped frequency ``Im(lambda)/2pi``, natural frequency
+``|lambda|/2pi``, damping ratio ``-Re(lambda)/|lambda|``. Each mode is named from its normalised
+kinetic-energy shares ``m_j |phi_j|^2`` per DOF (diagonal mass matrix assumed, as for rigid bodies
+about their centres). The same naming serves the linear and the Exudyn model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .model import state_matrix
+
+__all__ = ["Mode", "modal_analysis", "modes_to_json", "format_mode_table"]
+
+# DOF name -> energy category. Bogie categories are split by phase / leading-trailing below.
+_CATEGORY = {
+    "z_b": "car body bounce", "theta_b": "car body pitch",
+    "z_t1": "bogie bounce", "z_t2": "bogie bounce",
+    "theta_t1": "bogie pitch", "theta_t2": "bogie pitch",
+    "z_e": "absorber bounce", "theta_e": "absorber pitch",
+}
+
+
+@dataclass
+class Mode:
+    """One damped mode: name (SPEC §1 rules), frequencies in Hz, damping ratio, eigenvalue
+    (1/s), complex displacement shape and kinetic-energy share per DOF."""
+
+    name: str
+    frequency_hz: float          # damped
+    natural_frequency_hz: float
+    damping_ratio: float         # fraction of critical
+    eigenvalue: complex
+    shape: np.ndarray = field(repr=False)        # complex displacement shape, DOF order
+    energy_shares: dict = field(repr=False, default_factory=dict)
+
+    def to_json(self) -> dict:
+        """The mode's entry of the ``rail-mbs modes --json`` document."""
+        return {"name": self.name, "frequency_hz": float(self.frequency_hz),
+                "natural_frequency_hz": float(self.natural_frequency_hz),
+                "damping_ratio": float(self.damping_ratio)}
+
+
+def modal_analysis(M, C, K, dof_names) -> list[Mode]:
+    """Damped modes of ``M q'' + C q' + K q = 0``, sorted by damped frequency.
+
+    Parameters
+    ----------
+    M, C, K : (n, n) arrays, SI (kg / kg m^2, N s/m, N/m).
+    dof_names : names in :data:`rail_mbs.vehicle.elements.dof_names` convention (``z_b``, ``theta_b`` ...).
+
+    Overdamped (real) eigenvalue pairs are not oscillatory modes and are not returned.
+    """
+    M = np.asarray(M, dtype=float)
+    n = M.shape[0]
+    values, vectors = np.linalg.eig(state_matrix(M, C, K))
+    keep = values.imag > 1e-9 * np.abs(values).max()
+    modes = []
+    masses = np.diag(M)
+    for lam, vec in zip(values[keep], vectors[:, keep].T):
+        shape = vec[:n]
+        energy = masses * np.abs(shape) ** 2
+        shares = dict(zip(dof_names, energy / energy.sum()))
+        modes.append(Mode("", lam.imag / (2 * np.pi), abs(lam) / (2 * np.pi),
+                          -lam.real / abs(lam), complex(lam), shape, shares))
+    modes.sort(key=lambda m: m.frequency_hz)
+    _name_modes(modes)
+    return modes
+
+
+def _category_shares(mode: Mode) -> dict:
+    cats: dict[str, float] = {}
+    for dof, share in mode.energy_shares.items():
+        cats[_CATEGORY[dof]] = cats.get(_CATEGORY[dof], 0.0) + share
+    return cats
+
+
+def _refine(category: str, mode: Mode) -> str:
+    """Split the bogie categories: in-/anti-phase bounce, leading/trailing pitch."""
+    shares, shape = mode.energy_shares, dict(zip(mode.energy_shares, mode.shape))
+    if category == "bogie bounce":
+        phase = (shape["z_t1"] * np.conj(shape["z_t2"])).real
+        return "bogie bounce (in-phase)" if phase > 0 else "bogie bounce (anti-phase)"
+    if category == "bogie pitch":
+        return "leading bogie pitch" if shares["theta_t1"] >= shares["theta_t2"] \
+            else "trailing bogie pitch"
+    return category
+
+
+def _name_modes(modes: list) -> None:
+    for mode in modes:
+        ranked = sorted(_category_shares(mode).items(), key=lambda kv: -kv[1])
+        top, share = ranked[0]
+        if share > 0.5 or len(ranked) == 1:
+            name = _refine(top, mode)
+        else:
+            name = f"{_refine(top, mode)} + {_refine(ranked[1][0], mode)}"
+        mode.name = name
+    # The two bogie pitch modes are (nearly) degenerate, so their eigenvectors may mix the two
+    # bogies arbitrarily: give "leading" to the one with the larger leading-bogie share, ties
+    # broken by order, and "trailing" to the other.
+    pitch = [m for m in modes if m.name in ("leading bogie pitch", "trailing bogie pitch")]
+    if len(pitch) == 2:
+        first, second = pitch
+        lead_first = first.energy_shares["theta_t1"] >= second.energy_shares["theta_t1"]
+        first.name, second.name = (("leading bogie pitch", "trailing bogie pitch") if lead_first
+                                   else ("trailing bogie pitch", "leading bogie pitch"))
+
+
+def modes_to_json(modes) -> dict:
+    """The ``rail-mbs modes --json`` document."""
+    return {"modes": [m.to_json() for m in sorted(modes, key=lambda m: m.frequency_hz)]}
+
+
+def format_mode_table(modes, title: str = "") -> str:
+    """Plain-text table: name, damped and natural frequency (Hz), damping ratio (%)."""
+    lines = [title] if title else []
+    lines.append(f"{'mode':<40} {'f_d (Hz)':>9} {'f_n (Hz)':>9} {'zeta (%)':>9}")
+    for m in modes:
+        lines.append(f"{m.name:<40} {m.frequency_hz:9.3f} {m.natural_frequency_hz:9.3f} "
+                     f"{100 * m.damping_ratio:9.2f}")
+    return "\n".join(lines)

@@ -1,0 +1,98 @@
+"""Pseudo excitation method (SPEC §3): car-body acceleration PSDs of the linear model.
+
+For a stationary, fully coherent track input with wheel time lags t_i, the pseudo excitation
+``z_w(w) = sqrt(S_z(f)) [exp(-i w t_1) ... exp(-i w t_4)]`` gives the response Z(w) = H(w) z_w,
+and the one-sided output PSD is ``|w^2 c Z|^2`` — equal to ``c H S_in H^H c^T``. All frequencies
+are evaluated in one batched solve; the receptance H does not depend on speed, so a speed sweep
+re-uses it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .model import OUTPUTS, LinearModel
+from ..ride.psd import PSDResult
+
+__all__ = ["default_frequency_grid", "wheel_time_lags", "pem_psd", "pem_psd_speeds",
+           "output_receptance", "output_acceleration_response", "kmh"]
+
+
+def kmh(speed_kmh: float) -> float:
+    """km/h -> m/s."""
+    return float(speed_kmh) / 3.6
+
+
+def default_frequency_grid(f_min: float = 0.1, f_max: float = 40.0, fine_step: float = 0.005,
+                           coarse_step: float = 0.02, f_fine_max: float = 5.0) -> np.ndarray:
+    """SPEC §3 grid in Hz: ``fine_step`` up to ``f_fine_max`` (narrow car-body peaks), then coarse."""
+    fine = np.arange(f_min, f_fine_max, fine_step)
+    coarse = np.arange(f_fine_max, f_max + 0.5 * coarse_step, coarse_step)
+    return np.concatenate([fine, coarse])
+
+
+def wheel_time_lags(model: LinearModel, speed_m_s: float) -> np.ndarray:
+    """t_i = (x_w1 - x_wi)/V in s, front to back."""
+    return np.asarray(model.vehicle.wheel_lags_m) / speed_m_s
+
+
+def output_receptance(model: LinearModel, f_hz) -> np.ndarray:
+    """Acceleration of each output per unit displacement of each wheel, (len(f), 5, 4).
+
+    ``-w^2 c H(w)`` in (m/s^2)/m (pitch (rad/s^2)/m), by the modal route of
+    :meth:`LinearModel.receptance` with the output rows c contracted first: two small matrix
+    products instead of a linear solve per frequency (equal to ``method="solve"`` to
+    round-off; tests/test_pem.py checks it against the cross-spectral route). It does not
+    depend on speed: a speed sweep computes it once.
+    """
+    f_hz = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    H = model.receptance(f_hz, method="modal", rows=model.output_rows())
+    return -((2 * np.pi * f_hz) ** 2)[:, None, None] * H
+
+
+def output_acceleration_response(model: LinearModel, f_hz, speed_m_s: float,
+                                 receptance=None) -> np.ndarray:
+    """Acceleration of each output per unit (sqrt-PSD) pseudo excitation, (len(f), 5), complex.
+
+    ``-w^2 c H(w) e(w)`` with e the lag phasors; multiply by sqrt(S_z) for the pseudo response.
+    ``receptance``: a precomputed :func:`output_receptance` on the same grid.
+    """
+    f_hz = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    omega = 2 * np.pi * f_hz
+    Ha = output_receptance(model, f_hz) if receptance is None else receptance
+    phasors = np.exp(-1j * omega[:, None] * wheel_time_lags(model, speed_m_s)[None, :])
+    return np.einsum("fow,fw->fo", Ha, phasors)
+
+
+def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptance=None,
+            label: str = "") -> PSDResult:
+    """One-sided acceleration PSDs of the five car-body outputs at a speed.
+
+    Parameters
+    ----------
+    model : the linear vehicle model.
+    spectrum : a :class:`rail_mbs.track.spectra.Spectrum`; its temporal PSD ``S_z(f, V)`` (m^2/Hz,
+        zero outside its wavelength band) drives all four wheelsets with their time lags.
+    speed_kmh : vehicle speed in km/h.
+    f_hz : frequency grid in Hz (default :func:`default_frequency_grid`).
+    receptance : optional precomputed :func:`output_receptance` on ``f_hz``.
+
+    Returns
+    -------
+    PSDResult with (m/s^2)^2/Hz for bounce/centre/leading/trailing and (rad/s^2)^2/Hz for pitch.
+    """
+    f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
+    speed = kmh(speed_kmh)
+    response = output_acceleration_response(model, f_hz, speed, receptance)
+    s_z = spectrum.temporal_psd(f_hz, speed)
+    psd = np.abs(response) ** 2 * s_z[:, None]
+    return PSDResult(f_hz, {name: psd[:, i] for i, name in enumerate(OUTPUTS)},
+                     speed_kmh=float(speed_kmh), spectrum=spectrum.name,
+                     label=label or f"PEM {speed_kmh:g} km/h")
+
+
+def pem_psd_speeds(model: LinearModel, spectrum, speeds_kmh, f_hz=None) -> list[PSDResult]:
+    """:func:`pem_psd` at several speeds, sharing one batched receptance solve."""
+    f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
+    Ha = output_receptance(model, f_hz)
+    return [pem_psd(model, spectrum, v, f_hz, receptance=Ha) for v in speeds_kmh]

@@ -1,0 +1,712 @@
+"""Build the planar Exudyn multibody model of a vehicle from the element list (SPEC §7).
+
+One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehicle:
+
+* **Bodies**: every :class:`rail_mbs.vehicle.elements.Body` becomes a ``NodeRigidBody2D`` +
+  ``ObjectRigidBody2D`` with reference coordinates ``[x_m, height_m, 0]``; its longitudinal
+  coordinate is fixed to ground by a ``CoordinateConstraint``. Exudyn's planar rotation φ is
+  counter-clockwise (x forward, y up), so the project's nose-down pitch is θ = −φ; a point at
+  body-local x moves vertically by y + x sin φ ≈ z − x θ.
+* **Force elements**: every :class:`rail_mbs.vehicle.elements.SpringDamper` becomes one built-in
+  ``CartesianSpringDamper`` (stiffness and damping in y only) between body-point markers,
+  ``markerNumbers = [lower, upper]`` and ``offset`` = the reference distance, so its
+  displacement output is the element's elongation ``e = z_upper − z_lower`` from the
+  assembled (reference) configuration and the force on the upper point is ``−(k e + c ė)``.
+* **Wheel ends** (primary suspension): the lower marker is a ground point under the axle, and
+  the track input enters as a load ``k_p z_w + c_p ż_w`` on the bogie's axle point. The
+  spring-damper is linear, so this is exact:
+  ``−k (z − z_w) − c (ż − ż_w) = −k z − c ż + (k z_w + c ż_w)``. It needs no extra
+  coordinates. Each load's vector is a compiled symbolic user function ``[0, f_i, 0]`` that
+  reads the Exudyn symbolic variable :data:`WHEEL_FORCE_VARIABLES` [i]; the pre-step function
+  of :mod:`rail_mbs.mbs.simulation` sets the four variables once per step (measured ~3x cheaper
+  than four ``SetLoadParameter`` calls). The variables are global to the process: they are
+  zeroed when a model is built, before its static solve and when it is closed, and only the
+  running model's pre-step function writes them (runs in one process are sequential).
+* **HSLDS isolators** (``isolator="hslds"``): each absorber support (an element of stage
+  ``"absorber"``) is replaced by ``mounts/2`` identical HSLDS mounts in parallel, designed by
+  :func:`rail_mbs.isolator.model.design_isolator` with the target tangent
+  ``absorber.stiffness_per_side / (mounts/2)`` per mount, so the tangent of the support at its
+  static equilibrium equals the vehicle file's k_e. The mounts of one support sit at the same
+  point of the planar model and see the same compression, so they are one
+  ``CartesianSpringDamper`` whose spring force is ``(mounts/2) F(u) + c_e u̇``: F is
+  :meth:`HSLDSIsolator.force_law` compiled into an Exudyn *symbolic* user function (C++ speed)
+  or, with ``user_function="python"``, called as a Python user function (fallback, slower),
+  and c_e the vehicle's absorber damping per support (c_e/(mounts/2) per mount, linear
+  viscous). u is the elongation defined above: the mount's compression from its installed
+  state, the configuration in which the model is assembled.
+* **Gravity**: ``LoadMassProportional`` on every body.
+
+Static equilibrium (:meth:`ExudynVehicle.solve_static`): the initial state is set to the
+exact equilibrium of the small-angle equations (linear model with each HSLDS support replaced
+by its secant stiffness ``(m_e g/2)/u_eq``, which carries the same force there), then
+``SolveStatic(updateInitialValues=True)`` runs with the track input off. Every HSLDS support
+must then sit at the isolator's own ``static_equilibrium`` and have a positive tangent there,
+else :class:`rail_mbs.errors.SnapThroughError`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..checks import check_choice
+from ..vehicle.elements import bodies, force_elements
+from ..errors import InputError, SnapThroughError
+from ..isolator.design import design_hslds_mounts
+from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
+
+__all__ = [
+    "ExudynVehicle",
+    "IsolatorSupport",
+    "build_exudyn_vehicle",
+    "build_exudyn_system",
+    "small_angle_equilibrium",
+    "zero_wheel_forces",
+    "quiet_console",
+    "design_hslds_mounts",
+    "solver_settings",
+    "USER_FUNCTION_KINDS",
+    "NEWTON_ABSOLUTE_TOLERANCE",
+    "STATIC_POSITION_TOLERANCE_M",
+    "WHEEL_FORCE_VARIABLES",
+]
+
+#: How the HSLDS force law is given to Exudyn: compiled symbolic expression or Python callback.
+USER_FUNCTION_KINDS = ("symbolic", "python")
+#: Newton absolute tolerance of the time integration (residual in N or N m). Forces here are up
+#: to ~4e5 N, so Exudyn's default 1e-10 is below round-off; 1e-2 N (2.5e-8 of the largest
+#: force, an acceleration error below 4e-6 m/s² on the lightest body) gives one Newton
+#: iteration per step and changed the car-body accelerations by < 2e-8 m/s² against 1e-6 N.
+NEWTON_ABSOLUTE_TOLERANCE = 1e-2
+#: Newton absolute tolerance of the static solve, N: tight, so the settled isolator
+#: deflections can be checked to :data:`STATIC_POSITION_TOLERANCE_M`.
+STATIC_NEWTON_ABSOLUTE_TOLERANCE = 1e-6
+#: How far (m) a settled HSLDS support may be from the isolator module's static equilibrium.
+STATIC_POSITION_TOLERANCE_M = 1e-6
+#: Exudyn symbolic variables holding the wheel-input force k_p z_w + c_p ż_w (N), front to back.
+WHEEL_FORCE_VARIABLES = tuple(f"rail_mbs_wheel_force_{i + 1}" for i in range(4))
+
+# Output sensors (name -> what); units: m/s^2, rad/s^2, m, rad, N.
+_CAR_POINTS = (("centre", 0.0), ("leading", +1.0), ("trailing", -1.0))
+
+
+def _exudyn():
+    import exudyn
+
+    return exudyn
+
+
+@contextlib.contextmanager
+def quiet_console():
+    """Silence Exudyn's console output (solver failure reports) inside the block."""
+    config = _exudyn().config
+    before = config.printToConsole
+    config.printToConsole = False
+    try:
+        yield
+    finally:
+        config.printToConsole = before
+
+
+def solver_settings(dt_s: float = 1e-3, end_time_s: float = 1.0, spectral_radius: float = 0.9,
+                    sensor_period_s: float | None = None):
+    """``exudyn.SimulationSettings`` for this model: generalized-α, fixed step, silent.
+
+    Parameters
+    ----------
+    dt_s : float
+        Time step, s (default 1 ms: PSD error ~0.6 % up to 30 Hz, EXUDYN_NOTES).
+    end_time_s : float
+        End time of the dynamic run, s.
+    spectral_radius : float
+        Generalized-α spectral radius at infinite frequency (default 0.9).
+    sensor_period_s : float, optional
+        Sensor storage period, s; default every step.
+
+    Notes
+    -----
+    No solution file, verbose modes 0, Newton absolute tolerance
+    :data:`NEWTON_ABSOLUTE_TOLERANCE` (dynamic) and :data:`STATIC_NEWTON_ABSOLUTE_TOLERANCE`
+    (static), modified Newton (the Jacobian is
+    refreshed only when convergence slows: one Jacobian per run for this model).
+    """
+    exu = _exudyn()
+    s = exu.SimulationSettings()
+    s.timeIntegration.numberOfSteps = max(1, int(round(end_time_s / dt_s)))
+    s.timeIntegration.endTime = s.timeIntegration.numberOfSteps * dt_s
+    s.timeIntegration.generalizedAlpha.spectralRadius = float(spectral_radius)
+    s.timeIntegration.verboseMode = 0
+    s.timeIntegration.newton.useModifiedNewton = True
+    s.timeIntegration.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
+    s.staticSolver.verboseMode = 0
+    s.staticSolver.newton.absoluteTolerance = STATIC_NEWTON_ABSOLUTE_TOLERANCE
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = float(sensor_period_s or dt_s)
+    return s
+
+
+@dataclass
+class IsolatorSupport:
+    """One absorber support of the Exudyn model (linear element or a set of HSLDS mounts).
+
+    Attributes
+    ----------
+    name : str
+        Element name, e.g. ``"absorber front"``.
+    x_m : float
+        Support position in the car-body and absorber frames, m.
+    connector : int
+        Exudyn object index of its ``CartesianSpringDamper``.
+    kind : str
+        ``"linear"`` or ``"hslds"``.
+    mounts : int
+        Mounts at this support (HSLDS), 1 for a linear element (which lumps them).
+    static_load_n : float
+        Static load of the support, N (m_e g / 2 for the symmetric absorber).
+    isolator : object or None
+        The :class:`rail_mbs.isolator.model.HSLDSIsolator` of one mount (HSLDS only).
+    design_deflection_m : float
+        u_eq, compression at the static equilibrium from the installed state, m.
+    damping_n_s_per_m : float
+        Viscous damping of the whole support, N s/m.
+    static_deflection_m : float
+        Compression found by the static solve, m (NaN before it).
+    tangent_stiffness_n_per_m : float
+        Support tangent stiffness at the solved equilibrium, N/m (NaN before it).
+    working_interval_m : (float, float) or None
+        Compression interval (m) over which one mount's tangent stays within ±20 % of its
+        value at equilibrium (HSLDS only).
+    """
+
+    name: str
+    x_m: float
+    connector: int
+    kind: str
+    mounts: int
+    static_load_n: float
+    isolator: object = None
+    design_deflection_m: float = math.nan
+    damping_n_s_per_m: float = 0.0
+    static_deflection_m: float = math.nan
+    tangent_stiffness_n_per_m: float = math.nan
+    working_interval_m: tuple | None = None
+
+    def to_json(self) -> dict:
+        out = {"name": self.name, "x_m": self.x_m, "kind": self.kind, "mounts": self.mounts,
+               "static_load_n": self.static_load_n,
+               "design_deflection_m": self.design_deflection_m,
+               "static_deflection_m": self.static_deflection_m,
+               "tangent_stiffness_n_per_m": self.tangent_stiffness_n_per_m,
+               "damping_n_s_per_m": self.damping_n_s_per_m}
+        if self.working_interval_m is not None:
+            out["working_interval_m"] = [float(v) for v in self.working_interval_m]
+        return out
+
+
+@dataclass
+class _Sensor:
+    index: int
+    column: int        # column of GetSensorStoredData (0 = time)
+    sign: float = 1.0
+    subtract: float = 0.0   # static value removed (displacements from equilibrium)
+
+
+@dataclass(eq=False)
+class ExudynVehicle:
+    """An assembled Exudyn model of a vehicle; use as a context manager (closes on exit).
+
+    Build with :func:`build_exudyn_vehicle`. Holds the ``SystemContainer`` and the item
+    indices; :meth:`close` calls ``SystemContainer.Reset()`` and drops every reference, so
+    thousands of models in one process do not leak (symbolic user functions are not freed
+    otherwise).
+
+    Attributes
+    ----------
+    vehicle : Vehicle or None
+        None for a model built from a plain body/element list (:func:`build_exudyn_system`).
+    body_list, element_list : list
+        The :class:`rail_mbs.vehicle.elements.Body` and :class:`rail_mbs.vehicle.elements.SpringDamper` items
+        the model was built from (DOF order = body order).
+    isolator : str
+        ``"linear"`` or ``"hslds"`` (``"none"`` without absorber).
+    user_function : str
+        ``"symbolic"`` or ``"python"`` (HSLDS force law).
+    supports : list of IsolatorSupport
+        Absorber supports, front first (empty without absorber).
+    design : IsolatorDesign or None
+        The HSLDS design used (None if an isolator was passed in or for linear isolators).
+    wheel_loads : list of (int, float, float)
+        (load index, k, c) of the primary element of each wheelset, front to back.
+    """
+
+    vehicle: Vehicle | None
+    body_list: list
+    element_list: list
+    isolator: str
+    user_function: str
+    system_container: object
+    mbs: object
+    nodes: dict
+    objects: dict
+    supports: list
+    wheel_loads: list
+    design: object = None
+    sensors: dict = field(default_factory=dict)
+    static_coordinates: np.ndarray | None = None
+    _symbolic: list = field(default_factory=list, repr=False)
+    _python_functions: list = field(default_factory=list, repr=False)
+
+    # ------------------------------------------------------------------ lifetime
+    def close(self) -> None:
+        """``SystemContainer.Reset()`` and drop the Exudyn references (idempotent)."""
+        sc = self.system_container
+        if sc is not None:
+            try:
+                zero_wheel_forces()
+                sc.Reset()
+            finally:
+                self.system_container = None
+                self.mbs = None
+                self._symbolic.clear()
+                self._python_functions.clear()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    @property
+    def closed(self) -> bool:
+        return self.system_container is None
+
+    def _check_open(self):
+        if self.closed:
+            raise RuntimeError("this ExudynVehicle was closed (SystemContainer reset)")
+
+    # ------------------------------------------------------------------ statics
+    def solve_static(self) -> np.ndarray:
+        """Static equilibrium under gravity, track input off; verify the HSLDS supports.
+
+        Returns
+        -------
+        ndarray
+            ODE2 coordinates at equilibrium (displacements from the reference configuration,
+            Exudyn order and units: m, rad with φ counter-clockwise).
+
+        Raises
+        ------
+        SnapThroughError
+            An HSLDS support settled away from the isolator's static equilibrium, or with a
+            non-positive tangent stiffness there.
+        rail_mbs.errors.SimulationDivergedError
+            The static solver failed.
+        """
+        from ..errors import SimulationDivergedError
+
+        self._check_open()
+        exu = _exudyn()
+        mbs = self.mbs
+        zero_wheel_forces()   # no pre-step function drives them outside integrate_model
+        settings = solver_settings()
+        try:
+            with quiet_console():
+                mbs.SolveStatic(settings, updateInitialValues=True)
+        except exu.SolverError as exc:
+            raise SimulationDivergedError(
+                f"static equilibrium not found ({exc}); check the suspension for a support "
+                "without stiffness or an isolator that cannot carry its load", 0.0) from None
+        q = np.array(mbs.systemData.GetODE2Coordinates())
+        if not np.all(np.isfinite(q)):
+            raise SimulationDivergedError("static equilibrium is not finite", 0.0)
+        self.static_coordinates = q
+        for support in self.supports:
+            u = float(mbs.GetObjectOutput(support.connector, exu.OutputVariableType.Displacement)[1])
+            support.static_deflection_m = u
+            if support.kind == "hslds":
+                iso = support.isolator
+                k = support.mounts * float(iso.tangent_stiffness(u))
+                support.tangent_stiffness_n_per_m = k
+                if abs(u - support.design_deflection_m) > STATIC_POSITION_TOLERANCE_M:
+                    raise SnapThroughError(
+                        f"{support.name}: the HSLDS mounts settled at u = {u * 1e3:.6g} mm, not "
+                        f"at their static equilibrium u_eq = {support.design_deflection_m * 1e3:.6g}"
+                        f" mm under {support.static_load_n / support.mounts:.6g} N per mount: the "
+                        "force law has another equilibrium (snap-through)")
+                if not k > 0.0:
+                    raise SnapThroughError(
+                        f"{support.name}: tangent stiffness {k:.6g} N/m at the static "
+                        f"equilibrium u = {u * 1e3:.6g} mm is not positive: the absorber would "
+                        "snap through")
+        self._set_static_offsets()   # displacement sensors report from the equilibrium
+        return q
+
+    def _set_static_offsets(self):
+        q = self.static_coordinates
+        for name, sensor in self.sensors.items():
+            if name in ("absorber_z", "absorber_theta"):
+                node = self.nodes["absorber"]
+                i = self.mbs.GetNodeODE2Index(node) + (1 if name == "absorber_z" else 2)
+                sensor.subtract = float(q[i]) * sensor.sign
+
+    # ------------------------------------------------------------------ linearisation
+    def coordinate_indices(self) -> list[int]:
+        """Exudyn ODE2 indices of the project's DOFs [z_b, θ_b, z_t1, ...] (y and φ per body)."""
+        self._check_open()
+        out = []
+        for body in self.body_list:
+            first = self.mbs.GetNodeODE2Index(self.nodes[body.name])
+            out += [first + 1, first + 2]
+        return out
+
+    def linearized_matrices(self):
+        """M, C, K of the model linearised at its current initial state, in the project's DOFs.
+
+        Uses ``ComputeLinearizedSystem`` (unprojected: the constrained longitudinal coordinates
+        carry mass only and are dropped) and maps φ to θ = −φ. Call after
+        :meth:`solve_static` for the equilibrium. Units: kg, kg m², N s/m, N/m, ...
+
+        Returns
+        -------
+        M, C, K : ndarray, each (n_dof, n_dof)
+        """
+        self._check_open()
+        M, K, D = self.mbs.ComputeLinearizedSystem(solver_settings(),
+                                                   projectIntoConstraintNullspace=False)
+        idx = self.coordinate_indices()
+        sign = np.array([1.0, -1.0] * (len(idx) // 2))
+        T = np.diag(sign)
+
+        def pick(A):
+            A = np.asarray(A)[np.ix_(idx, idx)]
+            return T @ A @ T
+
+        return pick(M), pick(D), pick(K)
+
+    def complex_eigenvalues(self) -> np.ndarray:
+        """Complex eigenvalues (1/s) of the constrained, damped system at the initial state.
+
+        ``ComputeODE2Eigenvalues(computeComplexEigenvalues=True, useAbsoluteValues=False)``:
+        projected onto the constraint null space, unsorted conjugate pairs (sorted here by
+        imaginary part). Includes the pairs of the longitudinal coordinates only if they were
+        free (they are not).
+        """
+        self._check_open()
+        values, _ = self.mbs.ComputeODE2Eigenvalues(solver_settings(),
+                                                    computeComplexEigenvalues=True,
+                                                    useAbsoluteValues=False)
+        values = np.asarray(values, dtype=complex)
+        return values[np.argsort(values.imag, kind="stable")]
+
+    # ------------------------------------------------------------------ output
+    def read_sensor(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(time s, values) of a stored sensor, sign-mapped and relative to equilibrium."""
+        sensor = self.sensors[name]
+        data = np.asarray(self.mbs.GetSensorStoredData(sensor.index))
+        if data.size == 0:
+            return np.zeros(0), np.zeros(0)
+        data = np.atleast_2d(data)
+        return data[:, 0].copy(), sensor.sign * data[:, sensor.column] - sensor.subtract
+
+
+def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
+                         user_function: str = "symbolic", isolator_model=None,
+                         with_sensors: bool = True) -> ExudynVehicle:
+    """Assemble the Exudyn model of ``vehicle`` (not yet in static equilibrium).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle definition; its element list drives the model.
+    isolator : {"linear", "hslds"}, optional
+        Absorber isolators; default the vehicle file's ``absorber.isolator``. Ignored without
+        an absorber.
+    user_function : {"symbolic", "python"}
+        How the HSLDS force law runs: compiled symbolic user function (default) or a Python
+        callback (fallback; ~1.5x slower).
+    isolator_model : object, optional
+        Use this mount instead of designing one: anything with ``force_law(u)`` (plain
+        arithmetic), ``tangent_stiffness(u)`` and ``static_equilibrium(load_n)`` like
+        :class:`rail_mbs.isolator.model.HSLDSIsolator`. Implies ``isolator="hslds"``.
+    with_sensors : bool
+        Add the output sensors (car body, absorber, supports); off for modal analysis.
+
+    Returns
+    -------
+    ExudynVehicle
+        Call :meth:`ExudynVehicle.solve_static` next; close it (or use ``with``) when done.
+
+    Raises
+    ------
+    InputError
+        Unknown isolator or user-function kind.
+    rail_mbs.errors.IsolatorDesignError
+        No HSLDS mount meets the vehicle's absorber stiffness.
+    """
+    if isolator_model is not None:
+        isolator = "hslds"
+    kind = isolator or (vehicle.absorber.isolator if vehicle.absorber is not None else "linear")
+    check_choice("isolator", kind, ISOLATOR_KINDS)
+    check_choice("user_function", user_function, USER_FUNCTION_KINDS)
+    if vehicle.absorber is None:
+        kind = "none"
+
+    design = None
+    mount = None
+    if kind == "hslds":
+        if isolator_model is None:
+            design = design_hslds_mounts(vehicle)
+            mount = design.isolator
+        else:
+            mount = isolator_model
+
+    return _build(bodies(vehicle), force_elements(vehicle), vehicle=vehicle, isolator=kind,
+                  user_function=user_function, mount=mount, design=design,
+                  with_sensors=with_sensors)
+
+
+def build_exudyn_system(body_list, element_list, *, with_sensors: bool = True) -> ExudynVehicle:
+    """Assemble an Exudyn model from a plain body and element list (no vehicle, no HSLDS).
+
+    The same construction as :func:`build_exudyn_vehicle` — planar rigid bodies with x fixed,
+    a built-in ``CartesianSpringDamper`` per element, wheel ends driven by loads
+    ``k z_w + c ż_w`` — for test rigs such as a single body on springs to driven wheel
+    points. Wheel indices must be 0 … 3. With sensors, a body named ``"car_body"`` gets the
+    centre acceleration and its coordinate accelerations.
+
+    Parameters
+    ----------
+    body_list : list of rail_mbs.vehicle.elements.Body
+    element_list : list of rail_mbs.vehicle.elements.SpringDamper
+        No element of stage ``"absorber"`` is treated specially here.
+    with_sensors : bool
+
+    Returns
+    -------
+    ExudynVehicle
+    """
+    return _build(list(body_list), list(element_list), vehicle=None, isolator="none",
+                  user_function="symbolic", mount=None, design=None, with_sensors=with_sensors)
+
+
+def _build(body_list, element_list, *, vehicle, isolator, user_function, mount, design,
+           with_sensors) -> ExudynVehicle:
+    exu = _exudyn()
+    from exudyn import itemInterface as ii
+
+    zero_wheel_forces()   # also creates the variables the wheel loads read
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    model = ExudynVehicle(vehicle=vehicle, body_list=body_list, element_list=element_list,
+                          isolator=isolator, user_function=user_function,
+                          system_container=sc, mbs=mbs, nodes={}, objects={}, supports=[],
+                          wheel_loads=[], design=design)
+    try:
+        _assemble(model, ii, exu, mount, with_sensors)
+    except BaseException:
+        model.close()
+        raise
+    return model
+
+
+def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
+    vehicle, mbs = model.vehicle, model.mbs
+    ground = mbs.AddObject(ii.ObjectGround())
+    ground_node = mbs.AddNode(ii.NodePointGround())
+    ground_x = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
+    body_list = model.body_list
+    reference = {}
+    initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mount)
+    for i, body in enumerate(body_list):
+        z0, theta0 = initial[2 * i], initial[2 * i + 1]
+        node = mbs.AddNode(ii.NodeRigidBody2D(
+            referenceCoordinates=[body.x_m, body.height_m, 0.0],
+            initialCoordinates=[0.0, z0, -theta0]))
+        obj = mbs.AddObject(ii.ObjectRigidBody2D(nodeNumber=node, mass=body.mass,
+                                                 inertia=body.pitch_inertia))
+        body_x = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
+        mbs.AddObject(ii.CoordinateConstraint(markerNumbers=[ground_x, body_x]))
+        mass_marker = mbs.AddMarker(ii.MarkerBodyMass(bodyNumber=obj))
+        mbs.AddLoad(ii.LoadMassProportional(markerNumber=mass_marker,
+                                            loadVector=[0.0, -GRAVITY, 0.0]))
+        model.nodes[body.name] = node
+        model.objects[body.name] = obj
+        reference[body.name] = (body.x_m, body.height_m)
+
+    ab = vehicle.absorber if vehicle is not None else None
+    wheel_loads = {}
+    for element in model.element_list:
+        up, lo = element.upper, element.lower
+        if up.is_wheel:
+            raise InputError(f"element '{element.name}': a wheel end must be the lower end")
+        upper_marker = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=model.objects[up.body],
+                                                           localPosition=[up.x_m, 0.0, 0.0]))
+        upper_ref = (reference[up.body][0] + up.x_m, reference[up.body][1])
+        if lo.is_wheel:
+            lower_ref = (upper_ref[0], 0.0)   # the rail under the axle
+            lower_marker = mbs.AddMarker(ii.MarkerBodyPosition(
+                bodyNumber=ground, localPosition=[lower_ref[0], 0.0, 0.0]))
+            load = mbs.AddLoad(ii.LoadForceVector(markerNumber=upper_marker,
+                                                  loadVector=[0.0, 0.0, 0.0]))
+            _attach_wheel_force(model, load, WHEEL_FORCE_VARIABLES[lo.wheel])
+            wheel_loads[lo.wheel] = (load, element.stiffness, element.damping)
+        else:
+            lower_marker = mbs.AddMarker(ii.MarkerBodyPosition(
+                bodyNumber=model.objects[lo.body], localPosition=[lo.x_m, 0.0, 0.0]))
+            lower_ref = (reference[lo.body][0] + lo.x_m, reference[lo.body][1])
+        offset = [upper_ref[0] - lower_ref[0], upper_ref[1] - lower_ref[1], 0.0]
+        hslds = element.stage == "absorber" and mount is not None
+        connector = mbs.AddObject(ii.CartesianSpringDamper(
+            markerNumbers=[lower_marker, upper_marker],
+            stiffness=[0.0, 0.0 if hslds else element.stiffness, 0.0],
+            damping=[0.0, element.damping, 0.0], offset=offset))
+        if element.stage == "absorber" and ab is not None:
+            load_n = ab.mass * GRAVITY / 2.0
+            support = IsolatorSupport(name=element.name, x_m=up.x_m, connector=connector,
+                                      kind="hslds" if hslds else "linear",
+                                      mounts=ab.mounts // 2 if hslds else 1,
+                                      static_load_n=load_n,
+                                      damping_n_s_per_m=element.damping)
+            if hslds:
+                per_mount = load_n / support.mounts
+                support.isolator = mount
+                support.design_deflection_m = float(mount.static_equilibrium(per_mount))
+                with contextlib.suppress(Exception):
+                    support.working_interval_m = tuple(mount.working_range(per_mount))
+                _attach_force_law(model, connector, mount, support.mounts, element.damping)
+            else:
+                support.tangent_stiffness_n_per_m = element.stiffness
+                support.design_deflection_m = load_n / element.stiffness \
+                    if element.stiffness > 0 else math.nan
+            model.supports.append(support)
+    if sorted(wheel_loads) != list(range(len(wheel_loads))) or len(wheel_loads) > 4:
+        raise InputError(f"wheel ends must be wheels 0 ... 3 without gaps, got "
+                         f"{sorted(wheel_loads)}")
+    model.wheel_loads = [wheel_loads[i] for i in sorted(wheel_loads)]
+    if with_sensors:
+        _add_sensors(model, ii, exu)
+    mbs.Assemble()
+
+
+def zero_wheel_forces() -> None:
+    """Set the wheel-input variables :data:`WHEEL_FORCE_VARIABLES` to 0 N."""
+    set_variable = _exudyn().symbolic.variables.Set
+    for name in WHEEL_FORCE_VARIABLES:
+        set_variable(name, 0.0)
+
+
+def _attach_wheel_force(model: ExudynVehicle, load: int, variable: str) -> None:
+    """Load vector ``[0, f, 0]`` with f the symbolic variable ``variable`` (N), compiled."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+    esym = _exudyn().symbolic
+
+    def wheel_input_force(mbs, t, loadVector):
+        return [0.0, esym.variables.Get(variable), 0.0]
+
+    function = CreateSymbolicUserFunction(model.mbs, wheel_input_force,
+                                          "loadVectorUserFunction", load)
+    model._symbolic.append(function)
+    model.mbs.SetLoadParameter(load, "loadVectorUserFunction", function)
+
+
+def _attach_force_law(model: ExudynVehicle, connector: int, mount, count: int,
+                      damping: float) -> None:
+    """Spring force ``count F(u) + c u̇`` in y on a CartesianSpringDamper (u = displacement[1])."""
+    count = float(count)
+    damping = float(damping)
+
+    def hslds_support_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping_,
+                            offset):
+        return [0.0, count * mount.force_law(displacement[1]) + damping * velocity[1], 0.0]
+
+    if model.user_function == "symbolic":
+        from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+        function = CreateSymbolicUserFunction(model.mbs, hslds_support_force,
+                                              "springForceUserFunction", connector)
+        model._symbolic.append(function)   # the expression tree must outlive the run
+    else:
+        function = hslds_support_force
+        model._python_functions.append(function)
+    model.mbs.SetObjectParameter(connector, "springForceUserFunction", function)
+
+
+def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -> np.ndarray:
+    """Static equilibrium of the small-angle equations in the project's DOFs (m, rad).
+
+    Displacements from the assembled (reference) configuration under gravity, DOF order of
+    ``body_list`` ([z, θ] per body).
+
+    ``K Z = F_g`` assembled from the element list (z − xθ kinematics, as the linear model).
+    With HSLDS mounts each absorber support enters with its secant stiffness
+    ``(m_e g/2)/u_eq``, which carries the exact support force at u_eq (the absorber sits
+    symmetrically on its two supports, so each carries m_e g/2 whatever the stiffness). This
+    is only the starting point of ``SolveStatic``.
+    """
+    index = {b.name: i for i, b in enumerate(body_list)}
+    n = 2 * len(body_list)
+    K = np.zeros((n, n))
+    gravity = np.zeros(n)
+    for i, body in enumerate(body_list):
+        gravity[2 * i] = -body.mass * GRAVITY
+    secant = None
+    ab = vehicle.absorber if vehicle is not None else None
+    if mount is not None and ab is not None:
+        u_eq = float(mount.static_equilibrium(ab.mass * GRAVITY / ab.mounts))
+        secant = ab.mass * GRAVITY / 2.0 / u_eq if u_eq > 0.0 else None
+    for element in element_list:
+        v = np.zeros(n)
+        for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
+            if not attachment.is_wheel:
+                i = index[attachment.body]
+                v[2 * i] += sign
+                v[2 * i + 1] -= sign * attachment.x_m
+        k = element.stiffness
+        if element.stage == "absorber" and mount is not None:
+            k = secant if secant is not None else element.stiffness
+        K += k * np.outer(v, v)
+    try:
+        return np.linalg.solve(K, gravity)
+    except np.linalg.LinAlgError:
+        return np.zeros(n)
+
+
+def _add_sensors(model: ExudynVehicle, ii, exu) -> None:
+    mbs = model.mbs
+    acc = exu.OutputVariableType.Acceleration
+    if "car_body" in model.objects:
+        lb = model.vehicle.car_body.bogie_half_spacing if model.vehicle is not None else None
+        car = model.objects["car_body"]
+        for name, side in _CAR_POINTS:
+            if lb is None and side != 0.0:
+                continue
+            s = mbs.AddSensor(ii.SensorBody(bodyNumber=car,
+                                            localPosition=[side * (lb or 0.0), 0.0, 0.0],
+                                            storeInternal=True, outputVariableType=acc))
+            model.sensors[f"car_body_acc_{name}"] = _Sensor(s, 2)
+        s = mbs.AddSensor(ii.SensorNode(nodeNumber=model.nodes["car_body"], storeInternal=True,
+                                        outputVariableType=exu.OutputVariableType.Coordinates_tt))
+        model.sensors["car_body_acc_bounce"] = _Sensor(s, 2)
+        model.sensors["car_body_acc_pitch"] = _Sensor(s, 3, sign=-1.0)
+    if "absorber" in model.nodes:
+        node = model.nodes["absorber"]
+        s = mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True,
+                                        outputVariableType=exu.OutputVariableType.Coordinates))
+        model.sensors["absorber_z"] = _Sensor(s, 2)
+        model.sensors["absorber_theta"] = _Sensor(s, 3, sign=-1.0)
+        s = mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True,
+                                        outputVariableType=exu.OutputVariableType.Coordinates_tt))
+        model.sensors["absorber_acc_z"] = _Sensor(s, 2)
+        model.sensors["absorber_acc_theta"] = _Sensor(s, 3, sign=-1.0)
+    for support in model.supports:
+        side = support.name.split()[-1]   # "front" / "rear"
+        for what, var in (("deflection", exu.OutputVariableType.Displacement),
+                          ("force", exu.OutputVariableType.Force)):
+            s = mbs.AddSensor(ii.SensorObject(objectNumber=support.connector, storeInternal=True,
+                                              outputVariableType=var))
+            model.sensors[f"isolator_{side}_{what}"] = _Sensor(s, 2)

@@ -1,0 +1,148 @@
+"""The Exudyn model's equations integrated by :func:`scipy.integrate.solve_ivp` (a reference).
+
+The same vehicle, element list, HSLDS force law, gravity and wheel inputs as
+:func:`rail_mbs.mbs.simulation.simulate`, written as first-order ODEs in the project's DOFs with
+small-angle kinematics (a point at body-local x moves by z − xθ)::
+
+    M q'' = F_g − K_lin q − C q' + K_w z_w + C_w z_w' − Σ_s v_s (n_s F(v_s·q))
+
+q: displacements from the assembled configuration (so v_s·q is the compression u of support
+s from the installed state); ``K_lin`` and ``C`` from every element except the HSLDS spring
+part (the support damping c_e stays in C). Used by ``scripts/benchmark_exudyn.py`` for the
+speed comparison and as an independent check of the Exudyn results (the two differ only by
+the O(θ²) geometry Exudyn keeps and by integration error).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..vehicle.elements import bodies, force_elements
+from ..checks import check_choice
+from .build import design_hslds_mounts, small_angle_equilibrium
+from .simulation import Scenario, SimulationResult, track_inputs
+from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
+
+__all__ = ["solve_ivp_reference"]
+
+
+def _matrices(vehicle: Vehicle, hslds: bool):
+    body_list = bodies(vehicle)
+    index = {b.name: i for i, b in enumerate(body_list)}
+    n = 2 * len(body_list)
+    M = np.diag([v for b in body_list for v in (b.mass, b.pitch_inertia)])
+    K, C = np.zeros((n, n)), np.zeros((n, n))
+    Kw, Cw = np.zeros((n, 4)), np.zeros((n, 4))
+    supports = []
+    for element in force_elements(vehicle):
+        v, w = np.zeros(n), np.zeros(4)
+        for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
+            if attachment.is_wheel:
+                w[attachment.wheel] -= sign
+            else:
+                i = index[attachment.body]
+                v[2 * i] += sign
+                v[2 * i + 1] -= sign * attachment.x_m
+        C += element.damping * np.outer(v, v)
+        Cw += element.damping * np.outer(v, w)
+        if hslds and element.stage == "absorber":
+            supports.append(v)
+            continue
+        K += element.stiffness * np.outer(v, v)
+        Kw += element.stiffness * np.outer(v, w)
+    gravity = np.zeros(n)
+    gravity[0::2] = -GRAVITY * np.array([b.mass for b in body_list])
+    return body_list, M, K, C, Kw, Cw, np.array(supports).reshape(-1, n), gravity
+
+
+def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *,
+                        isolator: str = "hslds", method: str = "RK45", rtol: float = 1e-6,
+                        atol: float = 1e-9) -> SimulationResult:
+    """Integrate the vehicle's equations with ``scipy.integrate.solve_ivp``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        Default the paper's vehicle.
+    scenario : Scenario, optional
+        Track, speed, duration; ``dt_s`` is the output sampling step, s.
+    isolator : {"hslds", "linear"}
+        HSLDS mounts (designed as in the Exudyn model) or linear supports.
+    method, rtol, atol
+        Passed to ``solve_ivp`` (atol in m and m/s).
+
+    Returns
+    -------
+    SimulationResult
+        Car-body signals (``car_body_acc_*``) and the support deflections
+        (``isolator_*_deflection``, compression from the installed state); wall times as
+        measured; ``user_function`` is ``"solve_ivp <method>"``; ``newton_iterations`` holds
+        the number of right-hand-side evaluations (there is no Newton iteration).
+
+    Raises
+    ------
+    InputError
+        Unknown isolator kind.
+    """
+    from scipy.integrate import solve_ivp
+
+    check_choice("isolator", isolator, ISOLATOR_KINDS)
+    vehicle = Vehicle.load() if vehicle is None else vehicle
+    scenario = Scenario() if scenario is None else scenario
+    started = time.perf_counter()
+    hslds = isolator == "hslds" and vehicle.absorber is not None
+    body_list, M, K, C, Kw, Cw, V, gravity = _matrices(vehicle, hslds)
+    n = M.shape[0]
+    mount, count = None, 0.0
+    if hslds:
+        mount = design_hslds_mounts(vehicle).isolator
+        count = float(vehicle.absorber.mounts // 2)
+    inputs = track_inputs(vehicle, scenario)
+    q0 = small_angle_equilibrium(body_list, force_elements(vehicle), vehicle, mount)
+    m_inv = 1.0 / np.diag(M)
+    evaluate = inputs.evaluate_scalar
+
+    def generalized_force(t, q, qd):
+        z, zd = evaluate(t)
+        f = gravity - K @ q - C @ qd + Kw @ np.asarray(z) + Cw @ np.asarray(zd)
+        if hslds:
+            u = V @ q
+            f = f - V.T @ (count * mount.force_law(u))
+        return f
+
+    def rhs(t, x):
+        q, qd = x[:n], x[n:]
+        return np.concatenate([qd, m_inv * generalized_force(t, q, qd)])
+
+    dt = scenario.dt_s
+    t_eval = np.arange(scenario.steps + 1) * dt
+    solve_start = time.perf_counter()
+    solution = solve_ivp(rhs, (0.0, t_eval[-1]), np.concatenate([q0, np.zeros(n)]),
+                         method=method, t_eval=t_eval, rtol=rtol, atol=atol)
+    wall = time.perf_counter() - solve_start
+    if not solution.success:
+        raise RuntimeError(f"solve_ivp failed: {solution.message}")
+    q, qd = solution.y[:n], solution.y[n:]
+    z, zd = inputs.evaluate(t_eval)
+    force = (gravity[:, None] - K @ q - C @ qd + Kw @ z.T + Cw @ zd.T)
+    if hslds:
+        force = force - V.T @ (count * mount.force_law(V @ q))
+    qdd = m_inv[:, None] * force
+    lb = vehicle.car_body.bogie_half_spacing
+    signals = {"car_body_acc_centre": qdd[0], "car_body_acc_bounce": qdd[0],
+               "car_body_acc_pitch": qdd[1], "car_body_acc_leading": qdd[0] - lb * qdd[1],
+               "car_body_acc_trailing": qdd[0] + lb * qdd[1]}
+    if vehicle.absorber is not None:
+        le = vehicle.absorber.half_support_span
+        for side, x in (("front", le), ("rear", -le)):
+            u = (q[0] - x * q[1]) - (q[6] - x * q[7])
+            signals[f"isolator_{side}_deflection"] = u
+    return SimulationResult(
+        time_s=t_eval, signals={k: np.ascontiguousarray(v) for k, v in signals.items()},
+        fs_hz=1.0 / dt, scenario=scenario, vehicle_name=vehicle.name,
+        isolator="hslds" if hslds else ("linear" if vehicle.absorber else "none"),
+        user_function=f"solve_ivp {method}", wall_time_s=time.perf_counter() - started,
+        integration_wall_time_s=wall, steps=int(solution.t.size - 1),
+        newton_iterations=int(solution.nfev))

@@ -1,0 +1,793 @@
+"""Time-domain runs of the Exudyn vehicle model on a synthesised track (SPEC §7).
+
+:func:`simulate` builds the model (:mod:`rail_mbs.mbs.build`), finds the static
+equilibrium with the track input off, synthesises the track (:mod:`rail_mbs.track.profile`: seeded,
+faded in, the vehicle starts at rest on level track), integrates with generalized-α at a
+fixed step and returns a :class:`SimulationResult` with every sensor history.
+
+Wheel input: the force ``k_p z_w + c_p ż_w`` of each primary element is tabulated once on the
+time grid ``t_n = n dt`` before the run (one vectorised :meth:`WheelInputs.evaluate`) and
+looked up in a pre-step user function, which Exudyn calls with t = the END of the step — exact
+for the implicit integrator — and which writes the four values into the symbolic variables
+read by the wheel loads (:mod:`rail_mbs.mbs.build`); a step that falls off the grid (the
+solver reduced it) falls back to :meth:`WheelInputs.evaluate_scalar`. The same pre-step function, every 0.5 s of simulated
+time, updates the progress bar and checks that the state is finite and not absurd; a failed
+check stops the run, which then raises :class:`SimulationDivergedError` naming the time and
+cause, with the history computed so far attached as ``exc.partial_result``.
+
+Every run resets its ``SystemContainer`` (try/finally), so thousands of runs in one process do
+not leak.
+"""
+
+from __future__ import annotations
+
+import array
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, SimulationDivergedError, closest
+from .build import build_exudyn_vehicle, quiet_console, solver_settings
+from ..linear.model import OUTPUTS
+from ..linear.pem import kmh
+from ..progress import Progress
+from ..ride.psd import CSV_HEADER, PSDResult, band_rms
+from ..vehicle.definition import Vehicle
+
+__all__ = [
+    "Scenario",
+    "SimulationResult",
+    "simulate",
+    "track_inputs",
+    "integrate_model",
+    "RunRecord",
+    "load_scenario",
+    "scenario_from_dict",
+    "SCENARIO_FILE_KEYS",
+    "OUTPUT_SIGNALS",
+    "SIGNAL_UNITS",
+    "DEFAULT_DISCARD_S",
+    "ABSURD_ACCELERATION_M_S2",
+    "ABSURD_DISPLACEMENT_M",
+    "BANDS_HZ",
+]
+
+#: Run-in discarded before PSDs and ride indices, s (capped at a fifth of the record).
+DEFAULT_DISCARD_S = 10.0
+#: A body acceleration above this (m/s², ~100 g) means the integration has diverged.
+ABSURD_ACCELERATION_M_S2 = 1.0e3
+#: A body moving this far (m) from its static equilibrium means the integration has diverged.
+ABSURD_DISPLACEMENT_M = 1.0
+#: Bands of the band-RMS comparison, Hz.
+BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
+#: Largest time step accepted, s.
+MAX_TIME_STEP_S = 0.01
+#: Highest frequency written to psd.csv, Hz.
+PSD_CSV_MAX_HZ = 100.0
+_CHECK_INTERVAL_S = 0.5
+_PROGRESS_MIN_STEPS = 100_000   # a bar for runs of more than ~2 s wall time
+
+#: PSD output name -> signal name.
+OUTPUT_SIGNALS = {"bounce": "car_body_acc_bounce", "pitch": "car_body_acc_pitch",
+                  "centre": "car_body_acc_centre", "leading": "car_body_acc_leading",
+                  "trailing": "car_body_acc_trailing"}
+#: Signal name -> unit (displacements from the static equilibrium; isolator deflection from the
+#: installed state, i.e. the mount's compression u; pitch nose-down positive).
+SIGNAL_UNITS = {
+    "car_body_acc_centre": "m/s^2", "car_body_acc_leading": "m/s^2",
+    "car_body_acc_trailing": "m/s^2", "car_body_acc_bounce": "m/s^2",
+    "car_body_acc_pitch": "rad/s^2", "absorber_z": "m", "absorber_theta": "rad",
+    "absorber_acc_z": "m/s^2", "absorber_acc_theta": "rad/s^2",
+    "isolator_front_deflection": "m", "isolator_front_force": "N",
+    "isolator_rear_deflection": "m", "isolator_rear_force": "N",
+}
+POINTS = ("centre", "leading", "trailing")
+
+
+# ------------------------------------------------------------------------------ scenario
+@dataclass(frozen=True)
+class Scenario:
+    """What to run: track, speed, record length and step (SI, speed in km/h).
+
+    Attributes
+    ----------
+    speed_kmh : float
+        Vehicle speed, km/h (> 0).
+    spectrum : str
+        Track spectrum name or TOML path (:func:`rail_mbs.track.spectra.load_spectrum`).
+    seed : int
+        Seed of the synthesised track (same seed, same run, bit for bit).
+    duration_s : float
+        Simulated time, s.
+    dt_s : float
+        Integration (and sampling) step, s.
+    scale : float
+        Factor on the irregularity amplitude.
+    fade_in_m : float
+        Cosine fade-in at the start of the track, m.
+    """
+
+    speed_kmh: float = 350.0
+    spectrum: str = "german-high"
+    seed: int = 0
+    duration_s: float = 120.0
+    dt_s: float = 1e-3
+    scale: float = 1.0
+    fade_in_m: float = 50.0
+
+    def __post_init__(self):
+        for name in ("speed_kmh", "duration_s", "dt_s"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not (value > 0 and math.isfinite(value)):
+                raise InputError(f"scenario {name} = {value!r}: must be a positive number")
+        if isinstance(self.scale, bool) or not isinstance(self.scale, (int, float)) \
+                or not math.isfinite(self.scale):
+            raise InputError(f"scenario scale = {self.scale!r}: must be a finite number")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError(f"scenario seed = {self.seed!r}: must be a non-negative integer")
+        if not isinstance(self.spectrum, str) or not self.spectrum:
+            raise InputError(f"scenario spectrum = {self.spectrum!r}: must be a name or path")
+        if self.dt_s > MAX_TIME_STEP_S:
+            raise InputError(f"scenario dt_s = {self.dt_s:g} s: at most {MAX_TIME_STEP_S:g} s "
+                             "(the sensors sample every step; PSDs and ride indices need "
+                             "at least 100 Hz, and the PSD error is ~15 % already at 5 ms)")
+        if self.dt_s > self.duration_s:
+            raise InputError(f"scenario dt_s = {self.dt_s:g} s is longer than duration_s = "
+                             f"{self.duration_s:g} s")
+
+    @property
+    def steps(self) -> int:
+        """Number of integration steps."""
+        return max(1, int(round(self.duration_s / self.dt_s)))
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+#: Keys of a scenario TOML file (the ``simulate`` flags) -> Scenario field or vehicle choice.
+SCENARIO_FILE_KEYS = {
+    "speed": "speed_kmh", "speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
+    "duration": "duration_s", "dt": "dt_s", "scale": "scale", "fade_in": "fade_in_m",
+    "isolator": None, "model": None, "absorber": None,
+}
+
+
+def scenario_from_dict(data: dict, origin: str = "<scenario>") -> tuple[dict, dict]:
+    """Validate a scenario mapping; split it into Scenario fields and vehicle choices.
+
+    Keys (same names as the ``rail-mbs simulate`` flags): ``speed`` (km/h; ``speed_kmh`` is
+    accepted too, as in sweep files), ``spectrum``, ``seed``, ``duration`` (s), ``dt`` (s),
+    ``scale``, ``fade_in`` (m), and the vehicle choices ``model``, ``absorber`` (bool),
+    ``isolator`` ("linear" | "hslds").
+
+    Returns
+    -------
+    (scenario_fields, vehicle_choices) : tuple of dict
+
+    Raises
+    ------
+    InputError
+        Unknown keys (with the closest valid key suggested), both ``speed`` and ``speed_kmh``,
+        or a value of the wrong type; all problems are reported together.
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"{origin}: a scenario must be a TOML table of keys")
+    errors = []
+    for key in data:
+        if key not in SCENARIO_FILE_KEYS:
+            errors.append(f"{origin}: unknown key '{key}'{closest(str(key), SCENARIO_FILE_KEYS)}"
+                          f"; valid keys: {', '.join(SCENARIO_FILE_KEYS)}")
+    if "speed" in data and "speed_kmh" in data:
+        errors.append(f"{origin}: give 'speed' or 'speed_kmh', not both")
+    if "absorber" in data and not isinstance(data["absorber"], bool):
+        errors.append(f"{origin}: absorber = {data['absorber']!r}: must be true or false")
+    for key in ("model", "isolator", "spectrum"):
+        if key in data and not isinstance(data[key], str):
+            errors.append(f"{origin}: {key} = {data[key]!r}: must be a string")
+    for key in ("speed", "speed_kmh", "duration", "dt", "scale", "fade_in"):
+        if key in data and (isinstance(data[key], bool)
+                            or not isinstance(data[key], (int, float))):
+            errors.append(f"{origin}: {key} = {data[key]!r}: must be a number")
+    if "seed" in data and (isinstance(data["seed"], bool) or not isinstance(data["seed"], int)):
+        errors.append(f"{origin}: seed = {data['seed']!r}: must be an integer")
+    if errors:
+        raise InputError("; ".join(errors))
+    scenario = {}
+    vehicle_choices = {}
+    for key, value in data.items():
+        target = SCENARIO_FILE_KEYS[key]
+        if target is None:
+            vehicle_choices[key] = value
+        else:
+            scenario[target] = float(value) if target not in ("seed", "spectrum") else value
+    return scenario, vehicle_choices
+
+
+def load_scenario(path) -> tuple[dict, dict]:
+    """Read a scenario TOML file: see :func:`scenario_from_dict`."""
+    from ..data import load_toml
+
+    return scenario_from_dict(load_toml(Path(path), InputError), origin=str(path))
+
+
+# ------------------------------------------------------------------------------ result
+@dataclass
+class SimulationResult:
+    """Sensor histories of one run and how it was obtained.
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times, s (every step, from 0).
+    signals : dict of name -> ndarray
+        See :data:`SIGNAL_UNITS` for names and units.
+    fs_hz : float
+        Sampling frequency, Hz (1/dt).
+    scenario : Scenario
+    vehicle_name : str
+    isolator : str
+        "linear", "hslds" or "none" (no absorber).
+    user_function : str
+        "symbolic" or "python" (HSLDS force law).
+    wall_time_s : float
+        Wall time of the whole run (build, static solve, track, integration), s.
+    integration_wall_time_s : float
+        Wall time of the time integration alone, s.
+    steps : int
+        Integration steps done.
+    newton_iterations, jacobian_updates : int
+        Solver statistics.
+    supports : list of dict
+        Absorber supports at the static equilibrium (:meth:`IsolatorSupport.to_json`).
+    design : dict or None
+        The HSLDS mount design (:meth:`IsolatorDesign.to_json`).
+    completed : bool
+        False for the partial history of a run that failed.
+    failure : str
+        Why it failed ("" if it did not).
+    """
+
+    time_s: np.ndarray
+    signals: dict
+    fs_hz: float
+    scenario: Scenario
+    vehicle_name: str = ""
+    isolator: str = ""
+    user_function: str = ""
+    wall_time_s: float = 0.0
+    integration_wall_time_s: float = 0.0
+    steps: int = 0
+    newton_iterations: int = 0
+    jacobian_updates: int = 0
+    supports: list = field(default_factory=list)
+    design: dict | None = None
+    completed: bool = True
+    failure: str = ""
+
+    # ---------------------------------------------------------------- basics
+    @property
+    def simulated_time_s(self) -> float:
+        """Length of the record, s (rounded to 1 ns: Exudyn's time accumulates round-off)."""
+        return round(float(self.time_s[-1] - self.time_s[0]), 9) if self.time_s.size else 0.0
+
+    @property
+    def speed_ratio(self) -> float:
+        """Simulated seconds per wall-clock second of the integration."""
+        return self.simulated_time_s / self.integration_wall_time_s \
+            if self.integration_wall_time_s > 0 else math.inf
+
+    def default_discard_s(self) -> float:
+        """Run-in discarded by default: :data:`DEFAULT_DISCARD_S`, at most a fifth of the record."""
+        return min(DEFAULT_DISCARD_S, 0.2 * self.simulated_time_s)
+
+    def _discard(self, discard_s):
+        return self.default_discard_s() if discard_s is None else float(discard_s)
+
+    def _after(self, name, discard_s):
+        start = int(round(self._discard(discard_s) * self.fs_hz))
+        return self.signals[name][start:]
+
+    # ---------------------------------------------------------------- analyses
+    def welch(self, discard_s: float | None = None, segment_s: float = 20.0) -> PSDResult:
+        """Welch PSDs of the five car-body outputs (:data:`rail_mbs.linear.model.OUTPUTS`).
+
+        Parameters
+        ----------
+        discard_s : float, optional
+            Run-in discarded, s (default :meth:`default_discard_s`).
+        segment_s : float
+            Welch segment length, s (Hann, 50 % overlap; resolution 1/segment_s Hz).
+
+        Returns
+        -------
+        PSDResult
+            (m/s²)²/Hz, pitch (rad/s²)²/Hz, on 0 … fs/2 Hz.
+        """
+        from ..ride.indices import welch_psd
+
+        discard = self._discard(discard_s)
+        psd = {}
+        f = None
+        for output, signal in OUTPUT_SIGNALS.items():
+            f, psd[output] = welch_psd(self.signals[signal], self.fs_hz, segment_s=segment_s,
+                                       discard_s=discard)
+        return PSDResult(f, psd, speed_kmh=self.scenario.speed_kmh,
+                         spectrum=self.scenario.spectrum,
+                         label=f"Exudyn {self.isolator} (Welch)",
+                         meta={"discard_s": discard, "segment_s": float(segment_s),
+                               "seed": self.scenario.seed, "scale": self.scenario.scale})
+
+    def ride(self, discard_s: float | None = None, window_s: float = 5.0) -> dict:
+        """Ride indices at the car body centre, above the leading and the trailing bogie.
+
+        Returns
+        -------
+        dict of point -> rail_mbs.ride.indices.RideIndices
+            From the time histories after the run-in (Sperling RMS and frequency-line with
+            ``window_s`` windows, W_b RMS, N_MV,z = 6 a_ZP95).
+        """
+        from ..ride.indices import ride_indices
+
+        discard = self._discard(discard_s)
+        return {point: ride_indices(acceleration=self.signals[OUTPUT_SIGNALS[point]],
+                                    fs_hz=self.fs_hz, window_s=window_s, discard_s=discard)
+                for point in POINTS}
+
+    def rms(self, discard_s: float | None = None) -> dict:
+        """RMS (about the mean) of the five outputs after the run-in, m/s² (pitch rad/s²)."""
+        out = {}
+        for output, signal in OUTPUT_SIGNALS.items():
+            x = self._after(signal, discard_s)
+            out[output] = float(np.std(x)) if x.size else math.nan
+        return out
+
+    def isolator_motion(self, discard_s: float | None = None) -> list:
+        """Per absorber support: deflection statistics after the run-in against its ranges.
+
+        Returns
+        -------
+        list of dict
+            ``name``, ``static_deflection_m`` (u at equilibrium), ``min_deflection_m``,
+            ``max_deflection_m``, ``amplitude_m`` (largest |u − u_static|), ``rms_m`` (of
+            u − u_static), and for HSLDS ``working_interval_m``, ``working_range_used``
+            (amplitude over the smaller half-width of the working interval),
+            ``fraction_outside_working_range`` and ``left_loaded_branch`` (u < 0 reached:
+            the force law is outside its validity there).
+        """
+        out = []
+        for support in self.supports:
+            side = support["name"].split()[-1]
+            key = f"isolator_{side}_deflection"
+            if key not in self.signals:
+                continue
+            u = self._after(key, discard_s)
+            u0 = support["static_deflection_m"]
+            if u.size == 0:
+                continue
+            d = u - u0
+            item = {"name": support["name"], "kind": support["kind"],
+                    "static_deflection_m": u0, "min_deflection_m": float(u.min()),
+                    "max_deflection_m": float(u.max()),
+                    "amplitude_m": float(np.max(np.abs(d))), "rms_m": float(np.std(d))}
+            interval = support.get("working_interval_m")
+            if interval is not None:
+                lo, hi = interval
+                half = min(u0 - lo, hi - u0)
+                item["working_interval_m"] = [float(lo), float(hi)]
+                item["working_range_m"] = float(half)
+                item["working_range_used"] = float(item["amplitude_m"] / half) if half > 0 \
+                    else math.inf
+                item["fraction_outside_working_range"] = float(np.mean((u < lo) | (u > hi)))
+                item["left_loaded_branch"] = bool(u.min() < 0.0)
+            out.append(item)
+        return out
+
+    def _output_welch(self, discard: float, segment_s: float) -> PSDResult | None:
+        """Welch PSD of summary.json and psd.csv: ``segment_s`` segments, shortened to the
+        record after the run-in when that is shorter; None below a second (partial runs)."""
+        segment = min(segment_s, self.simulated_time_s - discard)
+        return self.welch(discard, segment) if segment > 1.0 else None
+
+    def summary(self, discard_s: float | None = None, segment_s: float = 20.0) -> dict:
+        """The ``summary.json`` document (SI; speeds in km/h).
+
+        Contract keys: ``simulated_time_s``, ``wall_time_s``, ``time_step_s``, ``steps``,
+        ``speed_kmh``, ``isolator``, ``rms_acceleration`` and ``sperling`` (each
+        ``{centre, leading, trailing}``); plus the ride indices, band RMS of the Welch PSD,
+        isolator motion against its working range, the solver statistics and the scenario.
+        """
+        discard = self._discard(discard_s)
+        sc = self.scenario
+        out = {
+            "simulated_time_s": self.simulated_time_s,
+            "wall_time_s": self.wall_time_s,
+            "integration_wall_time_s": self.integration_wall_time_s,
+            "simulated_s_per_wall_s": self.speed_ratio,
+            "time_step_s": sc.dt_s,
+            "steps": self.steps,
+            "newton_iterations": self.newton_iterations,
+            "jacobian_updates": self.jacobian_updates,
+            "speed_kmh": sc.speed_kmh,
+            "spectrum": sc.spectrum,
+            "seed": sc.seed,
+            "scale": sc.scale,
+            "fade_in_m": sc.fade_in_m,
+            "vehicle": self.vehicle_name,
+            "isolator": self.isolator,
+            "user_function": self.user_function,
+            "completed": self.completed,
+            "failure": self.failure,
+            "discard_s": discard,
+        }
+        rms = self.rms(discard)
+        out["rms_acceleration"] = {p: rms[p] for p in POINTS}
+        out["rms_outputs"] = rms
+        try:
+            ride = self.ride(discard)
+        except InputError as exc:   # too short a record (partial results)
+            out["ride_error"] = str(exc)
+        else:
+            out["sperling"] = {p: float(ride[p].sperling) for p in POINTS}
+            out["sperling_cubic"] = {p: float(ride[p].sperling_cubic) for p in POINTS}
+            out["sperling_cubic_window_s"] = ride["centre"].window_s
+            out["wb_rms_m_s2"] = {p: float(ride[p].wb_rms) for p in POINTS}
+            out["nmv_z"] = {p: float(ride[p].nmv_z) for p in POINTS}
+        psd = self._output_welch(discard, segment_s)
+        if psd is not None:
+            out["welch_segment_s"] = psd.meta["segment_s"]
+            out["band_rms"] = {o: {f"{lo:g}-{hi:g} Hz": psd.band_rms(o, lo, hi)
+                                   for lo, hi in BANDS_HZ} for o in OUTPUTS}
+        out["isolators"] = self.isolator_motion(discard)
+        out["supports"] = self.supports
+        if self.design is not None:
+            out["isolator_design"] = self.design
+        out["units"] = dict(SIGNAL_UNITS)
+        return out
+
+    def save(self, directory, discard_s: float | None = None, segment_s: float = 20.0) -> Path:
+        """Write ``summary.json``, ``psd.csv`` (Welch, ≤ 100 Hz) and ``history.npz`` (atomic).
+
+        A partial (failed) run writes what its record allows: always ``history.npz`` and
+        ``summary.json``; ``psd.csv`` when at least a second remains after the run-in.
+
+        Returns
+        -------
+        Path
+            The directory.
+        """
+        from ..io import save_npz, write_csv, write_json
+
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        save_npz(directory / "history.npz", time_s=self.time_s, **self.signals)
+        discard = self._discard(discard_s)
+        psd = self._output_welch(discard, segment_s)
+        if psd is not None:
+            keep = psd.f_hz <= min(PSD_CSV_MAX_HZ, 0.5 * self.fs_hz)
+            write_csv(directory / "psd.csv", CSV_HEADER,
+                      [psd.f_hz[keep]] + [psd.psd[o][keep] for o in OUTPUTS])
+        write_json(directory / "summary.json", self.summary(discard, segment_s))
+        return directory
+
+    def band_rms(self, output: str, f_lo: float, f_hi: float, discard_s=None,
+                 segment_s: float = 20.0) -> float:
+        """Band RMS of one output from its Welch PSD (units of the signal)."""
+        psd = self.welch(discard_s, segment_s)
+        return band_rms(psd.f_hz, psd.psd[output], f_lo, f_hi)
+
+
+# ------------------------------------------------------------------------------ the run
+def track_inputs(vehicle: Vehicle, scenario: Scenario):
+    """The wheel inputs of a scenario: a synthesised, faded-in profile long enough for the run.
+
+    Returns
+    -------
+    rail_mbs.track.profile.WheelInputs
+        Wheel 1 starts at x = 0 (trailing wheels on level track before it), irregularity
+        scaled by ``scenario.scale``.
+    """
+    from ..track.spectra import load_spectrum
+    from ..track.profile import WheelInputs, synthesize_profile
+
+    spectrum = load_spectrum(scenario.spectrum)
+    speed = kmh(scenario.speed_kmh)
+    # wheel 1 runs from x = 0 to V T; one extra metre covers the last step and round-off
+    length = speed * scenario.duration_s + 1.0 + 2 * speed * scenario.dt_s
+    length = max(length, scenario.fade_in_m + 1.0)
+    profile = synthesize_profile(spectrum, length, seed=scenario.seed,
+                                 fade_in_m=scenario.fade_in_m)
+    return WheelInputs(profile, vehicle.wheel_positions_m, speed, scale=scenario.scale)
+
+
+def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *,
+             isolator: str | None = None, user_function: str = "symbolic",
+             isolator_model=None, quiet: bool = True, label: str = "") -> SimulationResult:
+    """Run the Exudyn vehicle over a synthesised track.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        Default :meth:`Vehicle.load` (the paper's vehicle).
+    scenario : Scenario, optional
+        Speed, spectrum, seed, duration, step, scale (default :class:`Scenario`()).
+    isolator : {"linear", "hslds"}, optional
+        Absorber isolators (default: the vehicle file's).
+    user_function : {"symbolic", "python"}
+        HSLDS force law as compiled symbolic (default) or Python user function.
+    isolator_model : object, optional
+        A mount to use instead of the designed one (see :func:`build_exudyn_vehicle`).
+    quiet : bool
+        No progress bar (it is shown on stderr only when stderr is a terminal and the run
+        has at least 1e5 steps).
+    label : str
+        Progress-bar label.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    SnapThroughError
+        An HSLDS support did not settle at its design point with a positive tangent.
+    SimulationDivergedError
+        The solver failed or the state became non-finite or absurd; ``exc.time_s`` is the
+        simulated time, ``exc.partial_result`` the history up to there.
+    """
+    vehicle = Vehicle.load() if vehicle is None else vehicle
+    scenario = Scenario() if scenario is None else scenario
+    started = time.perf_counter()
+    inputs = track_inputs(vehicle, scenario)
+    model = build_exudyn_vehicle(vehicle, isolator, user_function=user_function,
+                                 isolator_model=isolator_model)
+    try:
+        model.solve_static()
+        run = integrate_model(model, inputs, scenario.duration_s, scenario.dt_s, quiet=quiet,
+                              label=label or f"simulate {scenario.duration_s:g} s")
+    finally:
+        model.close()
+    result = SimulationResult(
+        time_s=run.time_s, signals=run.signals, fs_hz=1.0 / scenario.dt_s, scenario=scenario,
+        vehicle_name=vehicle.name, isolator=model.isolator,
+        user_function=user_function if model.isolator == "hslds" else "built-in",
+        wall_time_s=time.perf_counter() - started,
+        integration_wall_time_s=run.wall_time_s, steps=run.steps,
+        newton_iterations=run.newton_iterations, jacobian_updates=run.jacobian_updates,
+        supports=[s.to_json() for s in model.supports],
+        design=model.design.to_json() if model.design is not None else None,
+        completed=not run.failure, failure=run.failure)
+    if run.failure:
+        exc = SimulationDivergedError(f"diverged at t = {run.failure_time_s:.4g} s: "
+                                      f"{run.failure}", run.failure_time_s)
+        exc.partial_result = result
+        raise exc
+    return result
+
+
+@dataclass
+class RunRecord:
+    """What :func:`integrate_model` returns: the sensor histories and how the run went.
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times, s (every step from 0; cut before the first bad sample on failure).
+    signals : dict of name -> ndarray
+        Every sensor of the model (:data:`SIGNAL_UNITS`).
+    steps : int
+        Steps in the record.
+    wall_time_s : float
+        Wall time of the integration, s.
+    newton_iterations, jacobian_updates : int
+    failure : str
+        "" or why the run failed (solver failure, non-finite or absurd state).
+    failure_time_s : float or None
+        Simulated time of the failure, s.
+    """
+
+    time_s: np.ndarray
+    signals: dict
+    steps: int
+    wall_time_s: float
+    newton_iterations: int = 0
+    jacobian_updates: int = 0
+    failure: str = ""
+    failure_time_s: float | None = None
+
+
+def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
+                    quiet: bool = True, label: str = "") -> RunRecord:
+    """Integrate an assembled model in static equilibrium, driven by wheel inputs.
+
+    Parameters
+    ----------
+    model : rail_mbs.mbs.build.ExudynVehicle
+        After :meth:`~rail_mbs.mbs.build.ExudynVehicle.solve_static`. Not closed here.
+    inputs : object
+        The wheel inputs: ``evaluate(t) -> (z, zdot)`` with shapes (len(t), n_wheels) in m
+        and m/s, and ``evaluate_scalar(t)`` for one time (like
+        :class:`rail_mbs.track.profile.WheelInputs`); one column per wheel of the model.
+    duration_s, dt_s : float
+        Simulated time and fixed step, s.
+    quiet : bool
+        No progress bar.
+    label : str
+        Progress-bar label.
+
+    Returns
+    -------
+    RunRecord
+        Failures do not raise here: they are reported in ``failure`` with the record cut at
+        the first bad sample.
+    """
+    exu = __import__("exudyn")
+    if model.static_coordinates is None:
+        raise InputError("integrate_model: solve the static equilibrium first (solve_static)")
+    dt = float(dt_s)
+    n_steps = max(1, int(round(float(duration_s) / dt)))
+    n_wheels = len(model.wheel_loads)
+    t_grid = np.arange(n_steps + 1) * dt
+    z, zdot = inputs.evaluate(t_grid)
+    z = np.asarray(z, dtype=float).reshape(n_steps + 1, -1)
+    zdot = np.asarray(zdot, dtype=float).reshape(n_steps + 1, -1)
+    if z.shape[1] != n_wheels:
+        raise InputError(f"integrate_model: the inputs have {z.shape[1]} wheels, the model "
+                         f"{n_wheels}")
+    k = np.array([kw for _, kw, _ in model.wheel_loads], dtype=float)
+    c = np.array([cw for _, _, cw in model.wheel_loads], dtype=float)
+    forces = np.zeros((n_steps + 1, 4))
+    forces[:, :n_wheels] = z * k + zdot * c
+    table = array.array("d", np.ascontiguousarray(forces).ravel().tobytes())
+    monitor = _Monitor(model, model.static_coordinates, dt, n_steps, quiet, label)
+    model.mbs.SetPreStepUserFunction(_pre_step_function(inputs, table, dt, n_steps, k, c,
+                                                        monitor))
+    settings = solver_settings(dt, n_steps * dt)
+    failure = ""
+    solve_start = time.perf_counter()
+    try:
+        with monitor.bar:
+            try:
+                with quiet_console():
+                    model.mbs.SolveDynamic(settings)
+            except exu.SolverError as exc:
+                failure = f"solver failed: {' '.join(str(exc).split())}"
+            except Exception as exc:   # an error raised inside the pre-step function
+                failure = f"{type(exc).__name__}: {exc}"
+    finally:   # the input stops with the run: no pre-step function outside it
+        model.mbs.SetPreStepUserFunction(0)
+    wall = time.perf_counter() - solve_start
+    solver = model.mbs.sys.get("dynamicSolver")
+    it = solver.it if solver is not None else None
+    failure_time = None
+    if failure.startswith("solver failed") and solver is not None:
+        detail = " ".join(str(solver.GetErrorString()).split())
+        failure = (f"solver failed: {detail or 'no convergence'} (Newton residual "
+                   f"{float(solver.conv.residual):.3g}); the state ran away or the step is "
+                   "too large")
+        failure_time = float(it.currentTime)
+    if monitor.failure:
+        failure, failure_time = monitor.failure, monitor.failure_time
+    time_s, signals = _read_sensors(model)
+    bad_index, bad_reason = _first_bad_sample(signals)
+    if bad_index is not None and not failure:
+        failure = bad_reason
+    if not failure and time_s.size - 1 < n_steps:
+        failure = f"the run stopped after {time_s.size - 1} of {n_steps} steps"
+    if failure:
+        n_good = bad_index if bad_index is not None else time_s.size
+        if failure_time is None:
+            failure_time = float(time_s[min(n_good, time_s.size - 1)]) if time_s.size else 0.0
+        time_s = time_s[:n_good]
+        signals = {name: values[:n_good] for name, values in signals.items()}
+    return RunRecord(time_s=time_s, signals=signals, steps=max(time_s.size - 1, 0),
+                     wall_time_s=wall,
+                     newton_iterations=int(it.newtonStepsCount) if it is not None else 0,
+                     jacobian_updates=int(it.newtonJacobiCount) if it is not None else 0,
+                     failure=failure, failure_time_s=failure_time)
+
+
+class _Monitor:
+    """Progress bar and divergence watch, run from the pre-step function every 0.5 s."""
+
+    def __init__(self, model, q_static, dt, n_steps, quiet, label):
+        self.model = model
+        self.q_static = np.asarray(q_static)
+        self.every = max(1, int(round(_CHECK_INTERVAL_S / dt)))
+        self.failure = ""
+        self.failure_time = None
+        show = not quiet and n_steps >= _PROGRESS_MIN_STEPS
+        self.bar = Progress(n_steps * dt, label or f"simulate {n_steps * dt:g} s",
+                            quiet=not show)
+
+    def check(self, t) -> bool:
+        self.bar.update(t)
+        data = self.model.mbs.systemData
+        q = np.asarray(data.GetODE2Coordinates())
+        a = np.asarray(data.GetODE2Coordinates_tt())
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(a))):
+            self.failure = "the state is not finite (NaN or inf)"
+        elif np.max(np.abs(q - self.q_static)) > ABSURD_DISPLACEMENT_M:
+            self.failure = (f"a body moved {np.max(np.abs(q - self.q_static)):.3g} m from its "
+                            f"static equilibrium (limit {ABSURD_DISPLACEMENT_M:g} m)")
+        elif np.max(np.abs(a)) > ABSURD_ACCELERATION_M_S2:
+            self.failure = (f"an acceleration of {np.max(np.abs(a)):.3g} m/s^2 (limit "
+                            f"{ABSURD_ACCELERATION_M_S2:g})")
+        if self.failure:
+            self.failure_time = float(t)
+            return False
+        return True
+
+
+def _pre_step_function(inputs, table, dt, n_steps, k, c, monitor):
+    """The per-step input: look the wheel forces up (t = end of step), set four variables.
+
+    ``table`` holds four forces per step (unused wheels zero); ``k``, ``c`` are the primary
+    stiffness and damping of each wheel the model has, for the off-grid fallback. Installed
+    only for the time integration (:func:`integrate_model`), so the static solve never sees it.
+    """
+    from .build import WHEEL_FORCE_VARIABLES
+
+    set_variable = __import__("exudyn").symbolic.variables.Set
+    v0, v1, v2, v3 = WHEEL_FORCE_VARIABLES
+    inv_dt = 1.0 / dt
+    tolerance = 1e-6
+    every = monitor.every
+    gains = list(zip(WHEEL_FORCE_VARIABLES, (float(x) for x in k), (float(x) for x in c)))
+    next_check = every
+
+    def wheel_input_pre_step(mbs, t):
+        nonlocal next_check
+        u = t * inv_dt
+        n = int(u + 0.5)
+        if abs(u - n) < tolerance and n <= n_steps:
+            j = 4 * n
+            set_variable(v0, table[j])
+            set_variable(v1, table[j + 1])
+            set_variable(v2, table[j + 2])
+            set_variable(v3, table[j + 3])
+        else:   # a reduced step: evaluate the track directly
+            z, zd = inputs.evaluate_scalar(t)
+            for (name, kw, cw), zi, zdi in zip(gains, z, zd):
+                set_variable(name, kw * zi + cw * zdi)
+        if n >= next_check:
+            next_check = n + every
+            return monitor.check(t)
+        return True
+
+    return wheel_input_pre_step
+
+
+def _read_sensors(model):
+    time_s = None
+    signals = {}
+    for name in model.sensors:
+        t, values = model.read_sensor(name)
+        if time_s is None or t.size < time_s.size:
+            time_s = t
+        signals[name] = values
+    if time_s is None:
+        return np.zeros(0), {}
+    n = time_s.size
+    return (np.ascontiguousarray(time_s),
+            {k: np.ascontiguousarray(v[:n]) for k, v in signals.items()})
+
+
+def _first_bad_sample(signals: dict):
+    """Index and reason of the first non-finite or absurd sample, or (None, "")."""
+    first, reason = None, ""
+    for name, values in signals.items():
+        bad = ~np.isfinite(values)
+        why = "is not finite"
+        if "acc" in name and not name.endswith("theta") and not name.endswith("pitch"):
+            absurd = np.abs(values) > ABSURD_ACCELERATION_M_S2
+            bad |= absurd
+            why = f"is not finite or above {ABSURD_ACCELERATION_M_S2:g} m/s^2"
+        idx = np.flatnonzero(bad)
+        if idx.size and (first is None or idx[0] < first):
+            first, reason = int(idx[0]), f"{name} {why}"
+    return first, reason
+

@@ -1,0 +1,998 @@
+"""The reproduction report: every study of SPEC §8, and those beyond the paper, in one run.
+
+:func:`reproduce` runs each item of :data:`ITEMS` in turn — the same library functions the
+``scripts/figNN_*.py`` call — and writes into ``out_dir``:
+
+* one PNG per figure (named as the scripts name them);
+* ``report.md`` and a self-contained ``report.html`` (images embedded as base64): per item the
+  figure, the key numbers in tables, what was computed and how, and its provenance (functions,
+  seeds, record lengths, wall time); a provenance section for the run (package versions, git
+  commit, host, settings);
+* ``results.json``: every key number, machine-readable — ``modes`` (``{"linear": [...],
+  "exudyn": [...]}`` with the entries of ``rail-mbs modes --json``), ``sperling`` (speeds,
+  with / without absorber at the three points), ``welch_pem_band_ratio`` (per output, 0.3–3 Hz),
+  ``equipment_optimum_stiffness_per_mount_n_per_m``, then ``items`` (each item's numbers and
+  status) and ``provenance``;
+* ``sweeps/`` — the cases of the sweep-based studies (resumable with ``resume=True``);
+  ``logs/`` — the traceback of any item that failed.
+
+An item that fails (or whose module is not installed) is recorded as such and the run goes on;
+:attr:`Report.status` is then 1. Every file is written atomically, and ``report.md``,
+``report.html`` and ``results.json`` are rewritten after each item, so an interrupted run leaves
+a consistent report of what finished.
+
+``quick=True`` uses short records and fewer cases (about a minute on 2 cores); the full run
+(:data:`FULL`) takes a few minutes.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import dataclasses
+import html
+import json
+import math
+import os
+import platform
+import re
+import socket
+import subprocess
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..sweep.studies import _md_table
+
+__all__ = ["Settings", "QUICK", "FULL", "Item", "ITEMS", "ItemOutcome", "Report", "reproduce",
+           "SPEC_ITEMS"]
+
+#: The SPEC §8 items, in the SPEC's order; the report names each.
+SPEC_ITEMS = ("Fig. 2", "Table 2/3 (linear)", "Fig. 4", "Fig. 5", "Fig. 6", "Fig. 7", "Fig. 8",
+              "Fig. 9", "Fig. 12", "Fig. 13", "Fig. 15", "Table 3", "Fig. 16")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Record lengths and case counts of a run (SI: s, km/h)."""
+
+    name: str
+    fig15_duration_s: float
+    fig15_seed: int
+    fig16_check_duration_s: float
+    amplitude_duration_s: float
+    amplitude_scales: tuple
+    sweep16_per_mount: tuple
+    sweep16_duration_s: float
+    monte_carlo_seeds: tuple
+    monte_carlo_duration_s: float
+    optimise_speeds_kmh: tuple
+    optimise_evaluations: int
+    speed_step_kmh: float
+
+
+FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_duration_s=120.0,
+                amplitude_duration_s=120.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
+                sweep16_per_mount=(8e3, 12e3, 16e3, 20e3, 23.5e3, 27e3, 32e3, 40e3, 50e3, 65e3),
+                sweep16_duration_s=120.0, monte_carlo_seeds=tuple(range(1, 33)),
+                monte_carlo_duration_s=120.0,
+                optimise_speeds_kmh=tuple(float(v) for v in range(200, 401, 25)),
+                optimise_evaluations=300, speed_step_kmh=10.0)
+QUICK = Settings("quick", fig15_duration_s=60.0, fig15_seed=1, fig16_check_duration_s=40.0,
+                 amplitude_duration_s=40.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
+                 sweep16_per_mount=(12e3, 18e3, 23.5e3, 32e3, 45e3), sweep16_duration_s=40.0,
+                 monte_carlo_seeds=(1, 2, 3, 4), monte_carlo_duration_s=40.0,
+                 optimise_speeds_kmh=(200.0, 300.0, 400.0), optimise_evaluations=60,
+                 speed_step_kmh=25.0)
+
+
+# ------------------------------------------------------------------------------ items
+@dataclass
+class _Out:
+    """What an item writes: blocks of the report, numbers for results.json, provenance."""
+
+    ctx: "_Context"
+    blocks: list = field(default_factory=list)
+    figures: list = field(default_factory=list)
+    numbers: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
+
+    def figure(self, fig, name: str, caption: str = "") -> None:
+        from ..io import save_figure
+
+        save_figure(fig, self.ctx.out_dir / name)
+        self.figures.append(name)
+        self.blocks.append(("figure", name, caption))
+
+    def table(self, markdown: str, caption: str = "") -> None:
+        if caption:
+            self.blocks.append(("text", f"*{caption}*"))
+        self.blocks.append(("table", markdown.strip()))
+
+    def text(self, markdown: str) -> None:
+        self.blocks.append(("text", markdown.strip()))
+
+    def how(self, markdown: str) -> None:
+        self.blocks.append(("text", "**How.** " + " ".join(markdown.split())))
+
+
+@dataclass(frozen=True)
+class Item:
+    key: str
+    title: str
+    spec: str | None          # the SPEC §8 item it reproduces (None: beyond the paper)
+    shows: str                # what it shows
+    run: object               # f(ctx, out) -> None
+
+
+@dataclass
+class ItemOutcome:
+    key: str
+    title: str
+    spec: str | None
+    shows: str
+    status: str = "not run"   # "ok", "failed", "missing", "interrupted", "not run"
+    error: str = ""
+    wall_time_s: float = 0.0
+    figures: list = field(default_factory=list)
+    blocks: list = field(default_factory=list)
+    numbers: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
+
+
+class _Context:
+    def __init__(self, out_dir: Path, settings: Settings, workers, dask_address, resume,
+                 progress):
+        self.out_dir = out_dir
+        self.settings = settings
+        self.workers = workers
+        self.dask_address = dask_address
+        self.resume = resume
+        self.progress = progress
+        self.shared: dict = {}
+        self._stack = contextlib.ExitStack()
+        self._executor = None
+
+    @property
+    def executor(self):
+        """One process pool (or Dask client) for every sweep-based item, opened on first use."""
+        if self._executor is None:
+            from ..sweep.run import open_executor
+
+            self._executor = self._stack.enter_context(
+                open_executor(self.workers, self.dask_address))
+        return self._executor
+
+    def sweep_options(self) -> dict:
+        return {"out_dir": self.out_dir / "sweeps", "executor": self.executor,
+                "progress": self.progress, "fresh": not self.resume}
+
+    def close(self):
+        self._stack.close()
+
+    @property
+    def vehicle(self):
+        from ..vehicle.definition import Vehicle
+
+        return Vehicle.load()
+
+    @property
+    def spectrum(self):
+        from ..track.spectra import load_spectrum
+
+        return load_spectrum("german-high")
+
+
+def _fmt(x, digits: int = 4) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return f"{x:.{digits}g}" if isinstance(x, float) else str(x)
+
+
+# -- Fig. 2
+def _fig02(ctx, out):
+    from ..absorber import theory as absorber
+    from ..absorber.plots import plot_fig2
+
+    mu = 0.1
+    out.figure(plot_fig2(mass_ratio=mu), "fig02_absorber_amplification.png",
+               "Acceleration amplification of the main mass, μ = 0.1")
+    t = absorber.tune(mu)
+    lam_p, lam_q, (h_p, h_q) = absorber.fixed_points(mu, t.frequency_ratio)
+    zeta_cf = float(absorber.optimal_damping_ratio_closed_form(mu))
+    out.table(_md_table(["μ", "β_opt = 1/√(1+μ)", "ζ_opt (minimax)", "ζ closed form",
+                         "peak |A/θ_st|", "P: λ, height", "Q: λ, height"],
+                        [[mu, _fmt(t.frequency_ratio, 6), _fmt(t.damping_ratio, 5),
+                          _fmt(zeta_cf, 5), _fmt(t.peak_amplification, 5),
+                          f"{lam_p:.4f}, {h_p:.4f}", f"{lam_q:.4f}, {h_q:.4f}"]]))
+    out.numbers.update(t.to_json())
+    out.numbers.update({"damping_ratio_closed_form": zeta_cf,
+                        "fixed_points": {"P": [lam_p, h_p], "Q": [lam_q, h_q]}})
+    out.how("`rail_mbs.absorber.plots.plot_fig2(mass_ratio=0.1)` (as `scripts/"
+            "fig02_absorber_amplification.py`); tuning from `rail_mbs.absorber.theory.tune` "
+            "(β_opt = 1/√(1+μ), damping = numerical minimax of the peak) and "
+            "`fixed_points` (λ, height) of P and Q.")
+
+
+# -- Table 2/3 (linear)
+def _table2(ctx, out):
+    from ..studies.linear import linear_modes, modal_table_markdown
+    from ..linear.modal import modes_to_json
+
+    v = ctx.vehicle
+    out.table(modal_table_markdown(v))
+    out.numbers["without_absorber"] = modes_to_json(linear_modes(v.without_absorber()))["modes"]
+    out.numbers["with_absorber"] = modes_to_json(linear_modes(v))["modes"]
+    ctx.shared["modes_linear"] = out.numbers["with_absorber"]
+    out.how("`rail_mbs.studies.linear.modal_table_markdown()` (as `scripts/"
+            "table2_linear_modes.py`): eigenvalues λ of the 8-DOF (6-DOF without absorber) "
+            "state matrix; f_d = Im λ/2π, f_n = |λ|/2π, ζ = −Re λ/|λ|; modes named by their "
+            "kinetic-energy shares.")
+
+
+# -- Fig. 4
+def _fig04(ctx, out):
+    from ..track.check import plot_fig4
+
+    s = ctx.spectrum
+    out.figure(plot_fig4("german-high", speed_kmh=350.0), "fig04_track_spectrum.png",
+               "German high-interference spectrum, spatial and at 350 km/h")
+    f_lo, f_hi = s.frequency_band_hz(350 / 3.6)
+    out.table(_md_table(["spectrum", "wavelength band (m)", "RMS in band (mm)",
+                         "frequency band at 350 km/h (Hz)"],
+                        [[s.name, f"{s.lambda_min_m:g} – {s.lambda_max_m:g}",
+                          _fmt(1e3 * s.band_rms(), 4), f"{f_lo:.3g} – {f_hi:.3g}"]]))
+    out.numbers.update({"spectrum": s.name, "band_rms_m": s.band_rms(),
+                        "lambda_band_m": [s.lambda_min_m, s.lambda_max_m]})
+    out.how("`rail_mbs.track.check.plot_fig4('german-high', speed_kmh=350)` (as `scripts/"
+            "fig04_track_spectrum.py`); temporal PSD S_z(f) = (2π/V) S_Ω(2πf/V).")
+
+
+def _peak_rows(outputs, speed_kmh, ctx):
+    from ..linear.model import LinearModel
+    from ..studies.linear import peak_reduction
+    from ..linear.pem import pem_psd
+
+    v, s = ctx.vehicle, ctx.spectrum
+    w = pem_psd(LinearModel.from_vehicle(v), s, speed_kmh)
+    wo = pem_psd(LinearModel.from_vehicle(v.without_absorber()), s, speed_kmh)
+    rows, numbers = [], {}
+    for o in outputs:
+        r = peak_reduction(w, wo, o)
+        numbers[o] = r | {"band_rms_0.3_3_with": w.band_rms(o, 0.3, 3.0),
+                          "band_rms_0.3_3_without": wo.band_rms(o, 0.3, 3.0)}
+        red_rms = 100 * (1 - numbers[o]["band_rms_0.3_3_with"]
+                         / numbers[o]["band_rms_0.3_3_without"])
+        numbers[o]["band_rms_reduction_percent"] = red_rms
+        rows.append([o, f"{r['without_absorber_peak_hz']:.3f}",
+                     _fmt(r["without_absorber_peak"]), f"{r['with_absorber_peak_hz']:.3f}",
+                     _fmt(r["with_absorber_peak"]), f"{r['reduction_percent']:.1f} %",
+                     f"{red_rms:.1f} %"])
+    table = _md_table(["output", "peak without (Hz)", "PSD peak without", "peak with (Hz)",
+                       "PSD peak with", "peak reduction", "RMS 0.3–3 Hz reduction"], rows)
+    return table, numbers
+
+
+# -- Fig. 5 / 6
+def _fig05(ctx, out):
+    from ..studies.linear import plot_fig5
+
+    out.figure(plot_fig5(speed_kmh=350.0), "fig05_body_psd.png",
+               "Car body bounce and pitch acceleration PSD, 350 km/h")
+    table, numbers = _peak_rows(("bounce", "pitch"), 350.0, ctx)
+    out.table(table, "PSD peak reductions in 0.3–3 Hz (units: (m/s²)²/Hz, pitch (rad/s²)²/Hz)")
+    out.numbers["peak_reduction"] = numbers
+    out.how("`rail_mbs.studies.linear.plot_fig5(speed_kmh=350)` (as `scripts/fig05_body_psd.py`):"
+            " PEM on the default grid (0.005 Hz below 5 Hz), german-high, vehicle with and "
+            "without absorber; peaks by `rail_mbs.studies.linear.peak_reduction`.")
+
+
+def _fig06(ctx, out):
+    from ..studies.linear import plot_fig6
+
+    out.figure(plot_fig6(speed_kmh=350.0), "fig06_bogie_psd.png",
+               "Vertical acceleration PSD above the leading and trailing bogie, 350 km/h")
+    table, numbers = _peak_rows(("leading", "trailing"), 350.0, ctx)
+    out.table(table, "PSD peak reductions in 0.3–3 Hz ((m/s²)²/Hz)")
+    out.numbers["peak_reduction"] = numbers
+    out.how("`rail_mbs.studies.linear.plot_fig6(speed_kmh=350)` (as `scripts/fig06_bogie_psd.py`)"
+            "; the points are the car-body floor at x = ±l_b.")
+
+
+# -- Fig. 7
+def _fig07(ctx, out):
+    from ..studies.linear import DEFAULT_SPEEDS_KMH, ride_vs_speed
+    from ..sweep.studies import speed_study
+
+    step = ctx.settings.speed_step_kmh
+    speeds = [200.0 + step * i for i in range(int(round(200 / step)) + 1)]
+    study = speed_study(speeds_kmh=speeds, **ctx.sweep_options())
+    out.figure(study.plot(), "fig07_sperling_speed.png",
+               "Sperling index vs speed, with and without absorber")
+    every = max(1, int(round(50 / step)))
+    out.table(study.table_markdown(every=every), "Sperling index W_z (RMS route)")
+    # cross-check: the sweep against ride_vs_speed (what scripts/fig07_sperling_speed.py calls)
+    check = ride_vs_speed(ctx.vehicle, ctx.spectrum, DEFAULT_SPEEDS_KMH)
+    common = [(j, speeds.index(v)) for j, v in enumerate(DEFAULT_SPEEDS_KMH) if v in speeds]
+    diffs = [abs(check.sperling[p][j] - study.with_absorber.sperling[p][i])
+             for j, i in common for p in ("centre", "leading", "trailing")]
+    max_diff = max(diffs) if diffs else None
+    doc = study.to_json()
+    ctx.shared["sperling"] = {"speeds_kmh": doc["speeds_kmh"],
+                              "with_absorber": doc["with_absorber"],
+                              "without_absorber": doc["without_absorber"],
+                              "method": "linear model, PEM, RMS route (SPEC §4), german-high"}
+    out.numbers.update(doc)
+    out.numbers["max_difference_vs_ride_vs_speed"] = max_diff
+    r = study.result
+    out.how(f"Sweep (`rail_mbs.sweep.studies.speed_study`, the definition of `scripts/sweeps/"
+            f"fig07_speed.toml`): {len(r.cases)} linear cases (speed × with/without absorber) "
+            f"on {r.executor or 'cached results'}; each case "
+            f"`rail_mbs.studies.linear.evaluate_case`; figure by "
+            f"`rail_mbs.studies.linear.plot_fig7` (as `scripts/fig07_sperling_speed.py`). "
+            f"Cross-check against `ride_vs_speed` at {len(common)} speeds: largest "
+            f"difference {max_diff if diffs else math.nan:.2e}.")
+    out.provenance["sweep"] = {"cases": len(r.cases), "cached": r.n_cached, "run": r.n_run,
+                               "executor": r.executor}
+
+
+# -- Fig. 8
+def _fig08(ctx, out):
+    from ..studies.linear import plot_fig8
+    from ..sweep.studies import ratio_study
+
+    out.figure(plot_fig8(speed_kmh=350.0), "fig08_mass_ratio.png",
+               "Bounce PSD per mass ratio, pitch PSD per inertia ratio (each re-tuned)")
+    study = ratio_study(**ctx.sweep_options())
+    out.figure(study.plot(), "fig08_ratio_sweep.png",
+               "The same as sweeps: acceleration RMS in 0.3–3 Hz vs μ_m and μ_J")
+    out.table(study.table_markdown())
+    out.numbers.update(study.to_json())
+    out.how("`rail_mbs.studies.linear.plot_fig8(speed_kmh=350)` (as `scripts/fig08_mass_ratio.py`"
+            "): PEM at 350 km/h for μ_m ∈ {0.05, 0.1, 0.154, 0.2} and μ_J ∈ {0.01, 0.027, 0.05, "
+            "0.1}, each absorber re-tuned by `retune_absorber` (fixed-point β, minimax ζ; pitch "
+            "by the support span). The numbers: `rail_mbs.sweep.studies.ratio_study`, two linear "
+            "sweeps (`scripts/sweeps/fig08_*.toml`).")
+
+
+# -- Fig. 9, 12, 13
+def _fig09(ctx, out):
+    from ..isolator.disc_spring import QUASI_ZERO_ALPHA
+    from ..isolator.plots import DEFAULT_ALPHAS, plot_fig9
+
+    out.figure(plot_fig9(), "fig09_disc_spring.png",
+               "Disc spring force and stiffness vs deflection for several h₀/t")
+    rows = []
+    for a in DEFAULT_ALPHAS:
+        k_flat = 1 - a * a / 2          # k_d(h0) / (kappa/t)
+        rows.append([f"{a:.4g}", f"{k_flat:+.3f}",
+                     "negative stiffness range" if a > QUASI_ZERO_ALPHA + 1e-12 else
+                     ("quasi-zero at x = h₀" if math.isclose(a, QUASI_ZERO_ALPHA) else
+                      "positive everywhere")])
+    out.table(_md_table(["α = h₀/t", "k_d(h₀) / (κ/t) = 1 − α²/2", "character"], rows))
+    out.numbers["alphas"] = list(DEFAULT_ALPHAS)
+    out.how("`rail_mbs.isolator.plots.plot_fig9()` (as `scripts/fig09_disc_spring.py`): "
+            "Almen–László law (SPEC §6), E = 206 GPa, ν = 0.3.")
+
+
+def _fig12(ctx, out):
+    from ..isolator.design import design_hslds_mounts
+    from ..isolator.plots import plot_fig12
+
+    design = design_hslds_mounts(ctx.vehicle)
+    out.figure(plot_fig12(design), "fig12_isolator_stiffness.png",
+               "HSLDS isolator force and tangent stiffness about equilibrium, k_a,opt marked")
+    out.text("```\n" + design.format_table() + "\n```")
+    out.numbers.update(design.to_json())
+    out.how("`rail_mbs.isolator.plots.plot_fig12()` (as `scripts/fig12_isolator_stiffness.py`)"
+            "; the mount the Exudyn model uses: `rail_mbs.isolator.design.design_hslds_mounts"
+            "(vehicle)` = `design_isolator(6000 kg, 4 mounts, k_a,opt = k_e/2 = 23.5 kN/m per "
+            "mount, working range = the vehicle file's absorber.working_range)`.")
+
+
+def _fig13(ctx, out):
+    from ..isolator.design import design_isolator
+    from ..isolator.plots import plot_fig13
+
+    out.figure(plot_fig13(), "fig13_static_deflection.png",
+               "Static deflection, HSLDS vs linear isolator, over the suspension frequency")
+    rows, numbers = [], []
+    for f in (0.5, 0.63, 1.0, 1.5, 2.0):
+        try:
+            d = design_isolator(6000.0, 4, frequency_hz=f)
+        except Exception as exc:  # noqa: BLE001 - a frequency with no design is a result
+            rows.append([f"{f:g}", "–", "–", "–", f"no design: {type(exc).__name__}"])
+            continue
+        ratio = d.static_deflection_m / d.linear_static_deflection_m
+        rows.append([f"{f:g}", f"{1e3 * d.static_deflection_m:.2f}",
+                     f"{1e3 * d.linear_static_deflection_m:.1f}", f"{ratio:.3f}",
+                     f"{d.stack.number_of_discs} discs"])
+        numbers.append({"frequency_hz": f, "hslds_static_deflection_m": d.static_deflection_m,
+                        "linear_static_deflection_m": d.linear_static_deflection_m})
+    out.table(_md_table(["f_opt (Hz)", "δ_st HSLDS (mm)", "δ linear = g/(2πf)² (mm)", "ratio",
+                         "design"], rows))
+    out.numbers["static_deflection"] = numbers
+    out.how("`rail_mbs.isolator.plots.plot_fig13()` (as `scripts/fig13_static_deflection.py`),"
+            " 6000 kg on 4 mounts, working range ±15 mm; rows by `design_isolator` at the "
+            "listed frequencies.")
+
+
+# -- Fig. 15
+def _fig15(ctx, out):
+    from ..mbs.analysis import Scenario, compare_with_pem
+
+    st = ctx.settings
+    scenario = Scenario(speed_kmh=350.0, spectrum="german-high", seed=st.fig15_seed,
+                        duration_s=st.fig15_duration_s)
+    comparison = compare_with_pem(ctx.vehicle, scenario, isolator="hslds")
+    out.figure(comparison.plot(), "fig15_exudyn_vs_pem.png",
+               "Car body acceleration PSD: Exudyn nonlinear (Welch) vs linear PEM, 350 km/h")
+    rows = []
+    for o, bands in comparison.ratios.items():
+        rows.append([o] + [f"{r:.3f}" for r in bands.values()])
+    bands = list(next(iter(comparison.ratios.values())).keys())
+    out.table(_md_table(["output"] + [f"Welch/PEM band RMS {b}" for b in bands], rows))
+    ctx.shared["welch_pem_band_ratio"] = {o: r.get("0.3-3 Hz") for o, r in
+                                          comparison.ratios.items()}
+    doc = comparison.to_json()
+    out.numbers.update(doc)
+    out.provenance.update({"seed": st.fig15_seed, "duration_s": st.fig15_duration_s,
+                           "isolator": "hslds", "dt_s": scenario.dt_s})
+    out.how(f"`rail_mbs.mbs.analysis.compare_with_pem` (the `rail-mbs compare` function): the "
+            f"Exudyn model with HSLDS isolators on a synthesised german-high track (seed "
+            f"{st.fig15_seed}, {st.fig15_duration_s:g} s at 1 ms, generalized-α), Welch PSD "
+            f"after the run-in (Hann, 20 s segments, 50 % overlap) against the PEM PSD of the "
+            f"linear model; band RMS ratios.")
+
+
+# -- Table 3
+def _table3(ctx, out):
+    from ..mbs.analysis import compare_modes, exudyn_modes
+    from ..linear.modal import modes_to_json
+
+    v = ctx.vehicle
+    kind = v.absorber.isolator if v.absorber else "linear"
+    for isolator in ("linear", "hslds"):
+        rows = compare_modes(v, isolator)
+        out.table(_md_table(
+            ["mode", "f_d linear (Hz)", "f_d Exudyn (Hz)", "Δf (%)", "ζ linear (%)",
+             "ζ Exudyn (%)", "Δζ (%)"],
+            [[r["name"], f"{r['linear_frequency_hz']:.4f}", f"{r['exudyn_frequency_hz']:.4f}",
+              f"{r['frequency_difference_percent']:+.3f}", f"{100 * r['linear_damping_ratio']:.3f}",
+              f"{100 * r['exudyn_damping_ratio']:.3f}", f"{r['damping_difference_percent']:+.3f}"]
+             for r in rows]), f"Linear model vs Exudyn model ({isolator} isolators, linearised "
+                              f"at the static equilibrium)")
+        out.numbers[f"comparison_{isolator}"] = rows
+    ctx.shared["modes_exudyn"] = modes_to_json(exudyn_modes(v, isolator=kind))["modes"]
+    ctx.shared["modes_exudyn_hslds"] = modes_to_json(exudyn_modes(v, isolator="hslds"))["modes"]
+    if "modes_linear" not in ctx.shared:
+        from ..studies.linear import linear_modes
+
+        ctx.shared["modes_linear"] = modes_to_json(linear_modes(v))["modes"]
+    out.how("`rail_mbs.mbs.analysis.compare_modes` (`rail-mbs modes --engine exudyn`): the "
+            "Exudyn model solved for its static equilibrium (gravity on, track input off), "
+            "`ComputeODE2Eigenvalues` (complex, damped) there; modes named from the linearised "
+            "matrices and paired with the linear model's by name.")
+
+
+# -- Fig. 16
+def _fig16(ctx, out):
+    from ..mbs.analysis import equipment_stiffness_study
+
+    st = ctx.settings
+    study = equipment_stiffness_study(exudyn_check=True,
+                                      check_duration_s=st.fig16_check_duration_s, seed=1)
+    doc = study.to_json()
+    k = study.optimum_stiffness_n_per_m
+    rows = [["optimum (minimum of the criterion)", f"{k / 1e3:.2f}",
+             _fmt(study.optimum_criterion)],
+            ["vehicle file (paper design)", f"{study.file_stiffness_n_per_m / 1e3:.2f}",
+             _fmt(study.file_criterion)],
+            ["without absorber", "–", _fmt(study.no_absorber_criterion)]]
+    out.table(_md_table(["design", "stiffness per mount (kN/m)",
+                         f"criterion: {doc.get('criterion_meaning', doc.get('criterion'))}"],
+                        rows))
+    check = study.exudyn_check or {}
+    if check and "error" not in check:
+        out.table(_md_table(["Exudyn check at the optimum", "value"],
+                            [[k2, _fmt(v2) if not isinstance(v2, dict) else
+                              ", ".join(f"{a} {_fmt(b)}" for a, b in v2.items())]
+                             for k2, v2 in check.items()]))
+    ctx.shared["equipment_optimum"] = k
+    out.numbers.update(doc)
+    out.provenance.update({"check_seed": 1, "check_duration_s": st.fig16_check_duration_s})
+    out.figure(study.plot(), "fig16_equipment_stiffness.png",
+               "Car body bounce PSD vs equipment suspension stiffness (4 mounts), and the optimum")
+    out.how("`rail_mbs.mbs.analysis.equipment_stiffness_study` (as the Fig. 16 script): PEM "
+            "sweep of the mount stiffness (4 mounts, 2 per support), optimum by a bounded scalar "
+            "search in log k, then HSLDS mounts designed for the optimum and checked in the "
+            f"Exudyn model ({st.fig16_check_duration_s:g} s, seed 1).")
+
+
+# -- beyond the paper
+def _amplitude(ctx, out):
+    from ..mbs.analysis import amplitude_study
+
+    st = ctx.settings
+    study = amplitude_study(st.amplitude_scales, duration_s=st.amplitude_duration_s, seed=1)
+    doc = study.to_json()
+    ratio = doc["ratio_hslds_over_linear"]["centre"]
+    band = next(iter(ratio))
+    rows = [[f"{s:g}", f"{r:.4f}", f"{1e3 * a:.2f}", _fmt(u, 3), "yes" if left else "no"]
+            for s, r, a, u, left in zip(doc["scales"], ratio[band], doc["isolator_amplitude_m"],
+                                        doc["working_range_used"], doc["left_loaded_branch"])]
+    out.table(_md_table(["irregularity scale", f"centre RMS HSLDS/linear ({band})",
+                         "isolator amplitude (mm)", "share of working range",
+                         "mount left its loaded branch (force law out of range)"], rows))
+    out.numbers.update(doc)
+    out.provenance.update({"seed": 1, "duration_s": st.amplitude_duration_s})
+    out.figure(study.plot(), "amplitude_study.png",
+               "HSLDS vs linear isolators at several irregularity amplitudes")
+    out.how("`rail_mbs.mbs.analysis.amplitude_study`: the same track (seed 1) scaled ×"
+            f"{', '.join(f'{s:g}' for s in st.amplitude_scales)}, HSLDS and linear isolators of "
+            "the same tangent stiffness; where the ratio leaves 1 the nonlinearity acts. "
+            "Where a mount passes below its installed state (u < 0) its disc stack would rest "
+            "on the preload stop and the rubber go into tension, which the smooth force law "
+            "does not model: read those rows as the law extrapolated, not as the hardware.")
+
+
+def _sweep16(ctx, out):
+    from ..sweep.studies import equipment_stiffness_study
+
+    st = ctx.settings
+    study = equipment_stiffness_study("exudyn-pem", stiffness_per_mount=st.sweep16_per_mount,
+                                      duration_s=st.sweep16_duration_s, seed=1,
+                                      **ctx.sweep_options())
+    out.figure(study.plot(), "fig16_sweep_exudyn.png",
+               "Equipment stiffness on the nonlinear model (sweep of Exudyn runs)")
+    out.table(study.table_markdown())
+    out.numbers.update(study.to_json())
+    r = study.result
+    out.provenance.update({"seed": 1, "duration_s": st.sweep16_duration_s,
+                           "cases": len(r.cases), "executor": r.executor})
+    out.how(f"`rail_mbs.sweep.studies.equipment_stiffness_study('exudyn-pem')`: {len(r.cases)} Exudyn "
+            f"runs ({st.sweep16_duration_s:g} s, seed 1, linear isolators) through the sweep "
+            f"machinery on {r.executor or 'cached results'}; optimum by a parabola in log k "
+            f"through the grid minimum. One seed: the Welch estimate scatters by a few per cent "
+            f"(see the Monte Carlo item), so the optimum is indicative.")
+
+
+def _optimise(ctx, out):
+    from ..sweep.studies import optimise_absorber
+
+    st = ctx.settings
+    opt = optimise_absorber(speeds_kmh=st.optimise_speeds_kmh,
+                            max_evaluations=st.optimise_evaluations)
+    out.figure(opt.plot(), "absorber_optimisation.png",
+               "Sperling index vs speed: optimised absorber beside the paper's design")
+    out.table(opt.table_markdown())
+    out.numbers.update(opt.to_json())
+    out.how(f"`rail_mbs.sweep.studies.optimise_absorber`: bounded Nelder–Mead (scipy.optimize) in "
+            f"log k_e, log c_e, log l_e minimising the largest Sperling index (RMS route, PEM) "
+            f"over the three car-body points and {len(opt.speeds_kmh)} speeds in "
+            f"{opt.speeds_kmh[0]:g}–{opt.speeds_kmh[-1]:g} km/h; {opt.nfev} evaluations "
+            f"from the vehicle file's design and from the fixed-point re-tune ({opt.message}). "
+            f"Bounds: " + ", ".join(f"{n} {a:.4g}–{b:.4g}" for n, (a, b) in opt.bounds.items())
+            + ".")
+
+
+def _monte_carlo(ctx, out):
+    from ..sweep.studies import monte_carlo_study
+
+    st = ctx.settings
+    study = monte_carlo_study(seeds=st.monte_carlo_seeds, duration_s=st.monte_carlo_duration_s,
+                              **ctx.sweep_options())
+    out.figure(study.plot(), "monte_carlo_exudyn.png",
+               "Welch PSD over track seeds (mean, ±σ, min–max) against PEM")
+    out.table(study.table_markdown())
+    doc = study.to_json()
+    out.numbers.update(doc)
+    ctx.shared["welch_pem_band_ratio_monte_carlo"] = {
+        o: s["mean"] for o, s in doc["band_ratio_summary"].items()}
+    r = study.result
+    out.provenance.update({"seeds": list(st.monte_carlo_seeds),
+                           "duration_s": st.monte_carlo_duration_s, "executor": r.executor})
+    out.how(f"`rail_mbs.sweep.studies.monte_carlo_study`: {len(r.cases)} Exudyn runs (HSLDS, 350 km/h,"
+            f" seeds {st.monte_carlo_seeds[0]}–{st.monte_carlo_seeds[-1]}, "
+            f"{st.monte_carlo_duration_s:g} s) through the sweep machinery (engine "
+            f"`exudyn-pem`: `compare_with_pem` per case), on {r.executor or 'cached results'}.")
+
+
+ITEMS = (
+    Item("fig02", "Fig. 2 — absorber amplification and fixed points", "Fig. 2",
+         "acceleration amplification of the main system vs λ for ζ = 0, ∞ and the optimum, "
+         "μ = 0.1, with P and Q marked", _fig02),
+    Item("table2", "Table 2/3 (linear) — modes of the linear model", "Table 2/3 (linear)",
+         "modal frequencies and damping ratios without (and with) absorber", _table2),
+    Item("fig04", "Fig. 4 — track spectrum", "Fig. 4",
+         "the track spectrum (spatial and at 350 km/h)", _fig04),
+    Item("fig05", "Fig. 5 — car body bounce and pitch PSD", "Fig. 5",
+         "car body bounce and pitch acceleration PSD at 350 km/h, with/without absorber", _fig05),
+    Item("fig06", "Fig. 6 — PSD above the bogies", "Fig. 6",
+         "acceleration PSD above the leading and trailing bogie at 350 km/h, with/without "
+         "absorber", _fig06),
+    Item("fig07", "Fig. 7 — Sperling index vs speed", "Fig. 7",
+         "Sperling index at centre, above leading bogie, above trailing bogie vs speed "
+         "(200–400 km/h), with/without absorber", _fig07),
+    Item("fig08", "Fig. 8 — mass and inertia ratio", "Fig. 8",
+         "bounce PSD for several mass ratios μ_m; pitch PSD for several inertia ratios μ_J "
+         "(each absorber re-tuned)", _fig08),
+    Item("fig09", "Fig. 9 — disc spring curves", "Fig. 9",
+         "disc spring force–deflection curves for several α", _fig09),
+    Item("fig12", "Fig. 12 — HSLDS isolator stiffness", "Fig. 12",
+         "HSLDS isolator stiffness–displacement curve with k_a,opt", _fig12),
+    Item("fig13", "Fig. 13 — static deflection", "Fig. 13",
+         "static deflection: HSLDS vs linear isolator over the suspension frequency", _fig13),
+    Item("fig15", "Fig. 15 — Exudyn (Welch) vs PEM", "Fig. 15",
+         "car body centre acceleration PSD: Exudyn nonlinear (Welch) vs linear PEM, 350 km/h",
+         _fig15),
+    Item("table3", "Table 3 — linear model vs Exudyn model", "Table 3",
+         "modal frequencies/damping: linear model vs Exudyn model", _table3),
+    Item("fig16", "Fig. 16 — equipment suspension stiffness", "Fig. 16",
+         "car body bounce PSD vs equipment suspension stiffness (4 mounts), and the optimum",
+         _fig16),
+    Item("amplitude", "Beyond: amplitude study (HSLDS nonlinearity)", None,
+         "where the HSLDS isolators leave their working range as the irregularity grows",
+         _amplitude),
+    Item("sweep16", "Beyond: Fig. 16 on the nonlinear model (sweep)", None,
+         "the equipment-stiffness study with every point an Exudyn run", _sweep16),
+    Item("optimisation", "Beyond: absorber optimisation", None,
+         "k_e, c_e and l_e minimising the worst Sperling index over 200–400 km/h, beside the "
+         "paper's fixed-point design", _optimise),
+    Item("monte_carlo", "Beyond: Monte Carlo over track seeds", None,
+         "mean and spread of the Exudyn Welch PSD against PEM over track seeds", _monte_carlo),
+)
+
+
+# ------------------------------------------------------------------------------ provenance
+def _versions() -> dict:
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for name in ("rail-mbs", "numpy", "scipy", "matplotlib", "exudyn", "distributed"):
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def _git() -> dict:
+    root = Path(__file__).resolve().parent.parent
+    try:
+        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"],
+                                capture_output=True, text=True, timeout=10)
+        if commit.returncode != 0:
+            return {"commit": None}
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
+                                "--untracked-files=no"], capture_output=True, text=True,
+                               timeout=10)
+        return {"commit": commit.stdout.strip(), "modified_files": bool(dirty.stdout.strip())}
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None}
+
+
+# ------------------------------------------------------------------------------ the report
+@dataclass
+class Report:
+    out_dir: Path
+    settings: Settings
+    outcomes: list
+    provenance: dict
+    wall_time_s: float = 0.0
+    interrupted: bool = False
+    _shared: dict = field(default_factory=dict, repr=False)  # the items' key numbers
+
+    @property
+    def status(self) -> int:
+        """0 when every item ran, 1 otherwise."""
+        return 0 if all(o.status == "ok" for o in self.outcomes) else 1
+
+    def results(self) -> dict:
+        shared = self._shared
+        modes = {"linear": shared.get("modes_linear"), "exudyn": shared.get("modes_exudyn"),
+                 "exudyn_hslds": shared.get("modes_exudyn_hslds"),
+                 "vehicle": "crh-trailer (with absorber; Exudyn isolators as in the vehicle file, "
+                            "and HSLDS)"}
+        return {
+            "modes": modes,
+            "sperling": shared.get("sperling"),
+            "welch_pem_band_ratio": shared.get("welch_pem_band_ratio"),
+            "welch_pem_band_ratio_monte_carlo": shared.get("welch_pem_band_ratio_monte_carlo"),
+            "equipment_optimum_stiffness_per_mount_n_per_m": shared.get("equipment_optimum"),
+            "items": {o.key: {"title": o.title, "spec_item": o.spec, "status": o.status,
+                              "error": o.error, "wall_time_s": o.wall_time_s,
+                              "figures": o.figures, "numbers": o.numbers,
+                              "provenance": o.provenance} for o in self.outcomes},
+            "provenance": self.provenance | {"wall_time_s": self.wall_time_s,
+                                             "settings": dataclasses.asdict(self.settings)},
+        }
+
+    def markdown(self) -> str:
+        return _render_markdown(self)
+
+    def html(self) -> str:
+        return _render_html(self)
+
+    def write(self) -> None:
+        from ..io import write_json, write_text
+
+        write_json(self.out_dir / "results.json", _clean(self.results()))
+        write_text(self.out_dir / "report.md", self.markdown())
+        write_text(self.out_dir / "report.html", self.html())
+
+
+def _clean(obj):
+    """NaN/inf -> None so results.json is strict JSON; numpy -> Python."""
+    try:
+        import numpy as np
+    except ImportError:  # pragma: no cover
+        np = None
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if np is not None and isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if np is not None and isinstance(obj, np.generic):
+        return _clean(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, (str, int, float, bool)) or obj is None:
+        return obj
+    return str(obj)  # a Path, ...
+
+
+def _status_cell(o: ItemOutcome) -> str:
+    return {"ok": "ok", "failed": "**FAILED**", "missing": "**missing**",
+            "interrupted": "interrupted", "not run": "not run"}.get(o.status, o.status)
+
+
+def _blocks(report: Report) -> list:
+    """The report as blocks (shared by the Markdown and the HTML rendering)."""
+    st, prov = report.settings, report.provenance
+    b = [("h1", "rail_mbs — reproduction report"),
+         ("text", f"Source study: *Low frequency vibration control of railway vehicles based on "
+                  f"a high static low dynamic stiffness dynamic vibration absorber* — linear "
+                  f"8-DOF model (PEM, Sperling) and a nonlinear Exudyn multibody model in "
+                  f"SIMPACK's role. Run: **{st.name}** "
+                  f"({'short records, fewer cases' if st.name == 'quick' else 'full records'}), "
+                  f"{report.wall_time_s:.1f} s wall time"
+                  f"{', **interrupted**' if report.interrupted else ''}."),
+         ("h2", "Summary"),
+         ("table", _md_table(["item", "SPEC §8", "status", "wall time (s)", "figures"],
+                             [[o.title, o.spec or "beyond the paper", _status_cell(o),
+                               f"{o.wall_time_s:.1f}", ", ".join(o.figures) or "–"]
+                              for o in report.outcomes]))]
+    results = report.results()
+    key_rows = []
+    eq = results["equipment_optimum_stiffness_per_mount_n_per_m"]
+    if eq:
+        key_rows.append(["equipment optimum stiffness per mount (Fig. 16)", f"{eq / 1e3:.2f} kN/m"])
+    ratio = results["welch_pem_band_ratio"]
+    if ratio:
+        key_rows.append(["Welch/PEM band RMS ratio 0.3–3 Hz (Fig. 15)",
+                         ", ".join(f"{o} {v:.3f}" if v is not None else f"{o} –"
+                                   for o, v in ratio.items())])
+    sp = results["sperling"]
+    if sp:
+        for p in ("centre", "leading", "trailing"):
+            key_rows.append([f"worst W_z {p}, 200–400 km/h, without → with absorber",
+                             f"{max(sp['without_absorber'][p]):.3f} → "
+                             f"{max(sp['with_absorber'][p]):.3f}"])
+    if key_rows:
+        b += [("h2", "Key numbers"), ("table", _md_table(["quantity", "value"], key_rows))]
+    b.append(("h2", "Items"))
+    for o in report.outcomes:
+        b.append(("h3", o.title))
+        b.append(("text", f"*{'SPEC §8 item ' + o.spec if o.spec else 'Beyond the paper'}:* "
+                          f"{o.shows}."))
+        line = f"**Status:** {_status_cell(o)} · {o.wall_time_s:.1f} s"
+        if o.error:
+            line += f" · `{o.error}`"
+        b.append(("text", line))
+        b += o.blocks
+        if o.provenance:
+            b.append(("text", "**Provenance:** " + "; ".join(
+                f"{k} = {json.dumps(_clean(v))}" for k, v in o.provenance.items())))
+    b += [("h2", "Provenance"),
+          ("table", _md_table(["", ""], [
+              ["command", f"`{prov.get('command', '')}`"],
+              ["started", prov.get("started", "")],
+              ["host", prov.get("host", "")],
+              ["platform", prov.get("platform", "")],
+              ["git commit", f"{prov.get('git', {}).get('commit') or 'none (not a git checkout)'}"
+                             + (" (with uncommitted changes)"
+                                if prov.get("git", {}).get("modified_files") else "")],
+              *[[name, v or "not installed"] for name, v in prov.get("versions", {}).items()],
+              ["settings", f"`{json.dumps(dataclasses.asdict(st))}`"],
+              ["wall time", f"{report.wall_time_s:.1f} s"]])),
+          ("text", "Seeds: every synthesised track is seeded (numpy `default_rng(seed)`); the "
+                   "seeds are listed per item. Same seeds, same code → bit-identical runs. "
+                   "Machine-readable numbers: `results.json`.")]
+    return b
+
+
+def _render_markdown(report: Report) -> str:
+    out = []
+    for block in _blocks(report):
+        kind = block[0]
+        if kind == "h1":
+            out.append(f"# {block[1]}")
+        elif kind == "h2":
+            out.append(f"## {block[1]}")
+        elif kind == "h3":
+            out.append(f"### {block[1]}")
+        elif kind == "figure":
+            out.append(f"![{block[2]}]({block[1]})" + (f"\n\n*{block[2]}*" if block[2] else ""))
+        else:
+            out.append(block[1])
+    return "\n\n".join(out) + "\n"
+
+
+_INLINE = [(re.compile(r"`([^`]+)`"), r"<code>\1</code>"),
+           (re.compile(r"\*\*([^*]+)\*\*"), r"<strong>\1</strong>"),
+           (re.compile(r"(?<![*\w])\*([^*]+)\*(?![*\w])"), r"<em>\1</em>")]
+
+
+def _inline(text: str) -> str:
+    text = html.escape(text, quote=False)
+    for pattern, repl in _INLINE:
+        text = pattern.sub(repl, text)
+    return text
+
+
+def _table_html(markdown: str) -> str:
+    rows = [r.strip() for r in markdown.strip().splitlines() if r.strip()]
+    cells = [[c.strip() for c in r.strip("|").split("|")] for r in rows]
+    head, body = cells[0], cells[2:]
+    out = ["<table><thead><tr>" + "".join(f"<th>{_inline(c)}</th>" for c in head)
+           + "</tr></thead><tbody>"]
+    out += ["<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in body]
+    out.append("</tbody></table>")
+    return "\n".join(out)
+
+
+def _text_html(text: str) -> str:
+    if text.startswith("```"):
+        inner = text.strip("`").split("\n", 1)[-1]  # without the fences and the info line
+        return f"<pre>{html.escape(inner.rstrip())}</pre>"
+    return f"<p>{_inline(text)}</p>"
+
+
+_CSS = """body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:1100px;
+margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
+table{border-collapse:collapse;margin:0.6em 0;font-size:0.9em}
+th,td{border:1px solid #ccc;padding:3px 7px;text-align:left}th{background:#f0f0f0}
+img{max-width:100%;border:1px solid #ddd}figure{margin:1em 0}figcaption{font-size:0.9em;color:#555}
+code{background:#f4f4f4;padding:0 3px}pre{background:#f6f6f6;padding:8px;overflow-x:auto}
+h3{border-top:1px solid #ddd;padding-top:0.8em;margin-top:1.6em}"""
+
+
+def _render_html(report: Report) -> str:
+    parts = ["<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\">",
+             "<title>rail_mbs reproduction report</title>", f"<style>{_CSS}</style>",
+             "</head><body>"]
+    for block in _blocks(report):
+        kind = block[0]
+        if kind in ("h1", "h2", "h3"):
+            parts.append(f"<{kind}>{_inline(block[1])}</{kind}>")
+        elif kind == "table":
+            parts.append(_table_html(block[1]))
+        elif kind == "figure":
+            path = report.out_dir / block[1]
+            try:
+                data = base64.b64encode(path.read_bytes()).decode("ascii")
+            except OSError:
+                parts.append(f"<p><em>figure {html.escape(block[1])} missing</em></p>")
+                continue
+            parts.append(f"<figure><img alt=\"{html.escape(block[2] or block[1])}\" "
+                         f"src=\"data:image/png;base64,{data}\"><figcaption>"
+                         f"{_inline(block[2])} ({html.escape(block[1])})</figcaption></figure>")
+        else:
+            parts.append(_text_html(block[1]))
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
+
+
+# ------------------------------------------------------------------------------ run
+def _missing_module(exc: BaseException) -> str | None:
+    """A rail_mbs module (or a name in it) that is not there yet: report it as missing."""
+    if isinstance(exc, ModuleNotFoundError) and (exc.name or "").startswith("rail_mbs"):
+        return f"module {exc.name} is not available"
+    if isinstance(exc, ImportError) and not isinstance(exc, ModuleNotFoundError) \
+            and (getattr(exc, "name", "") or "").startswith("rail_mbs"):
+        return f"{exc}"
+    return None
+
+
+def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None = None,
+              dask_address: str | None = None, resume: bool = False, only=None,
+              progress: bool = True, stream=None, command: str = "") -> Report:
+    """Run every item of :data:`ITEMS` (or those named in ``only``) into ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : output folder (created).
+    quick : short records and fewer cases (:data:`QUICK`) instead of :data:`FULL`.
+    workers, dask_address : where the sweep-based items run (see
+        :func:`rail_mbs.sweep.run.open_executor`); one pool serves them all.
+    resume : reuse finished sweep cases under ``out_dir/sweeps`` (an interrupted run); default
+        recomputes everything.
+    only : item keys to run (default all).
+    progress : a line per item on ``stream`` (default stderr) and progress bars on a terminal.
+
+    Returns
+    -------
+    Report (already written). ``report.status`` is 1 if an item failed or is missing.
+    Ctrl-C: the report of what finished is written, then KeyboardInterrupt propagates.
+    """
+    stream = sys.stderr if stream is None else stream
+    settings = QUICK if quick else FULL
+    out_dir = Path(out_dir)
+    items = list(ITEMS)
+    if only:
+        known = {i.key for i in ITEMS}
+        wanted = [k.strip() for k in (only.split(",") if isinstance(only, str) else only)]
+        bad = [k for k in wanted if k not in known]
+        if bad:
+            from ..errors import InputError, closest
+
+            raise InputError(f"unknown report item '{bad[0]}'{closest(bad[0], known)}; items: "
+                             f"{', '.join(i.key for i in ITEMS)}")
+        items = [i for i in ITEMS if i.key in wanted]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    provenance = {"command": command or "rail_mbs.report.build.reproduce()",
+                  "started": time.strftime("%Y-%m-%d %H:%M:%S %z"),
+                  "host": socket.gethostname(),
+                  "platform": f"{platform.system()} {platform.release()} {platform.machine()}, "
+                              f"{os.cpu_count()} CPUs",
+                  "versions": _versions(), "git": _git(),
+                  "executor": {"workers": workers, "dask": dask_address}}
+    ctx = _Context(out_dir, settings, workers, dask_address, resume, progress)
+    report = Report(out_dir, settings, [ItemOutcome(i.key, i.title, i.spec, i.shows)
+                                        for i in items], provenance, _shared=ctx.shared)
+    start = time.perf_counter()
+    (out_dir / "logs").mkdir(exist_ok=True)
+    try:
+        for n, (item, outcome) in enumerate(zip(items, report.outcomes), 1):
+            if progress:
+                stream.write(f"[{n:2d}/{len(items)}] {item.title} ...\n")
+                stream.flush()
+            out = _Out(ctx)
+            t0 = time.perf_counter()
+            try:
+                item.run(ctx, out)
+                outcome.status = "ok"
+            except KeyboardInterrupt:
+                outcome.status = "interrupted"
+                raise
+            except Exception as exc:  # noqa: BLE001 - one item must not end the report
+                missing = _missing_module(exc)
+                outcome.status = "missing" if missing else "failed"
+                outcome.error = missing or f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+                from ..io import write_text
+
+                write_text(out_dir / "logs" / f"{item.key}.txt", traceback.format_exc())
+            finally:
+                outcome.wall_time_s = time.perf_counter() - t0
+                outcome.figures, outcome.blocks = out.figures, out.blocks
+                outcome.numbers, outcome.provenance = out.numbers, out.provenance
+                report.wall_time_s = time.perf_counter() - start
+                if progress:
+                    tail = f": {outcome.error}" if outcome.error else ""
+                    stream.write(f"        {outcome.status} ({outcome.wall_time_s:.1f} s){tail}\n")
+                    stream.flush()
+                report.write()
+    except KeyboardInterrupt:
+        report.interrupted = True
+        report.wall_time_s = time.perf_counter() - start
+        report.write()
+        raise
+    finally:
+        ctx.close()
+    report.wall_time_s = time.perf_counter() - start
+    report.write()
+    return report

@@ -1,0 +1,1048 @@
+"""Parameter sweeps: a grid (or a list) of cases run on a process pool or a Dask cluster.
+
+A sweep file (TOML) names the engine, the base vehicle and scenario, the cases and the metrics::
+
+    engine = "linear"                 # or "exudyn", "exudyn-pem"
+    model = "crh-trailer"             # name in models/ or a path
+    metrics = ["sperling.centre", "sperling.leading", "sperling.trailing"]
+    [base]                            # same keys as the simulate/scenario options
+    spectrum = "german-high"
+    absorber = true
+    [grid]                            # Cartesian product of all lists
+    speed_kmh = [200, 300, 400]
+    absorber.stiffness_per_side = [4e4, 5e4]   # any vehicle parameter by its dotted key
+
+``[[cases]]`` (a list of tables) gives explicit cases instead of, or as well as, a grid; with
+both, every explicit case is combined with every grid point (cases outer, grid inner). Case
+order: cases in file order, then the grid with its last key varying fastest.
+
+Engines (:data:`ENGINES`): ``linear`` — :func:`rail_mbs.studies.linear.evaluate_case` (PEM and
+ride indices of the linear model); ``exudyn`` — :func:`rail_mbs.mbs.analysis.evaluate_case` (a
+nonlinear time-domain run); ``exudyn-pem`` — :func:`evaluate_pem_comparison_case` (a run
+against the PEM PSD, with the Welch PSD kept in the case record).
+
+Keys (``[base]``, ``[grid]``, ``[[cases]]``): the case keys the engine takes
+(:func:`engine_keys`; all are described in :data:`SCENARIO_KEYS`) and any vehicle parameter
+``section.key`` of :data:`rail_mbs.vehicle.definition.SCHEMA`. Keys that do not act on an engine (``seed``,
+``duration``, ``dt`` for the frequency-domain linear engine) are accepted, hashed and shown, and
+not passed on; keys an engine cannot honour are errors. Metric names are checked against the
+engine's ``METRICS`` before anything runs. Values are checked when the case runs (a bad value
+fails that case, not the sweep).
+
+Execution (:func:`run_sweep`): every case goes through one :class:`concurrent.futures.Executor`
+— a local :class:`~concurrent.futures.ProcessPoolExecutor` (spawned workers), an in-process
+executor for one worker, or ``dask.distributed.Client(address).get_executor()``. The submitted
+function is :func:`run_case` ``(engine, params) -> dict``: plain parameters in, plain floats
+out; each worker rebuilds its vehicle and model (nothing Exudyn is pickled).
+
+Nothing is lost: each result is written atomically, as it arrives, to
+``DIR/cases/<key>.json`` with ``key`` a hash of the canonical JSON of the engine, the model
+file's content and the case parameters; a re-run skips finished cases (failed ones are retried
+unless ``retry_failed=False``); a failing case is recorded as ``failed: <Type: message>`` and the
+others go on; Ctrl-C stops the workers, keeps every finished case and writes ``results.csv``
+from the cases finished so far (:class:`SweepInterrupted`).
+
+``DIR/results.csv``: one row per case in case order; a column per varied key (grid keys, then
+keys of the explicit cases), a column per metric named as in ``metrics``, then ``status``.
+Formatting is deterministic (parameters as written, metrics ``%.10g``), so one worker, a pool
+and a Dask cluster give byte-identical files. 1-D and 2-D sweeps also get ``DIR/sweep.png``.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import csv
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import socket
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..data import load_toml
+from ..errors import InputError, RunError, closest
+
+__all__ = [
+    "ENGINES",
+    "SCENARIO_KEYS",
+    "PEM_METRICS",
+    "WELCH_KEEP_MAX_HZ",
+    "ExecutorInfo",
+    "engine_keys",
+    "evaluate_pem_comparison_case",
+    "Sweep",
+    "Case",
+    "SweepResult",
+    "SweepInterrupted",
+    "CaseFailed",
+    "SerialExecutor",
+    "load_sweep",
+    "sweep_from_dict",
+    "engine_metrics",
+    "run_case",
+    "run_sweep",
+    "open_executor",
+    "case_key",
+    "plot_sweep",
+]
+
+#: Engines: the case function of each is ``evaluate_case`` of its module (``METRICS``: the
+#: metric names it returns once flattened; ``CASE_KEYS``: the keys it takes).
+#: ``exudyn-pem`` is the Exudyn run compared with the PEM PSD
+#: (:func:`rail_mbs.mbs.analysis.compare_with_pem`): Welch/PEM band-RMS ratios and the Welch PSD
+#: itself kept in the case record (the Monte Carlo study uses it).
+ENGINES = ("linear", "exudyn", "exudyn-pem")
+_ENGINE_MODULES = {"linear": "rail_mbs.studies.linear", "exudyn": "rail_mbs.mbs.analysis"}
+
+#: Known case keys (besides the vehicle's dotted keys) and what they mean; which an engine
+#: takes is its own business (see :func:`engine_keys`).
+SCENARIO_KEYS = {
+    "spectrum": "track irregularity spectrum (name in irregularity/ or a TOML path)",
+    "absorber": "true: vehicle with its absorber; false: the 6-DOF vehicle without it",
+    "speed_kmh": "vehicle speed, km/h",
+    "seed": "random seed of the synthesised track (time-domain engines)",
+    "isolator": "absorber isolators of the Exudyn model: 'linear' or 'hslds'",
+    "duration": "simulated time, s (time-domain engines)",
+    "dt": "integration step, s (time-domain engines)",
+    "scale": "irregularity amplitude scale factor (time-domain engines)",
+    "window_s": "window of the frequency-line Sperling index, s",
+    "mass_ratio": "absorber mass ratio m_e/m_b; the absorber is re-sized and re-tuned",
+    "inertia_ratio": "absorber inertia ratio J_e/J_b; the pitch support is re-tuned",
+    "user_function": "HSLDS force law in Exudyn: 'symbolic' (compiled) or 'python'",
+}
+
+# Per engine: keys accepted but without effect there (hashed and shown, not passed on).
+_IGNORED = {"linear": ("seed", "duration", "dt"), "exudyn": (), "exudyn-pem": ()}
+_TOP_KEYS = ("engine", "model", "metrics", "base", "grid", "cases", "meta")
+_CSV_FLOAT = "%.10g"
+
+
+class CaseFailed(RuntimeError):
+    """A case raised; carries the one-line ``Type: message`` (always picklable)."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep; ``.result`` holds what finished (already on disk)."""
+
+    def __init__(self, result: "SweepResult"):
+        super().__init__("sweep interrupted")
+        self.result = result
+
+
+# ------------------------------------------------------------------------------ definition
+@dataclass(frozen=True)
+class Case:
+    """One case: its position, its full parameters (base, case and grid values merged; the
+    model is not among them) and its values of the varied keys (the CSV columns)."""
+
+    index: int
+    params: dict
+    columns: dict
+    key: str
+
+
+@dataclass
+class Sweep:
+    """A validated sweep definition. Build with :func:`load_sweep` or :func:`sweep_from_dict`."""
+
+    engine: str
+    model: str
+    metrics: tuple
+    base: dict = field(default_factory=dict)
+    grid: dict = field(default_factory=dict)
+    cases: list = field(default_factory=list)
+    origin: str = "<dict>"
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def columns(self) -> list:
+        """The varied keys: grid keys (file order), then keys of the explicit cases."""
+        cols = list(self.grid)
+        for case in self.cases:
+            cols += [k for k in case if k not in cols]
+        return cols
+
+    def expand(self) -> list:
+        """The cases in order (see the module docstring)."""
+        model_digest = _model_digest(self.model)
+        grid_keys = list(self.grid)
+        points = [dict(zip(grid_keys, values))
+                  for values in itertools.product(*(self.grid[k] for k in grid_keys))]
+        explicit = self.cases or [{}]
+        out, seen = [], {}
+        columns = self.columns
+        for case in explicit:
+            for point in points:
+                params = {**self.base, **case, **point}
+                key = case_key(self.engine, model_digest, params)
+                if key in seen:
+                    raise InputError(f"{self.origin}: case {len(out) + 1} repeats case "
+                                     f"{seen[key] + 1} ({_describe(params)})")
+                seen[key] = len(out)
+                cols = {c: params.get(c) for c in columns}
+                out.append(Case(len(out), params, cols, key))
+        return out
+
+    def shape(self) -> list:
+        """``[(name, values), ...]`` of the dimensions with more than one value (a
+        ``"case"`` dimension for several explicit cases), for plotting."""
+        dims = []
+        if len(self.cases) > 1:
+            dims.append(("case", [_describe(c) for c in self.cases]))
+        dims += [(k, list(v)) for k, v in self.grid.items() if len(v) > 1]
+        return dims
+
+
+def load_sweep(path) -> Sweep:
+    """Parse and validate a sweep file (TOML); every problem is reported, naming file and key."""
+    path = Path(path)
+    data = load_toml(path, InputError)
+    return sweep_from_dict(data, origin=str(path), base_dir=path.parent)
+
+
+def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
+    """Validate a sweep mapping (the parsed TOML). Raises :class:`InputError` listing every
+    problem; a model path is resolved relative to ``base_dir`` (the sweep file's folder)."""
+    errors: list[str] = []
+    if not isinstance(data, dict):
+        raise InputError(f"{origin}: a sweep file must be a TOML table")
+    for key in data:
+        if key not in _TOP_KEYS:
+            errors.append(f"{origin}: unknown key '{key}'{closest(key, _TOP_KEYS)}; "
+                          f"top-level keys: {', '.join(_TOP_KEYS)}")
+    engine = data.get("engine", "linear")
+    if engine not in ENGINES:
+        errors.append(f"{origin}: engine = {engine!r}: must be one of {', '.join(ENGINES)}"
+                      f"{closest(str(engine), ENGINES)}")
+        engine = None
+    model = data.get("model", "crh-trailer")
+    if not isinstance(model, str):
+        errors.append(f"{origin}: model = {model!r}: must be a model name or a path (string)")
+        model = "crh-trailer"
+    else:
+        model = _resolve_model(model, base_dir, origin, errors)
+    metrics = data.get("metrics")
+    if metrics is None:
+        errors.append(f"{origin}: metrics is missing (a list of metric names such as "
+                      f"'sperling.centre')")
+        metrics = []
+    elif not isinstance(metrics, list) or not metrics or \
+            not all(isinstance(m, str) for m in metrics):
+        errors.append(f"{origin}: metrics must be a non-empty list of strings")
+        metrics = []
+    elif len(set(metrics)) != len(metrics):
+        errors.append(f"{origin}: metrics lists a name twice")
+    if engine is not None and metrics:
+        errors += _check_metrics(engine, metrics, origin)
+
+    base = _table(data, "base", origin, errors)
+    grid = _table(data, "grid", origin, errors)
+    cases = data.get("cases", [])
+    if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases):
+        errors.append(f"{origin}: cases must be an array of tables ([[cases]])")
+        cases = []
+    base, grid = _flatten_dotted(base), _flatten_dotted(grid)
+    cases = [_flatten_dotted(c) for c in cases]
+    allowed = _allowed_keys(engine)
+    for key, value in base.items():
+        errors += _check_key(f"{origin}: [base] {key}", key, allowed, engine)
+        errors += _check_scalar(f"{origin}: [base] {key}", value)
+    for key, values in grid.items():
+        where = f"{origin}: [grid] {key}"
+        errors += _check_key(where, key, allowed, engine)
+        if not isinstance(values, list) or not values:
+            errors.append(f"{where}: must be a non-empty list of values")
+            continue
+        for i, value in enumerate(values):
+            errors += _check_scalar(f"{where}[{i}]", value)
+        if len({_canonical(v) for v in values}) != len(values):
+            errors.append(f"{where}: lists a value twice")
+    for i, case in enumerate(cases):
+        for key, value in case.items():
+            where = f"{origin}: cases[{i}] {key}"
+            errors += _check_key(where, key, allowed, engine)
+            errors += _check_scalar(where, value)
+            if key in grid:
+                errors.append(f"{where}: also a [grid] key (give it in one place)")
+    if not grid and not cases:
+        errors.append(f"{origin}: no cases: give a [grid] (lists of values) and/or [[cases]]")
+    meta = _table(data, "meta", origin, errors)
+    if errors:
+        raise InputError(errors[0] if len(errors) == 1 else
+                         f"{len(errors)} problems: " + "; ".join(errors))
+    return Sweep(engine, model, tuple(metrics), base, grid, cases, origin, meta)
+
+
+def _resolve_model(model: str, base_dir, origin: str, errors: list) -> str:
+    """A shipped model name stays a name; a path becomes absolute (relative to the file)."""
+    from ..vehicle.definition import resolve_model_path
+
+    text = model
+    candidate = Path(model).expanduser()
+    looks_like_path = candidate.suffix == ".toml" or "/" in model
+    if looks_like_path and not candidate.is_absolute() and base_dir is not None:
+        if (Path(base_dir) / candidate).is_file() or not candidate.is_file():
+            candidate = Path(base_dir) / candidate
+        text = str(candidate.resolve())
+    elif looks_like_path:
+        text = str(candidate.resolve())
+    try:
+        resolve_model_path(text)
+    except InputError as exc:
+        errors.append(f"{origin}: model = {model!r}: {exc}")
+    return text
+
+
+def _table(data, name, origin, errors) -> dict:
+    value = data.get(name, {})
+    if not isinstance(value, dict):
+        errors.append(f"{origin}: [{name}] must be a table")
+        return {}
+    return value
+
+
+def _flatten_dotted(table: dict, prefix: str = "") -> dict:
+    """TOML parses ``absorber.stiffness_per_side = 1`` as a nested table: flatten to dots."""
+    out = {}
+    for key, value in table.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flatten_dotted(value, name + "."))
+        else:
+            out[name] = value
+    return out
+
+
+def _vehicle_keys() -> list:
+    from ..vehicle.definition import SCHEMA
+
+    return [f"{s}.{k}" for s, keys in SCHEMA.items() if s != "meta" for k in keys]
+
+
+def engine_keys(engine: str) -> tuple:
+    """The case keys an engine takes (its module's ``CASE_KEYS``), without ``model``; ``()``
+    when the engine's module is not available."""
+    module = _engine_module(engine, required=False)
+    if module is None:
+        return ()
+    keys = module.CASE_KEYS
+    return tuple(sorted(set(keys) - {"model"}))
+
+
+def _allowed_keys(engine) -> dict:
+    """key -> None (accepted) or a reason it is refused for this engine."""
+    # no engine, or its module missing (run_case will say so): every scenario key
+    taken = set(engine_keys(engine) if engine else ()) or set(SCENARIO_KEYS)
+    taken |= set(_IGNORED.get(engine, ()))
+    allowed = {k: None for k in taken}
+    allowed.update({k: None for k in _vehicle_keys()})
+    for key in SCENARIO_KEYS:
+        if key not in allowed:
+            users = [e for e in ENGINES if e != engine and key in engine_keys(e)]
+            allowed[key] = (f"it is a key of the {' and '.join(users) or 'other'} engine"
+                            f"{'s' if len(users) > 1 else ''}" + (
+                                "; the frequency-domain linear model has no isolator "
+                                "nonlinearity and scales exactly with amplitude"
+                                if engine == "linear" and key in ("isolator", "scale") else ""))
+    return allowed
+
+
+def _check_key(where: str, key: str, allowed: dict, engine) -> list:
+    if key == "model":
+        return [f"{where}: the model is set once, at the top of the file (model = ...)"]
+    if key not in allowed:
+        taken = sorted(k for k, refused in allowed.items() if not refused and "." not in k)
+        return [f"{where}: unknown key{closest(key, allowed)}; case keys of engine "
+                f"'{engine}': {', '.join(taken)}, or a vehicle parameter section.key"]
+    if allowed[key]:
+        return [f"{where}: not available with engine '{engine}': {allowed[key]}"]
+    return []
+
+
+def _check_scalar(where: str, value) -> list:
+    if isinstance(value, (int, str)):  # bool is an int
+        return []
+    if isinstance(value, float):
+        return [] if math.isfinite(value) else [f"{where} = {value!r}: must be finite"]
+    return [f"{where} = {value!r}: must be a number, a boolean or a string"]
+
+
+def engine_metrics(engine: str) -> tuple:
+    """The metric names (dotted) an engine returns; ``()`` when its module is not available."""
+    module = _engine_module(engine, required=False)
+    return tuple(getattr(module, "METRICS", ())) if module is not None else ()
+
+
+def _check_metrics(engine: str, metrics, origin: str) -> list:
+    available = engine_metrics(engine)
+    if not available:
+        return []  # checked against the first result instead
+    errors = []
+    for i, name in enumerate(metrics):
+        if name not in available:
+            errors.append(f"{origin}: metrics[{i}] = '{name}': unknown metric for engine "
+                          f"'{engine}'{closest(name, available)}; available: "
+                          f"{', '.join(available)}")
+    return errors
+
+
+# ------------------------------------------------------------------------------ hashing
+def _canonical(obj) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def _model_digest(model: str) -> str:
+    from ..vehicle.definition import resolve_model_path
+
+    return hashlib.sha256(resolve_model_path(model).read_bytes()).hexdigest()
+
+
+def case_key(engine: str, model_digest: str, params: dict) -> str:
+    """Hash naming a case's result file: the engine, the model file's content (sha256), the
+    parameters and the rail_mbs version, as canonical JSON (sorted keys). Different files with
+    the same content share results; an edited model file does not reuse stale ones. A code
+    change within one version is not seen: run with ``fresh=True`` (``--fresh``) then."""
+    from .. import __version__
+
+    text = _canonical({"engine": engine, "model_sha256": model_digest, "params": params,
+                       "rail_mbs": __version__})
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def _describe(params: dict) -> str:
+    return ", ".join(f"{k}={_format_value(v)}" for k, v in params.items())
+
+
+# ------------------------------------------------------------------------------ the case function
+def _engine_module(engine: str, required: bool = True):
+    """The module-like object of an engine (``evaluate_case``, ``METRICS``, ``CASE_KEYS``)."""
+    import importlib
+
+    if engine == "exudyn-pem":
+        return _PemComparisonEngine
+    name = _ENGINE_MODULES.get(engine)
+    try:
+        module = importlib.import_module(name)
+    except ImportError as exc:
+        if required:
+            raise RunError(f"engine '{engine}': cannot import {name}: {_one_line(exc)}") from None
+        module = None
+    if module is not None and hasattr(module, "evaluate_case"):
+        return module
+    if required:
+        raise RunError(f"engine '{engine}': {name}.evaluate_case is not available")
+    return None
+
+
+def run_case(engine: str, params: dict) -> dict:
+    """Run one case: ``params`` = the model (``"model"``) and the case parameters.
+
+    Returns the flattened scalar metrics ``{"sperling.centre": 2.1, ...}`` (plain floats). A
+    failure raises :class:`CaseFailed` with the one-line ``Type: message`` (picklable, so it
+    crosses process and network boundaries intact). Top-level and free of global state, so a
+    process pool or a Dask worker can run it.
+    """
+    try:
+        module = _engine_module(engine)
+        passed = {k: v for k, v in params.items() if k not in _IGNORED[engine]}
+        return _flatten_metrics(module.evaluate_case(passed))
+    except Exception as exc:  # noqa: BLE001 - every failure becomes the case's status
+        raise CaseFailed(_one_line(exc)) from None
+
+
+# ------------------------------------------------------------------------------ exudyn engine
+_POINTS = ("centre", "leading", "trailing")
+_OUTPUTS = ("bounce", "pitch", "centre", "leading", "trailing")
+_BANDS = ((0.3, 3.0, "0.3_3"), (3.0, 20.0, "3_20"))
+#: Highest frequency of the Welch PSD kept in a case record (``welch.f_hz``, ``welch.<output>``).
+WELCH_KEEP_MAX_HZ = 30.0
+
+PEM_METRICS = (
+    tuple(f"ratio.{o}_{b}" for o in _OUTPUTS for _, _, b in _BANDS)
+    + tuple(f"band_rms.{o}_{b}" for o in _OUTPUTS for _, _, b in _BANDS)
+    + tuple(f"{kind}.{p}" for kind in ("sperling", "sperling_cubic", "wb_rms", "nmv_z")
+            for p in _POINTS))
+_PEM_CASE_KEYS = ("absorber", "spectrum", "speed_kmh", "seed", "isolator", "duration", "dt",
+                  "scale", "mass_ratio", "inertia_ratio", "user_function")
+
+
+def evaluate_pem_comparison_case(params: dict) -> dict:
+    """One ``exudyn-pem`` case: an Exudyn run and its Welch PSD against the PEM PSD of the
+    linear model (:func:`rail_mbs.mbs.analysis.compare_with_pem`, the Fig. 15 function).
+
+    ``params``: ``model``, ``absorber``, ``isolator``, ``mass_ratio``/``inertia_ratio``,
+    dotted vehicle keys (:func:`rail_mbs.studies.linear.case_vehicle`); ``speed_kmh`` (default
+    350), ``spectrum``, ``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``user_function``
+    (defaults of :class:`rail_mbs.mbs.simulation.Scenario`).
+
+    Returns nested metrics (:data:`PEM_METRICS` once flattened): ``ratio`` = Welch band RMS /
+    PEM band RMS per output and band (0.3–3, 3–20 Hz), the Welch ``band_rms``, the ride
+    indices of the run, and the Welch PSD up to :data:`WELCH_KEEP_MAX_HZ` (arrays
+    ``welch.f_hz``, ``welch.<output>``; kept in the case record, not CSV columns).
+    """
+    import numpy as np
+
+    from ..mbs.analysis import compare_with_pem
+    from ..studies.linear import case_vehicle
+    from ..mbs.simulation import Scenario
+
+    vehicle = case_vehicle({"speed_kmh": Scenario.speed_kmh, **params},
+                           (*_PEM_CASE_KEYS, "model"), "exudyn-pem")
+    fields = {"speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
+              "duration": "duration_s", "dt": "dt_s", "scale": "scale"}
+    scenario = Scenario(**{f: params[k] for k, f in fields.items() if k in params})
+    duration = scenario.duration_s
+    discard = min(10.0, 0.2 * duration)
+    comparison = compare_with_pem(vehicle, scenario, isolator=params.get("isolator"),
+                                  user_function=params.get("user_function", "symbolic"),
+                                  discard_s=discard, segment_s=min(20.0, duration - discard))
+    welch, pem = comparison.welch, comparison.pem
+    out = {"ratio": {}, "band_rms": {}}
+    for o in _OUTPUTS:
+        for lo, hi, tag in _BANDS:
+            ref = pem.band_rms(o, lo, hi)
+            sim = welch.band_rms(o, lo, hi)
+            out["ratio"][f"{o}_{tag}"] = sim / ref if ref > 0 else float("nan")
+            out["band_rms"][f"{o}_{tag}"] = sim
+    for kind in ("sperling", "sperling_cubic", "nmv_z"):
+        out[kind] = dict(comparison.summary.get(kind, {}))
+    out["wb_rms"] = dict(comparison.summary.get("wb_rms_m_s2", {}))
+    keep = welch.f_hz <= WELCH_KEEP_MAX_HZ
+    out["welch"] = {"f_hz": welch.f_hz[keep],
+                    **{o: np.asarray(welch.psd[o])[keep] for o in _OUTPUTS}}
+    return out
+
+
+class _PemComparisonEngine:
+    """The ``exudyn-pem`` engine as seen by :func:`run_case` (module-like)."""
+
+    METRICS = PEM_METRICS
+    CASE_KEYS = _PEM_CASE_KEYS
+    evaluate_case = staticmethod(evaluate_pem_comparison_case)
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, CaseFailed):
+        return str(exc)
+    text = " ".join(str(exc).split())
+    if len(text) > 400:
+        text = text[:397] + "..."
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _flatten_metrics(result, prefix: str = "") -> dict:
+    """Nested dicts of numbers -> ``{"a.b": float}``; 1-D numeric arrays are kept as lists of
+    floats (stored in the case record, never a CSV column); strings and the rest dropped."""
+    out = {}
+    if isinstance(result, dict):
+        for key, value in result.items():
+            out.update(_flatten_metrics(value, f"{prefix}{key}."))
+        return out
+    if isinstance(result, bool):
+        return out
+    try:
+        import numpy as np
+
+        if isinstance(result, (list, tuple)):
+            result = np.asarray(result)
+        if isinstance(result, np.ndarray):
+            if result.ndim == 1 and result.dtype.kind in "fiu":
+                out[prefix[:-1]] = [float(x) for x in result]
+                return out
+            if result.ndim != 0:
+                return out
+            result = result.item()
+        elif isinstance(result, np.generic):
+            result = result.item()
+    except ImportError:  # pragma: no cover
+        pass
+    if isinstance(result, (int, float)) and not isinstance(result, bool):
+        out[prefix[:-1]] = float(result)
+    return out
+
+
+# ------------------------------------------------------------------------------ executors
+class SerialExecutor(cf.Executor):
+    """Runs each submitted call at once, in this process (one worker, no pickling)."""
+
+    def __init__(self):
+        self._shutdown = False
+
+    def submit(self, fn, /, *args, **kwargs):
+        if self._shutdown:
+            raise RuntimeError("cannot schedule new futures after shutdown")
+        future = cf.Future()
+        future.set_running_or_notify_cancel()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as exc:  # noqa: BLE001 - KeyboardInterrupt propagates
+            future.set_exception(exc)
+        return future
+
+    def shutdown(self, wait=True, *, cancel_futures=False):
+        self._shutdown = True
+
+
+def _worker_init() -> None:
+    """Pool workers: one BLAS thread each (as Dask's nanny does) and Ctrl-C left to the parent,
+    which stops the pool itself."""
+    import signal
+
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@dataclass
+class ExecutorInfo:
+    executor: cf.Executor
+    description: str
+    slots: int              # how many cases run at once
+    kind: str               # "serial", "pool", "dask"
+    factory: object = None  # makes a fresh executor (local pools), see renew()
+
+    def renew(self) -> None:
+        """Replace a broken local pool by a fresh one (a worker process died)."""
+        if self.factory is None:
+            raise RunError(f"{self.description}: the executor broke and cannot be renewed")
+        with contextlib.suppress(Exception):
+            self.executor.shutdown(wait=False, cancel_futures=True)
+        self.executor = self.factory()
+
+
+@contextlib.contextmanager
+def open_executor(workers: int | None = None, dask_address: str | None = None):
+    """Yield an :class:`ExecutorInfo`: a Dask client's executor when ``dask_address`` is given
+    (``tcp://host:8786``, or a ``distributed`` cluster object), one in-process worker for
+    ``workers == 1``, else a spawned :class:`~concurrent.futures.ProcessPoolExecutor` with
+    ``workers`` processes (default ``os.cpu_count()``)."""
+    if dask_address is not None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise InputError("--dask needs the 'distributed' package: "
+                             "pip install \"rail-mbs[cluster]\"") from None
+        try:
+            client = Client(dask_address, timeout="20s")
+        except ValueError as exc:  # a malformed address: no scheme, port or host
+            raise InputError(f"--dask {dask_address}: not a scheduler address "
+                             f"({_one_line(exc)}); give e.g. tcp://HOST:8786") from None
+        except (OSError, TimeoutError) as exc:
+            raise RunError(f"cannot connect to the Dask scheduler at {dask_address}: "
+                           f"{_one_line(exc)}") from None
+        try:
+            threads = sum(client.nthreads().values()) or 1
+            address = getattr(client.scheduler, "address", str(dask_address))
+            yield ExecutorInfo(client.get_executor(pure=False),
+                               f"Dask scheduler {address} ({threads} worker threads)",
+                               threads, "dask")
+        finally:
+            client.close()
+        return
+    workers = int(workers or os.cpu_count() or 1)
+    if workers < 1:
+        raise InputError(f"--workers {workers}: must be at least 1")
+    if workers == 1:
+        yield ExecutorInfo(SerialExecutor(), "1 worker (in-process)", 1, "serial")
+        return
+    import multiprocessing
+
+    def factory():
+        return cf.ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                                      mp_context=multiprocessing.get_context("spawn"))
+
+    info = ExecutorInfo(factory(), f"local process pool, {workers} workers", workers, "pool",
+                        factory)
+    try:
+        yield info
+    finally:
+        info.executor.shutdown(wait=True, cancel_futures=True)
+
+
+def _stop_executor(info: ExecutorInfo) -> None:
+    """After Ctrl-C: drop queued cases and stop running ones now."""
+    executor = info.executor
+    if info.kind == "pool":
+        processes = list(getattr(executor, "_processes", {}).values())
+        executor.shutdown(wait=False, cancel_futures=True)
+        terminate = getattr(executor, "terminate_workers", None)  # Python >= 3.14
+        if terminate is not None:
+            terminate()
+        else:
+            for proc in processes:
+                with contextlib.suppress(Exception):
+                    proc.terminate()
+    elif info.kind == "dask":
+        executor.shutdown(wait=False)
+
+
+# ------------------------------------------------------------------------------ running
+@dataclass
+class SweepResult:
+    """What a sweep produced. ``records[i]`` is case i's record (``None`` if it did not run):
+    ``{"status": "ok"|"failed: ...", "metrics": {...}, "params": {...}, ...}``."""
+
+    sweep: Sweep
+    cases: list
+    records: list
+    out_dir: Path | None = None
+    n_cached: int = 0
+    n_run: int = 0
+    wall_time_s: float = 0.0
+    executor: str = ""
+    interrupted: bool = False
+
+    @property
+    def n_failed(self) -> int:
+        return sum(1 for r in self.records if r is not None and r["status"] != "ok")
+
+    @property
+    def n_finished(self) -> int:
+        return sum(1 for r in self.records if r is not None)
+
+    def values(self, metric: str) -> list:
+        """Metric per case (NaN where the case failed or did not run)."""
+        return [r["metrics"].get(metric, math.nan) if r and r["status"] == "ok" else math.nan
+                for r in self.records]
+
+    def status(self) -> list:
+        return [r["status"] if r else "not run" for r in self.records]
+
+    def csv_text(self) -> str:
+        """The ``results.csv`` content: finished cases only, in case order."""
+        return _csv_text(self.sweep, self.cases, self.records)
+
+    def plot(self):
+        return plot_sweep(self)
+
+
+def run_sweep(sweep: Sweep, out_dir=None, *, workers: int | None = None,
+              dask_address: str | None = None, executor=None, retry_failed: bool = True,
+              fresh: bool = False, progress: bool = True, plot: bool = True,
+              label: str = "sweep") -> SweepResult:
+    """Run every case of ``sweep`` not already finished under ``out_dir`` and write
+    ``out_dir/results.csv`` (and ``sweep.png`` for 1-D and 2-D sweeps).
+
+    Parameters
+    ----------
+    sweep : the validated definition (:func:`load_sweep`).
+    out_dir : output folder; ``None`` keeps results in memory only (no resuming).
+    workers, dask_address : see :func:`open_executor` (ignored when ``executor`` is given).
+    executor : an :class:`ExecutorInfo` from :func:`open_executor`, to share one pool between
+        several sweeps.
+    retry_failed : run again cases recorded as failed (default) or keep their failure.
+    fresh : ignore finished cases under ``out_dir`` and run everything again (their files are
+        replaced as the new results arrive).
+    progress : progress bar on stderr (shown only on a terminal).
+
+    Raises
+    ------
+    SweepInterrupted : on Ctrl-C, after writing what finished; ``.result`` has it.
+    InputError : a metric not returned by the engine (checked on the first result).
+    """
+    start = time.perf_counter()
+    cases = sweep.expand()
+    out_dir = Path(out_dir) if out_dir is not None else None
+    cases_dir = out_dir / "cases" if out_dir is not None else None
+    records = [None] * len(cases)
+    for case in cases:
+        record = _read_record(cases_dir, case) if cases_dir is not None and not fresh \
+            else None
+        if record is not None and (record["status"] == "ok" or not retry_failed):
+            records[case.index] = record
+    n_cached = sum(r is not None for r in records)
+    todo = [c for c in cases if records[c.index] is None]
+    result = SweepResult(sweep, cases, records, out_dir, n_cached=n_cached)
+    if todo:
+        if executor is not None:
+            _execute(sweep, todo, records, cases_dir, executor, progress, label, result)
+        else:
+            with open_executor(workers, dask_address) as info:
+                _execute(sweep, todo, records, cases_dir, info, progress, label, result)
+    result.wall_time_s = time.perf_counter() - start
+    _check_first_metrics(sweep, records)
+    if out_dir is not None:
+        _write_outputs(result, plot)
+    return result
+
+
+def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> None:
+    """Submit the cases through ``info.executor`` (a bounded window of them in flight), record
+    each as it finishes. A worker process that dies breaks a local pool: the pool is renewed,
+    the cases that were in flight are run again one at a time, and one that kills its worker
+    when alone is recorded as failed."""
+    from collections import deque
+
+    from ..progress import Progress
+
+    result.executor = info.description
+    model_param = {"model": sweep.model}
+    window = 1 if info.kind == "serial" else max(2 * info.slots, 2)
+    pending = {}
+    queue = deque(todo)
+    isolate = deque()          # cases in flight when a worker died: run alone
+    suspected = set()
+    bar = Progress(len(todo), label, quiet=not progress)
+
+    def record(case, record_):
+        # The file first: a Ctrl-C during the write leaves the case unfinished everywhere.
+        if cases_dir is not None:
+            _write_record(cases_dir / f"{case.key}.json", record_)
+        records[case.index] = record_
+        result.n_run += 1
+        bar.update(result.n_run)
+        if result.n_run == 1 and record_["status"] == "ok":
+            _check_first_metrics(sweep, records)
+
+    try:
+        while True:
+            broken = []
+            limit = 1 if isolate else window
+            source = isolate if isolate else queue
+            while len(pending) < limit and source:
+                case = source.popleft()
+                try:
+                    future = info.executor.submit(run_case, sweep.engine,
+                                                  {**model_param, **case.params})
+                except cf.BrokenExecutor:
+                    broken.append(case)
+                    break
+                pending[future] = (case, time.perf_counter())
+            if pending and not broken:
+                finished, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+                for future in sorted(finished, key=lambda f: pending[f][0].index):
+                    case, t0 = pending.pop(future)
+                    if isinstance(future.exception(), cf.BrokenExecutor):
+                        broken.append(case)
+                    else:
+                        record(case, _make_record(sweep, case, future, time.perf_counter() - t0))
+            if broken:
+                for future in list(pending):  # the rest of the pool's cases are lost too
+                    broken.append(pending.pop(future)[0])
+                info.renew()
+                for case in sorted(broken, key=lambda c: c.index):
+                    if case.index in suspected or len(broken) == 1 and limit == 1:
+                        record(case, _failed_record(sweep, case, "BrokenProcessPool: the worker "
+                                                    "process died while running this case"))
+                    else:
+                        suspected.add(case.index)
+                        isolate.append(case)
+                continue
+            if not pending and not queue and not isolate:
+                break
+    except KeyboardInterrupt:
+        _stop_executor(info)
+        if bar.enabled:
+            sys.stderr.write("\n")
+        result.interrupted = True
+        if result.out_dir is not None:
+            _write_outputs(result, plot=False)
+        raise SweepInterrupted(result) from None
+    finally:
+        if not result.interrupted:
+            bar.__exit__(None, None, None)
+
+
+def _failed_record(sweep: Sweep, case: Case, reason: str) -> dict:
+    future = cf.Future()
+    future.set_exception(CaseFailed(reason))
+    return _make_record(sweep, case, future, 0.0)
+
+
+def _make_record(sweep: Sweep, case: Case, future, elapsed_s: float) -> dict:
+    record = {"engine": sweep.engine, "model": sweep.model, "params": case.params,
+              "case_key": case.key}
+    exc = future.exception()
+    if exc is None:
+        record["status"] = "ok"
+        record["metrics"] = future.result()
+    else:
+        record["status"] = f"failed: {_one_line(exc)}"
+        record["metrics"] = {}
+    record["elapsed_s"] = round(elapsed_s, 6)
+    record["finished_at"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+    record["recorded_by"] = socket.gethostname()
+    return record
+
+
+def _write_record(path: Path, record: dict) -> None:
+    """Atomic (temp file + rename), compact JSON: PSD arrays make indented files large."""
+    from ..io import _json_default, write_text
+
+    write_text(path, json.dumps(record, separators=(",", ":"), default=_json_default) + "\n")
+
+
+def _read_record(cases_dir: Path, case: Case):
+    path = cases_dir / f"{case.key}.json"
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None  # absent (or unreadable: run it again)
+    if not isinstance(record, dict) or record.get("params") != case.params or \
+            not isinstance(record.get("status"), str) or \
+            not isinstance(record.get("metrics"), dict):
+        return None
+    return record
+
+
+def _check_first_metrics(sweep: Sweep, records) -> None:
+    first = next((r for r in records if r is not None and r["status"] == "ok"), None)
+    if first is None:
+        return
+    missing = [m for m in sweep.metrics if not isinstance(first["metrics"].get(m), float)]
+    if missing:
+        available = sorted(k for k, v in first["metrics"].items() if isinstance(v, float))
+        raise InputError(f"{sweep.origin}: metric '{missing[0]}' is not returned by engine "
+                         f"'{sweep.engine}'{closest(missing[0], available)}; available: "
+                         f"{', '.join(available)}")
+
+
+def _format_value(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _format_metric(value) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    return _CSV_FLOAT % value
+
+
+def _csv_text(sweep: Sweep, cases, records) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(list(sweep.columns) + list(sweep.metrics) + ["status"])
+    for case, record in zip(cases, records):
+        if record is None:
+            continue
+        row = [_format_value(case.columns[c]) for c in sweep.columns]
+        ok = record["status"] == "ok"
+        row += [_format_metric(record["metrics"].get(m)) if ok else "" for m in sweep.metrics]
+        row.append(record["status"])
+        writer.writerow(row)
+    return buffer.getvalue()
+
+
+def _write_outputs(result: SweepResult, plot: bool) -> None:
+    from ..io import save_figure, write_text
+
+    write_text(result.out_dir / "results.csv", result.csv_text())
+    if plot and len(result.sweep.shape()) in (1, 2) and result.n_finished:
+        fig = plot_sweep(result)
+        if fig is not None:
+            save_figure(fig, result.out_dir / "sweep.png")
+
+
+# ------------------------------------------------------------------------------ plot
+def _is_numeric(values) -> bool:
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+
+
+def plot_sweep(result: SweepResult):
+    """The sweep's figure: for a 1-D sweep a line per metric; for a 2-D sweep with a numeric
+    dimension and a short second one (<= 6 values, e.g. with/without absorber) a line per value
+    of the short one; any other 2-D sweep a heat map per metric (minimum starred). ``None`` for
+    other shapes. Failed cases are gaps."""
+    import numpy as np
+
+    from ..plotting import new_figure
+
+    dims = result.sweep.shape()
+    metrics = list(result.sweep.metrics)
+    if len(dims) not in (1, 2):
+        return None
+    index = _dimension_index(result, dims)
+    n = len(metrics)
+    values_by_metric = {m: result.values(m) for m in metrics}
+    lines = None
+    if len(dims) == 1:
+        lines = (0, None)
+    else:
+        for x_dim, c_dim in ((1, 0), (0, 1)):
+            if _is_numeric(dims[x_dim][1]) and len(dims[c_dim][1]) <= 6:
+                lines = (x_dim, c_dim)
+                break
+    if lines is not None:
+        x_dim, c_dim = lines
+        name, values = dims[x_dim]
+        numeric = _is_numeric(values)
+        ncols = 1 if n < 3 else 2
+        nrows = math.ceil(n / ncols)
+        fig, axes = new_figure(nrows, ncols, width=6.0 * ncols, height=2.8 * nrows + 0.6)
+        axes = np.atleast_1d(np.asarray(axes, dtype=object)).reshape(-1)
+        groups = [None] if c_dim is None else list(range(len(dims[c_dim][1])))
+        for ax, metric in zip(axes, metrics):
+            for g in groups:
+                y = np.full(len(values), np.nan)
+                for case_i, pos in index.items():
+                    if g is None or pos[c_dim] == g:
+                        y[pos[x_dim]] = values_by_metric[metric][case_i]
+                x = values if numeric else np.arange(len(values))
+                label = None if g is None else (
+                    f"{_format_value(dims[c_dim][1][g])}" if dims[c_dim][0] == "case"
+                    else f"{dims[c_dim][0]} = {_format_value(dims[c_dim][1][g])}")
+                ax.plot(x, y, "o-", ms=3, label=label)
+            ax.set_ylabel(metric, fontsize=8)
+            ax.set_xlabel(name)
+            if not numeric:
+                ax.set_xticks(np.arange(len(values)), [_format_value(v) for v in values],
+                              rotation=30, ha="right", fontsize=7)
+            if c_dim is not None:
+                ax.legend(fontsize=7)
+    else:
+        (name0, values0), (name1, values1) = dims
+        ncols = min(n, 2)
+        nrows = math.ceil(n / ncols)
+        fig, axes = new_figure(nrows, ncols, width=5.8 * ncols, height=4.4 * nrows)
+        axes = np.atleast_1d(np.asarray(axes, dtype=object)).reshape(-1)
+        for ax, metric in zip(axes, metrics):
+            z = np.full((len(values0), len(values1)), np.nan)
+            for case_i, (i, j) in index.items():
+                z[i, j] = values_by_metric[metric][case_i]
+            ax.grid(False)
+            image = ax.imshow(z, origin="lower", aspect="auto", cmap="viridis")
+            ax.set_xticks(np.arange(len(values1)), [_format_value(v) for v in values1],
+                          rotation=30, ha="right", fontsize=7)
+            ax.set_yticks(np.arange(len(values0)), [_format_value(v) for v in values0],
+                          fontsize=7)
+            ax.set_xlabel(name1)
+            ax.set_ylabel(name0)
+            ax.set_title(metric, fontsize=9)
+            fig.colorbar(image, ax=ax)
+            if np.isfinite(z).any():
+                i, j = np.unravel_index(np.nanargmin(z), z.shape)
+                ax.plot(j, i, "w*", ms=10)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    model = result.sweep.model
+    fig.suptitle(f"{Path(result.sweep.origin).name}: engine {result.sweep.engine}, "
+                 f"{Path(model).name if '/' in model else model}", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _dimension_index(result: SweepResult, dims) -> dict:
+    """case index -> tuple of positions along the varied dimensions."""
+    sweep = result.sweep
+    n_grid = max(len(result.cases) // max(len(sweep.cases), 1), 1)
+    positions = {}
+    for case in result.cases:
+        pos = []
+        for name, values in dims:
+            if name == "case":
+                pos.append(case.index // n_grid)  # explicit cases are the outer loop
+            else:
+                pos.append([_canonical(v) for v in values].index(_canonical(case.params[name])))
+        positions[case.index] = tuple(pos)
+    return positions

@@ -1,0 +1,736 @@
+"""Studies on the sweep machinery, and two that go beyond the paper.
+
+Each study is a function ``f(params) -> result`` whose result has ``.plot()``, ``.to_json()``
+and ``.table_markdown()``; the sweep-based ones build a :class:`rail_mbs.sweep.run.Sweep` (the same
+definitions as ``scripts/sweeps/*.toml``) and run it through :func:`rail_mbs.sweep.run.run_sweep`,
+so they run on a local pool or a Dask cluster, and resume from ``out_dir`` when given.
+
+* :func:`speed_study` — the paper's Fig. 7: Sperling index at the car-body centre and above the
+  bogies vs speed, with and without absorber (linear engine).
+* :func:`ratio_study` — Fig. 8 in numbers: car-body bounce / pitch acceleration RMS in
+  0.3–3 Hz vs the mass ratio μ_m and the inertia ratio μ_J, every absorber re-tuned by
+  :func:`rail_mbs.studies.linear.retune_absorber`.
+* :func:`equipment_stiffness_study` — Fig. 16: car-body bounce vs the equipment suspension
+  stiffness per mount (4 mounts), with the optimum (linear or Exudyn engine).
+* :func:`monte_carlo_study` — beyond the paper: the Exudyn run repeated over track seeds;
+  mean and spread of the Welch PSD against the PEM PSD, and the band-RMS ratios.
+* :func:`optimise_absorber` — beyond the paper: k_e, c_e and the pitch support half-span l_e
+  minimising the worst Sperling index over 200–400 km/h (``scipy.optimize``, linear model),
+  beside the paper's design and the fixed-point re-tune.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .run import SweepResult, run_sweep, sweep_from_dict
+
+__all__ = [
+    "POINTS",
+    "FIG7_SPEEDS_KMH",
+    "speed_sweep",
+    "speed_study",
+    "SpeedStudy",
+    "ratio_sweeps",
+    "ratio_study",
+    "RatioStudy",
+    "equipment_stiffness_sweep",
+    "equipment_stiffness_study",
+    "EquipmentStiffnessStudy",
+    "monte_carlo_sweep",
+    "monte_carlo_study",
+    "MonteCarloStudy",
+    "optimise_absorber",
+    "AbsorberOptimum",
+    "worst_sperling",
+]
+
+POINTS = ("centre", "leading", "trailing")
+FIG7_SPEEDS_KMH = tuple(float(v) for v in range(200, 401, 10))
+_POINT_TITLES = {"centre": "car body centre", "leading": "above leading bogie",
+                 "trailing": "above trailing bogie"}
+BOUNCE_BAND = "band_rms.bounce_0.3_3"
+PITCH_BAND = "band_rms.pitch_0.3_3"
+
+
+def _run(sweep, out_dir, executor, progress, workers=None, fresh=False) -> SweepResult:
+    """Run ``sweep`` into ``out_dir/<name>``, the name of its sweep file without ``.toml``."""
+    name = sweep.origin.removesuffix(".toml")
+    target = None if out_dir is None else f"{out_dir}/{name}"
+    return run_sweep(sweep, target, executor=executor, workers=workers, progress=progress,
+                     fresh=fresh, label=name)
+
+
+def _md_table(header, rows) -> str:
+    """A Markdown table (cells converted with ``str``); also the report's."""
+    lines = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(map(str, row)) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------ Fig. 7
+def speed_sweep(model: str = "crh-trailer", spectrum: str = "german-high",
+                speeds_kmh=FIG7_SPEEDS_KMH):
+    """Fig. 7 as a sweep: cases with / without absorber × speed (km/h); linear engine."""
+    return sweep_from_dict({
+        "engine": "linear", "model": model,
+        "metrics": [f"{kind}.{p}" for kind in ("sperling", "sperling_cubic", "wb_rms")
+                    for p in POINTS],
+        "base": {"spectrum": spectrum},
+        "grid": {"speed_kmh": [float(v) for v in speeds_kmh]},
+        "cases": [{"absorber": True}, {"absorber": False}],
+    }, origin="fig07_speed.toml")
+
+
+@dataclass
+class SpeedStudy:
+    """Ride indices vs speed with and without absorber (``RideTable`` each)."""
+
+    speeds_kmh: list
+    with_absorber: object
+    without_absorber: object
+    result: SweepResult = field(repr=False)
+
+    def plot(self, key: str = "sperling"):
+        """Fig. 7 (:func:`rail_mbs.studies.linear.plot_fig7`)."""
+        from ..studies.linear import plot_fig7
+
+        return plot_fig7(self.with_absorber, self.without_absorber, key=key)
+
+    def to_json(self) -> dict:
+        return {"speeds_kmh": list(self.speeds_kmh),
+                "with_absorber": dict(self.with_absorber.sperling),
+                "without_absorber": dict(self.without_absorber.sperling),
+                "sperling_cubic": {"with_absorber": dict(self.with_absorber.sperling_cubic),
+                                   "without_absorber": dict(self.without_absorber.sperling_cubic),
+                                   "window_s": 5.0},
+                "wb_rms_m_s2": {"with_absorber": dict(self.with_absorber.wb_rms),
+                                "without_absorber": dict(self.without_absorber.wb_rms)}}
+
+    def table_markdown(self, every: int = 5) -> str:
+        """Sperling W_z (RMS route) at every ``every``-th speed, with / without absorber."""
+        rows = []
+        for i in range(0, len(self.speeds_kmh), every):
+            row = [f"{self.speeds_kmh[i]:g}"]
+            for p in POINTS:
+                w1 = self.with_absorber.sperling[p][i]
+                w0 = self.without_absorber.sperling[p][i]
+                row += [f"{w0:.3f}", f"{w1:.3f}", f"{w1 - w0:+.3f}"]
+            rows.append(row)
+        header = ["speed (km/h)"] + [f"{_POINT_TITLES[p]}: {c}" for p in POINTS
+                                     for c in ("without", "with", "Δ")]
+        return _md_table(header, rows)
+
+
+def speed_study(model: str = "crh-trailer", spectrum: str = "german-high",
+                speeds_kmh=FIG7_SPEEDS_KMH, *, out_dir=None, executor=None,
+                progress: bool = True, workers=None, fresh: bool = False) -> SpeedStudy:
+    """Fig. 7 on the sweep machinery; see :func:`speed_sweep`."""
+    from ..studies.linear import RideTable
+
+    sweep = speed_sweep(model, spectrum, speeds_kmh)
+    result = _run(sweep, out_dir, executor, progress, workers, fresh)
+    speeds = [float(v) for v in speeds_kmh]
+    n = len(speeds)
+    tables = []
+    for block, label in ((0, "with absorber"), (1, "without absorber")):
+        table = RideTable(speeds, label=label)
+        for kind in ("sperling", "sperling_cubic", "wb_rms"):
+            getattr(table, kind).update({
+                p: [float(x) for x in result.values(f"{kind}.{p}")[block * n:(block + 1) * n]]
+                for p in POINTS})
+        tables.append(table)
+    return SpeedStudy(speeds, tables[0], tables[1], result)
+
+
+# ------------------------------------------------------------------------------ Fig. 8
+FIG8_MASS_RATIOS = (0.025, 0.05, 0.075, 0.1, 0.125, 0.154, 0.175, 0.2, 0.25, 0.3)
+FIG8_INERTIA_RATIOS = (0.005, 0.01, 0.015, 0.02, 0.027, 0.035, 0.05, 0.075, 0.1)
+
+
+def ratio_sweeps(model: str = "crh-trailer", spectrum: str = "german-high",
+                 speed_kmh: float = 350.0, mass_ratios=FIG8_MASS_RATIOS,
+                 inertia_ratios=FIG8_INERTIA_RATIOS):
+    """Fig. 8 as two sweeps (mass ratio, inertia ratio); the absorber is re-tuned per case."""
+    metrics = [BOUNCE_BAND, PITCH_BAND] + [f"sperling.{p}" for p in POINTS]
+    base = {"spectrum": spectrum, "speed_kmh": float(speed_kmh), "absorber": True}
+
+    def one(key, ratios):
+        return sweep_from_dict({"engine": "linear", "model": model, "metrics": metrics,
+                                "base": base, "grid": {key: [float(r) for r in ratios]}},
+                               origin=f"fig08_{key}.toml")
+
+    return one("mass_ratio", mass_ratios), one("inertia_ratio", inertia_ratios)
+
+
+@dataclass
+class RatioStudy:
+    mass_ratios: list
+    inertia_ratios: list
+    bounce_rms: list          # m/s², 0.3–3 Hz, per mass ratio
+    pitch_rms: list           # rad/s², 0.3–3 Hz, per inertia ratio
+    baseline: dict            # without absorber: metric -> value
+    own: dict                 # the vehicle's own ratios and its as-designed values
+    speed_kmh: float
+    results: tuple = field(repr=False, default=())
+
+    def reduction_percent(self, kind: str) -> list:
+        values, ref = ((self.bounce_rms, self.baseline[BOUNCE_BAND]) if kind == "bounce"
+                       else (self.pitch_rms, self.baseline[PITCH_BAND]))
+        return [100.0 * (1 - v / ref) for v in values]
+
+    def plot(self):
+        from ..plotting import new_figure
+
+        fig, axes = new_figure(1, 2, width=11, height=4.0)
+        ax_b, ax_p = axes.ravel()
+        ax_b.plot(self.mass_ratios, self.bounce_rms, "o-", label="absorber re-tuned per μ_m")
+        ax_b.axhline(self.baseline[BOUNCE_BAND], color="k", ls="--", label="without absorber")
+        ax_b.axvline(self.own["mass_ratio"], color="grey", lw=0.8, ls=":")
+        ax_b.set_xlabel("mass ratio μ_m = m_e/m_b")
+        ax_b.set_ylabel("car body bounce acc. RMS 0.3–3 Hz (m/s²)")
+        ax_p.plot(self.inertia_ratios, self.pitch_rms, "o-", color="tab:green",
+                  label="pitch support re-tuned per μ_J")
+        ax_p.axhline(self.baseline[PITCH_BAND], color="k", ls="--", label="without absorber")
+        ax_p.axvline(self.own["inertia_ratio"], color="grey", lw=0.8, ls=":")
+        ax_p.set_xlabel("inertia ratio μ_J = J_e/J_b")
+        ax_p.set_ylabel("car body pitch acc. RMS 0.3–3 Hz (rad/s²)")
+        for ax in (ax_b, ax_p):
+            ax.legend(fontsize=8)
+        fig.suptitle(f"Mass and inertia ratio (sweeps), {self.speed_kmh:g} km/h; dotted: the "
+                     f"vehicle's own ratios", fontsize=10)
+        fig.tight_layout()
+        return fig
+
+    def to_json(self) -> dict:
+        return {"speed_kmh": self.speed_kmh, "mass_ratios": self.mass_ratios,
+                "bounce_rms_0.3_3_m_s2": self.bounce_rms,
+                "bounce_reduction_percent": self.reduction_percent("bounce"),
+                "inertia_ratios": self.inertia_ratios, "pitch_rms_0.3_3_rad_s2": self.pitch_rms,
+                "pitch_reduction_percent": self.reduction_percent("pitch"),
+                "without_absorber": self.baseline, "own_ratios": self.own}
+
+    def table_markdown(self) -> str:
+        rb = self.reduction_percent("bounce")
+        rp = self.reduction_percent("pitch")
+        a = _md_table(["μ_m", "bounce RMS 0.3–3 Hz (m/s²)", "reduction vs no absorber"],
+                      [[f"{m:g}", f"{v:.4g}", f"{r:.1f} %"]
+                       for m, v, r in zip(self.mass_ratios, self.bounce_rms, rb)])
+        b = _md_table(["μ_J", "pitch RMS 0.3–3 Hz (rad/s²)", "reduction vs no absorber"],
+                      [[f"{m:g}", f"{v:.4g}", f"{r:.1f} %"]
+                       for m, v, r in zip(self.inertia_ratios, self.pitch_rms, rp)])
+        return a + "\n\n" + b
+
+
+def ratio_study(model: str = "crh-trailer", spectrum: str = "german-high",
+                speed_kmh: float = 350.0, mass_ratios=FIG8_MASS_RATIOS,
+                inertia_ratios=FIG8_INERTIA_RATIOS, *, out_dir=None, executor=None,
+                progress: bool = True, workers=None, fresh: bool = False) -> RatioStudy:
+    """Fig. 8 on the sweep machinery; see :func:`ratio_sweeps`."""
+    from ..studies.linear import evaluate_case
+    from .run import _flatten_metrics
+    from ..vehicle.definition import Vehicle
+
+    mass, inertia = ratio_sweeps(model, spectrum, speed_kmh, mass_ratios, inertia_ratios)
+    r_mass = _run(mass, out_dir, executor, progress, workers, fresh)
+    r_inertia = _run(inertia, out_dir, executor, progress, workers, fresh)
+    base = _flatten_metrics(evaluate_case({"model": model, "spectrum": spectrum,
+                                           "speed_kmh": float(speed_kmh), "absorber": False}))
+    vehicle = Vehicle.load(model)
+    own = {"mass_ratio": vehicle.absorber.mass / vehicle.car_body.mass,
+           "inertia_ratio": vehicle.absorber.pitch_inertia / vehicle.car_body.pitch_inertia}
+    return RatioStudy(list(map(float, mass_ratios)), list(map(float, inertia_ratios)),
+                      r_mass.values(BOUNCE_BAND), r_inertia.values(PITCH_BAND),
+                      {k: base[k] for k in (BOUNCE_BAND, PITCH_BAND)} |
+                      {f"sperling.{p}": base[f"sperling.{p}"] for p in POINTS},
+                      own, float(speed_kmh), (r_mass, r_inertia))
+
+
+# ------------------------------------------------------------------------------ Fig. 16
+FIG16_STIFFNESS_PER_MOUNT = tuple(float(k) for k in
+                                  (8e3, 12e3, 16e3, 20e3, 23.5e3, 27e3, 32e3, 40e3, 50e3, 65e3))
+
+
+def equipment_stiffness_sweep(engine: str = "exudyn-pem", model: str = "crh-trailer",
+                              stiffness_per_mount=FIG16_STIFFNESS_PER_MOUNT, mounts: int = 4,
+                              speed_kmh: float = 350.0, spectrum: str = "german-high",
+                              isolator: str = "linear", duration_s: float = 120.0,
+                              seed: int = 1):
+    """Fig. 16 as a sweep over the equipment suspension stiffness per mount (N/m).
+
+    With ``mounts`` isolators, half at each support, the support stiffness is
+    ``absorber.stiffness_per_side = mounts/2 × stiffness per mount``; the grid runs over that
+    vehicle key. The damping per support is kept.
+    """
+    per_side = [float(k) * mounts / 2 for k in stiffness_per_mount]
+    base = {"spectrum": spectrum, "speed_kmh": float(speed_kmh), "absorber": True,
+            "absorber.mounts": int(mounts)}
+    if engine != "linear":
+        base |= {"isolator": isolator, "duration": float(duration_s), "seed": int(seed)}
+    return sweep_from_dict({"engine": engine, "model": model,
+                            "metrics": [BOUNCE_BAND, "sperling.centre", PITCH_BAND],
+                            "base": base, "grid": {"absorber.stiffness_per_side": per_side}},
+                           origin=f"fig16_equipment_stiffness_{engine}.toml")
+
+
+@dataclass
+class EquipmentStiffnessStudy:
+    engine: str
+    stiffness_per_mount: list     # N/m
+    mounts: int
+    bounce_rms: list              # m/s², car-body bounce acceleration RMS, 0.3–3 Hz
+    sperling_centre: list
+    optimum_per_mount: float      # N/m, parabola through the grid minimum (log k)
+    grid_optimum_per_mount: float
+    design_per_mount: float       # the vehicle file's
+    fixed_point_per_mount: float  # SPEC §5 fixed-point tuning
+    psd_f_hz: np.ndarray = field(repr=False, default=None)
+    psd_bounce: list = field(repr=False, default_factory=list)
+    psd_label: str = ""
+    speed_kmh: float = 350.0
+    result: SweepResult = field(repr=False, default=None)
+
+    def plot(self):
+        from ..plotting import new_figure
+
+        fig, axes = new_figure(1, 2, width=12, height=4.3)
+        ax_psd, ax_k = axes.ravel()
+        cmap = __import__("matplotlib").colormaps["viridis"]
+        n = len(self.stiffness_per_mount)
+        for i, (k, psd) in enumerate(zip(self.stiffness_per_mount, self.psd_bounce)):
+            if psd is None:
+                continue
+            ax_psd.plot(self.psd_f_hz, psd, color=cmap(i / max(n - 1, 1)), lw=1.0,
+                        label=f"{k / 1e3:g} kN/m")
+        ax_psd.set_xlim(0.2, 3.0)
+        ax_psd.set_ylim(bottom=0)
+        ax_psd.set_xlabel("frequency (Hz)")
+        ax_psd.set_ylabel("car body bounce PSD ((m/s²)²/Hz)")
+        ax_psd.set_title(f"bounce PSD per mount stiffness ({self.psd_label})", fontsize=9)
+        ax_psd.legend(fontsize=6, ncol=2)
+        k = np.asarray(self.stiffness_per_mount) / 1e3
+        ax_k.plot(k, self.bounce_rms, "o-", label="bounce RMS 0.3–3 Hz")
+        if math.isfinite(self.optimum_per_mount):
+            ax_k.axvline(self.optimum_per_mount / 1e3, color="tab:red",
+                         label=f"optimum {self.optimum_per_mount / 1e3:.1f} kN/m")
+        ax_k.axvline(self.design_per_mount / 1e3, color="grey", ls="--",
+                     label=f"vehicle file {self.design_per_mount / 1e3:.1f} kN/m")
+        ax_k.axvline(self.fixed_point_per_mount / 1e3, color="tab:green", ls=":",
+                     label=f"fixed-point {self.fixed_point_per_mount / 1e3:.1f} kN/m")
+        ax_k.set_xscale("log")
+        ax_k.set_xlabel(f"equipment stiffness per mount (kN/m), {self.mounts} mounts")
+        ax_k.set_ylabel("car body bounce acc. RMS 0.3–3 Hz (m/s²)")
+        ax_k.legend(fontsize=7)
+        fig.suptitle(f"Equipment suspension stiffness — {self.engine} engine, "
+                     f"{self.speed_kmh:g} km/h", fontsize=10)
+        fig.tight_layout()
+        return fig
+
+    def to_json(self) -> dict:
+        return {"engine": self.engine, "mounts": self.mounts,
+                "stiffness_per_mount_n_per_m": self.stiffness_per_mount,
+                "bounce_rms_0.3_3_m_s2": self.bounce_rms,
+                "sperling_centre": self.sperling_centre,
+                "optimum_stiffness_per_mount_n_per_m": self.optimum_per_mount,
+                "grid_optimum_stiffness_per_mount_n_per_m": self.grid_optimum_per_mount,
+                "design_stiffness_per_mount_n_per_m": self.design_per_mount,
+                "fixed_point_stiffness_per_mount_n_per_m": self.fixed_point_per_mount,
+                "status": self.result.status() if self.result is not None else []}
+
+    def table_markdown(self) -> str:
+        rows = [[f"{k / 1e3:g}", f"{b:.4g}", f"{w:.3f}", s]
+                for k, b, w, s in zip(self.stiffness_per_mount, self.bounce_rms,
+                                      self.sperling_centre, self.result.status())]
+        table = _md_table(["k per mount (kN/m)", "bounce RMS 0.3–3 Hz (m/s²)",
+                           "W_z centre", "status"], rows)
+        summary = _md_table(["", "k per mount (kN/m)"], [
+            ["optimum (parabola in log k through the grid minimum)",
+             f"{self.optimum_per_mount / 1e3:.2f}"],
+            ["grid minimum", f"{self.grid_optimum_per_mount / 1e3:.2f}"],
+            ["vehicle file (paper design)", f"{self.design_per_mount / 1e3:.2f}"],
+            ["fixed-point tuning (SPEC §5)", f"{self.fixed_point_per_mount / 1e3:.2f}"]])
+        return table + "\n\n" + summary
+
+
+def _parabolic_minimum(x, y) -> tuple[float, float]:
+    """(refined, grid) minimum of y over x, the refined one by a parabola in log x through the
+    grid minimum and its neighbours (the grid value at an end of the grid)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    ok = np.isfinite(y)
+    if not ok.any():
+        return math.nan, math.nan
+    i = int(np.nanargmin(np.where(ok, y, np.nan)))
+    grid = float(x[i])
+    if i == 0 or i == len(x) - 1 or not (ok[i - 1] and ok[i + 1]):
+        return grid, grid
+    u = np.log(x[i - 1:i + 2])
+    a, b, _ = np.polyfit(u, y[i - 1:i + 2], 2)
+    if a <= 0:
+        return grid, grid
+    return float(np.exp(np.clip(-b / (2 * a), u[0], u[2]))), grid
+
+
+def equipment_stiffness_study(engine: str = "exudyn-pem", model: str = "crh-trailer",
+                              stiffness_per_mount=FIG16_STIFFNESS_PER_MOUNT, mounts: int = 4,
+                              speed_kmh: float = 350.0, spectrum: str = "german-high",
+                              isolator: str = "linear", duration_s: float = 120.0,
+                              seed: int = 1, *, out_dir=None, executor=None,
+                              progress: bool = True, workers=None,
+                              fresh: bool = False) -> EquipmentStiffnessStudy:
+    """Fig. 16 on the sweep machinery (see :func:`equipment_stiffness_sweep`): the car-body
+    bounce acceleration RMS in 0.3–3 Hz per mount stiffness, its optimum, and the bounce PSD
+    per stiffness (Welch from the Exudyn runs, or PEM for the linear engine)."""
+    from ..linear.model import LinearModel
+    from ..studies.linear import retune_absorber
+    from ..linear.pem import default_frequency_grid, pem_psd
+    from ..track.spectra import load_spectrum
+    from ..vehicle.definition import Vehicle
+
+    sweep = equipment_stiffness_sweep(engine, model, stiffness_per_mount, mounts, speed_kmh,
+                                      spectrum, isolator, duration_s, seed)
+    result = _run(sweep, out_dir, executor, progress, workers, fresh)
+    ks = [float(k) for k in stiffness_per_mount]
+    bounce = result.values(BOUNCE_BAND)
+    optimum, grid_opt = _parabolic_minimum(ks, bounce)
+    vehicle = Vehicle.load(model)
+    per_mount = 2.0 / mounts
+    design = vehicle.absorber.stiffness_per_side * per_mount
+    fixed = retune_absorber(vehicle).absorber.stiffness_per_side * per_mount
+    if engine != "linear":
+        f_hz, curves = None, []
+        for record in result.records:
+            metrics = record["metrics"] if record and record["status"] == "ok" else {}
+            if "welch.bounce" in metrics:
+                f_hz = np.asarray(metrics["welch.f_hz"])
+                curves.append(np.asarray(metrics["welch.bounce"]))
+            else:
+                curves.append(None)
+        label = f"Exudyn, {isolator} isolators, Welch, {duration_s:g} s"
+    else:
+        f_hz = default_frequency_grid(f_max=5.0)
+        spec = load_spectrum(spectrum)
+        curves = [pem_psd(LinearModel.from_vehicle(vehicle.with_overrides(
+            {"absorber.stiffness_per_side": k / per_mount})), spec, speed_kmh, f_hz)["bounce"]
+            for k in ks]
+        label = "linear model, PEM"
+    return EquipmentStiffnessStudy(engine, ks, int(mounts), bounce,
+                                   result.values("sperling.centre"), optimum, grid_opt, design,
+                                   fixed, f_hz, curves, label, float(speed_kmh), result)
+
+
+# ------------------------------------------------------------------------------ Monte Carlo
+MONTE_CARLO_OUTPUTS = ("bounce", "pitch", "centre", "leading", "trailing")
+
+
+def monte_carlo_sweep(seeds=tuple(range(1, 17)), model: str = "crh-trailer",
+                      speed_kmh: float = 350.0, spectrum: str = "german-high",
+                      isolator: str = "hslds", duration_s: float = 120.0):
+    """The Exudyn run repeated over track seeds (one ``exudyn-pem`` case per seed)."""
+    return sweep_from_dict({
+        "engine": "exudyn-pem", "model": model,
+        "metrics": [f"ratio.{o}_0.3_3" for o in MONTE_CARLO_OUTPUTS]
+        + [f"sperling.{p}" for p in POINTS],
+        "base": {"spectrum": spectrum, "speed_kmh": float(speed_kmh), "absorber": True,
+                 "isolator": isolator, "duration": float(duration_s)},
+        "grid": {"seed": [int(s) for s in seeds]}}, origin="monte_carlo_exudyn.toml")
+
+
+@dataclass
+class MonteCarloStudy:
+    seeds: list
+    f_hz: np.ndarray = field(repr=False)
+    welch: dict = field(repr=False)          # output -> (n_ok, n_f) array
+    pem_f_hz: np.ndarray = field(repr=False)
+    pem: dict = field(repr=False)            # output -> PEM PSD on pem_f_hz
+    band_ratio: dict = field(default_factory=dict)     # output -> per-seed Welch/PEM RMS ratio
+    sperling: dict = field(default_factory=dict)       # point -> per-seed W_z
+    sperling_pem: dict = field(default_factory=dict)   # point -> W_z of the PEM PSD
+    isolator: str = ""
+    duration_s: float = 0.0
+    speed_kmh: float = 350.0
+    result: SweepResult = field(repr=False, default=None)
+
+    def summary(self) -> dict:
+        out = {}
+        for o, values in self.band_ratio.items():
+            v = np.asarray([x for x in values if math.isfinite(x)])
+            out[o] = {"mean": float(v.mean()) if v.size else math.nan,
+                      "std": float(v.std(ddof=1)) if v.size > 1 else math.nan,
+                      "min": float(v.min()) if v.size else math.nan,
+                      "max": float(v.max()) if v.size else math.nan, "n": int(v.size)}
+        return out
+
+    def plot(self, outputs=("bounce", "pitch", "centre", "trailing")):
+        from ..plotting import new_figure
+
+        fig, axes = new_figure(2, 2, width=11.5, height=7.5)
+        for ax, o in zip(np.asarray(axes).ravel(), outputs):
+            w = self.welch[o]
+            if w.size:
+                mean, std = w.mean(axis=0), w.std(axis=0, ddof=1) if len(w) > 1 else 0 * w[0]
+                keep = self.f_hz > 0
+                ax.fill_between(self.f_hz[keep], w.min(axis=0)[keep], w.max(axis=0)[keep],
+                                color="tab:blue", alpha=0.15, lw=0, label="Welch min–max")
+                ax.fill_between(self.f_hz[keep], np.maximum(mean - std, 1e-30)[keep],
+                                (mean + std)[keep], color="tab:blue", alpha=0.3, lw=0,
+                                label="Welch mean ± σ")
+                ax.loglog(self.f_hz[keep], mean[keep], color="tab:blue", lw=1.0,
+                          label=f"Welch mean ({len(w)} seeds)")
+            ax.loglog(self.pem_f_hz, self.pem[o], color="k", lw=1.0, label="PEM (linear)")
+            ax.set_xlim(0.2, 30)
+            top = float(np.max(self.pem[o][(self.pem_f_hz >= 0.2) & (self.pem_f_hz <= 30)]))
+            ax.set_ylim(top * 1e-5, top * 10)
+            ax.set_title(o, fontsize=9)
+            ax.set_xlabel("frequency (Hz)")
+            ax.set_ylabel("PSD ((rad/s²)²/Hz)" if o == "pitch" else "PSD ((m/s²)²/Hz)")
+            s = self.summary().get(o)
+            if s and s["n"]:
+                ax.text(0.02, 0.03, f"band RMS ratio 0.3–3 Hz: {s['mean']:.3f} ± {s['std']:.3f}",
+                        transform=ax.transAxes, fontsize=7)
+        np.asarray(axes).ravel()[0].legend(fontsize=7)
+        fig.suptitle(f"Monte Carlo over track seeds — Exudyn ({self.isolator} isolators, "
+                     f"{self.duration_s:g} s records) vs PEM, {self.speed_kmh:g} km/h",
+                     fontsize=10)
+        fig.tight_layout()
+        return fig
+
+    def to_json(self) -> dict:
+        return {"seeds": self.seeds, "isolator": self.isolator, "duration_s": self.duration_s,
+                "speed_kmh": self.speed_kmh, "band_ratio_0.3_3": self.band_ratio,
+                "band_ratio_summary": self.summary(), "sperling": self.sperling,
+                "sperling_pem": self.sperling_pem,
+                "status": self.result.status() if self.result is not None else []}
+
+    def table_markdown(self) -> str:
+        rows = [[o, f"{s['mean']:.3f}", f"{s['std']:.3f}", f"{s['min']:.3f}", f"{s['max']:.3f}",
+                 s["n"]] for o, s in self.summary().items()]
+        table = _md_table(["output", "Welch/PEM band RMS 0.3–3 Hz: mean", "std", "min", "max",
+                           "seeds"], rows)
+        rows = []
+        for p in POINTS:
+            v = np.asarray([x for x in self.sperling.get(p, []) if math.isfinite(x)])
+            spread = v.std(ddof=1) if v.size > 1 else 0.0
+            rows.append([_POINT_TITLES[p], f"{v.mean():.3f} ± {spread:.3f}" if v.size else "–",
+                         f"{self.sperling_pem.get(p, math.nan):.3f}"])
+        return table + "\n\n" + _md_table(["point", "W_z Exudyn (mean ± σ over seeds)",
+                                           "W_z PEM"], rows)
+
+
+def monte_carlo_study(seeds=tuple(range(1, 17)), model: str = "crh-trailer",
+                      speed_kmh: float = 350.0, spectrum: str = "german-high",
+                      isolator: str = "hslds", duration_s: float = 120.0, *, out_dir=None,
+                      executor=None, progress: bool = True, workers=None,
+                      fresh: bool = False) -> MonteCarloStudy:
+    """Mean and spread over track seeds of the Exudyn Welch PSD against the PEM PSD."""
+    from ..linear.model import LinearModel
+    from ..linear.pem import pem_psd
+    from ..ride.indices import sperling_from_psd
+    from ..track.spectra import load_spectrum
+    from ..vehicle.definition import Vehicle
+
+    sweep = monte_carlo_sweep(seeds, model, speed_kmh, spectrum, isolator, duration_s)
+    result = _run(sweep, out_dir, executor, progress, workers, fresh)
+    f_hz, welch = None, {o: [] for o in MONTE_CARLO_OUTPUTS}
+    for record in result.records:
+        if record and record["status"] == "ok" and "welch.f_hz" in record["metrics"]:
+            f_hz = np.asarray(record["metrics"]["welch.f_hz"])
+            for o in MONTE_CARLO_OUTPUTS:
+                welch[o].append(record["metrics"][f"welch.{o}"])
+    welch = {o: np.asarray(v, dtype=float) for o, v in welch.items()}
+    pem = pem_psd(LinearModel.from_vehicle(Vehicle.load(model)), load_spectrum(spectrum),
+                  speed_kmh)
+    return MonteCarloStudy(
+        [int(s) for s in seeds], f_hz if f_hz is not None else np.zeros(0), welch, pem.f_hz,
+        {o: pem[o] for o in MONTE_CARLO_OUTPUTS},
+        {o: result.values(f"ratio.{o}_0.3_3") for o in MONTE_CARLO_OUTPUTS},
+        {p: result.values(f"sperling.{p}") for p in POINTS},
+        {p: float(sperling_from_psd(pem.f_hz, pem[p])) for p in POINTS},
+        isolator, float(duration_s), float(speed_kmh), result)
+
+
+# ------------------------------------------------------------------------------ optimisation
+OPTIMISATION_SPEEDS_KMH = tuple(float(v) for v in range(200, 401, 25))
+
+
+def worst_sperling(vehicle, spectrum, speeds_kmh=OPTIMISATION_SPEEDS_KMH, points=POINTS,
+                   f_hz=None) -> tuple[float, dict]:
+    """The largest Sperling index (RMS route) over ``points`` and ``speeds_kmh``, and the
+    index per point and speed. One receptance solve serves every speed."""
+    from ..linear.model import LinearModel
+    from ..linear.pem import pem_psd_speeds
+    from ..ride.indices import sperling_from_psd
+
+    model = LinearModel.from_vehicle(vehicle)
+    table = {p: [] for p in points}
+    for r in pem_psd_speeds(model, spectrum, speeds_kmh, f_hz):
+        for p in points:
+            table[p].append(float(sperling_from_psd(r.f_hz, r[p])))
+    return max(max(v) for v in table.values()), table
+
+
+@dataclass
+class AbsorberOptimum:
+    """The optimised absorber suspension beside the reference designs.
+
+    ``designs``: name -> ``{"stiffness_per_side", "damping_per_side", "half_support_span",
+    "pitch_stiffness_n_m_per_rad", "worst_sperling", "sperling": {point: [per speed]}}``
+    (SI; pitch stiffness 2 k_e l_e²). Names: "without absorber", "vehicle file (paper)",
+    "fixed-point re-tune", "optimised".
+    """
+
+    speeds_kmh: list
+    designs: dict
+    bounds: dict
+    nfev: int
+    success: bool
+    message: str
+    wall_time_s: float
+    method: str = "Nelder-Mead"
+
+    @property
+    def optimum(self) -> dict:
+        return self.designs["optimised"]
+
+    def plot(self):
+        from ..plotting import new_figure
+
+        fig, axes = new_figure(1, 3, width=13, height=4.0, sharey=True)
+        styles = {"without absorber": ("k", "--"), "vehicle file (paper)": ("tab:blue", "-"),
+                  "fixed-point re-tune": ("tab:green", ":"), "optimised": ("tab:red", "-")}
+        for ax, p in zip(np.asarray(axes).ravel(), POINTS):
+            for name, d in self.designs.items():
+                color, ls = styles.get(name, (None, "-"))
+                ax.plot(self.speeds_kmh, d["sperling"][p], ls, color=color, marker="o", ms=3,
+                        label=f"{name} (worst {d['worst_sperling']:.3f})")
+            ax.set_title(_POINT_TITLES[p], fontsize=9)
+            ax.set_xlabel("speed (km/h)")
+        np.asarray(axes).ravel()[0].set_ylabel("Sperling index W_z")
+        np.asarray(axes).ravel()[0].legend(fontsize=7)
+        fig.suptitle("Absorber optimised for the worst Sperling index over "
+                     f"{self.speeds_kmh[0]:g}–{self.speeds_kmh[-1]:g} km/h (linear model)",
+                     fontsize=10)
+        fig.tight_layout()
+        return fig
+
+    def to_json(self) -> dict:
+        return {"speeds_kmh": self.speeds_kmh, "designs": self.designs, "bounds": self.bounds,
+                "nfev": self.nfev, "success": self.success, "message": self.message,
+                "method": self.method, "wall_time_s": self.wall_time_s}
+
+    def table_markdown(self) -> str:
+        rows = []
+        for name, d in self.designs.items():
+            if d.get("stiffness_per_side") is None:
+                rows.append([name, "–", "–", "–", "–", f"{d['worst_sperling']:.3f}"])
+                continue
+            rows.append([name, f"{d['stiffness_per_side'] / 1e3:.2f}",
+                         f"{d['damping_per_side'] / 1e3:.2f}", f"{d['half_support_span']:.3f}",
+                         f"{d['pitch_stiffness_n_m_per_rad'] / 1e3:.1f}",
+                         f"{d['worst_sperling']:.4f}"])
+        table = _md_table(["design", "k_e per support (kN/m)", "c_e per support (kN s/m)",
+                           "l_e (m)", "pitch stiffness 2k_e l_e² (kN m/rad)",
+                           "worst W_z 200–400 km/h"], rows)
+        at_bound = self.optimum.get("at_bound")
+        if at_bound:
+            b = "; ".join(f"{n} in [{self.bounds[n][0]:.4g}, {self.bounds[n][1]:.4g}]"
+                          for n in at_bound)
+            table += (f"\n\nThe optimum sits on a bound ({b}): the index would fall further "
+                      f"with more room, at the cost of that parameter.")
+        return table
+
+
+def optimise_absorber(model: str = "crh-trailer", spectrum: str = "german-high",
+                      speeds_kmh=OPTIMISATION_SPEEDS_KMH, *, max_evaluations: int = 300,
+                      span_bounds_m=(0.5, 4.0), stiffness_factor=(0.2, 5.0),
+                      damping_factor=(0.05, 20.0), start: str = "both") -> AbsorberOptimum:
+    """Minimise the worst Sperling index over ``speeds_kmh`` and the three car-body points by
+    the absorber's support stiffness k_e, damping c_e and support half-span l_e (which sets
+    the pitch stiffness 2 k_e l_e² with k_e).
+
+    Nelder–Mead (bounded) in log k_e, log c_e, log l_e, from the vehicle file's design
+    (``start="vehicle"``), the fixed-point re-tune (``"fixed-point"``) or both, keeping the
+    better (``"both"``, default; ``max_evaluations`` per start). Bounds: k_e and c_e
+    within ``stiffness_factor``/``damping_factor`` times the vehicle's values, l_e within
+    ``span_bounds_m`` (the under-frame space; 4 m is about the equipment's length).
+    The objective is a maximum, so not smooth: the result is a good design, not a certified
+    global optimum; the report gives the evaluations used.
+    """
+    from scipy.optimize import minimize
+
+    from ..studies.linear import retune_absorber
+    from ..linear.pem import default_frequency_grid
+    from ..track.spectra import load_spectrum
+    from ..vehicle.definition import Vehicle
+
+    started = time.perf_counter()
+    vehicle = Vehicle.load(model)
+    spec = load_spectrum(spectrum)
+    speeds = [float(v) for v in speeds_kmh]
+    f_hz = default_frequency_grid()
+    a = vehicle.absorber
+    lo = np.log([a.stiffness_per_side * stiffness_factor[0], a.damping_per_side * damping_factor[0],
+                 span_bounds_m[0]])
+    hi = np.log([a.stiffness_per_side * stiffness_factor[1], a.damping_per_side * damping_factor[1],
+                 span_bounds_m[1]])
+
+    def design(v):
+        worst, table = worst_sperling(v, spec, speeds, f_hz=f_hz)
+        b = v.absorber
+        k, c, span = (None, None, None) if b is None else (
+            b.stiffness_per_side, b.damping_per_side, b.half_support_span)
+        return {"worst_sperling": worst, "sperling": table, "stiffness_per_side": k,
+                "damping_per_side": c, "half_support_span": span,
+                "pitch_stiffness_n_m_per_rad": None if b is None else 2 * k * span ** 2}
+
+    def with_x(x):
+        k, c, span = np.exp(np.clip(x, lo, hi))
+        return vehicle.with_overrides({"absorber.stiffness_per_side": float(k),
+                                       "absorber.damping_per_side": float(c),
+                                       "absorber.half_support_span": float(span)})
+
+    def objective(x):
+        return worst_sperling(with_x(x), spec, speeds, f_hz=f_hz)[0]
+
+    fixed = retune_absorber(vehicle)
+    starts = {"vehicle": vehicle, "fixed-point": fixed}
+    if start not in (*starts, "both"):
+        from ..errors import InputError
+
+        raise InputError(f"start = {start!r}: must be 'vehicle', 'fixed-point' or 'both'")
+    runs = []
+    for name in (starts if start == "both" else (start,)):
+        b = starts[name].absorber
+        x0 = np.clip(np.log([b.stiffness_per_side, b.damping_per_side, b.half_support_span]),
+                     lo, hi)
+        runs.append(minimize(objective, x0, method="Nelder-Mead", bounds=list(zip(lo, hi)),
+                             options={"maxfev": int(max_evaluations), "xatol": 1e-3,
+                                      "fatol": 1e-5, "initial_simplex": _simplex(x0, lo, hi)}))
+    res = min(runs, key=lambda r: r.fun)
+    designs = {"without absorber": design(vehicle.without_absorber()),
+               "vehicle file (paper)": design(vehicle),
+               "fixed-point re-tune": design(fixed),
+               "optimised": design(with_x(res.x))}
+    names = ("stiffness_per_side", "damping_per_side", "half_support_span")
+    bounds = {n: [float(np.exp(lo[i])), float(np.exp(hi[i]))] for i, n in enumerate(names)}
+    x = np.clip(res.x, lo, hi)
+    at_bound = [n for i, n in enumerate(names)
+                if min(x[i] - lo[i], hi[i] - x[i]) < 1e-3]
+    designs["optimised"]["at_bound"] = at_bound
+    message = "; ".join(str(r.message) for r in runs)
+    return AbsorberOptimum(speeds, designs, bounds, int(sum(r.nfev for r in runs)),
+                           bool(res.success), message, time.perf_counter() - started)
+
+
+def _simplex(x0, lo, hi, step: float = 0.35):
+    """Initial simplex: ±35 % in each log parameter (towards the inside of the bounds)."""
+    pts = [x0]
+    for i in range(len(x0)):
+        p = x0.copy()
+        p[i] = x0[i] + step if x0[i] + step <= hi[i] else x0[i] - step
+        pts.append(p)
+    return np.asarray(pts)

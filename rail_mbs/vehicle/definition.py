@@ -1,0 +1,307 @@
+"""Vehicle definitions: data with their sources, loaded from TOML and validated.
+
+A vehicle file (``models/<name>.toml``) has the sections below; every key is SI with the unit
+fixed by the schema (no unit strings in values). Unknown keys are errors with the closest valid
+key suggested; all errors are collected and reported together, each naming the file, the key
+path and the rule broken. See ``docs/vehicle-schema.md`` for the same table in prose.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..checks import check_choice
+from ..data import data_dir, load_toml
+from ..errors import VehicleFileError, closest
+
+__all__ = [
+    "GRAVITY",
+    "SCHEMA",
+    "Vehicle",
+    "CarBody",
+    "Bogie",
+    "Suspension",
+    "Absorber",
+    "available_models",
+    "resolve_model_path",
+]
+
+GRAVITY = 9.81  # m/s^2, standard value used for all static loads
+
+# Rules: "positive" (> 0, finite), "nonnegative" (>= 0, finite), "text", "isolator", "mounts".
+# (section, key) -> (rule, unit, meaning). Section "absorber" is optional.
+SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
+    "meta": {
+        "name": ("text", "", "short name"),
+        "description": ("text", "", "one line"),
+        "source": ("text", "", "where the numbers come from"),
+    },
+    "car_body": {
+        "mass": ("positive", "kg", "car body mass m_b"),
+        "pitch_inertia": ("positive", "kg m^2", "car body pitch inertia J_b"),
+        "bogie_half_spacing": ("positive", "m", "half the bogie-centre distance l_b"),
+    },
+    "bogie": {
+        "mass": ("positive", "kg", "bogie frame mass m_t (each)"),
+        "pitch_inertia": ("positive", "kg m^2", "bogie frame pitch inertia J_t (each)"),
+        "half_wheelbase": ("positive", "m", "half the wheelbase l_w"),
+    },
+    "primary": {
+        "stiffness_per_axle_box": ("nonnegative", "N/m", "k_p; each wheelset carries 2 k_p"),
+        "damping_per_axle_box": ("nonnegative", "N s/m", "c_p; each wheelset carries 2 c_p"),
+    },
+    "secondary": {
+        "stiffness_per_side": ("nonnegative", "N/m", "k_s; each bogie carries 2 k_s"),
+        "damping_per_side": ("nonnegative", "N s/m", "c_s; each bogie carries 2 c_s"),
+    },
+    "absorber": {
+        "mass": ("positive", "kg", "absorber (equipment) mass m_e"),
+        "pitch_inertia": ("positive", "kg m^2", "absorber pitch inertia J_e"),
+        "stiffness_per_side": ("nonnegative", "N/m", "k_e per support (supports at +/- l_e)"),
+        "damping_per_side": ("nonnegative", "N s/m", "c_e per support"),
+        "half_support_span": ("positive", "m", "half the absorber support span l_e"),
+        "isolator": ("isolator", "", "'linear' or 'hslds' (nonlinear model only)"),
+        "mounts": ("mounts", "", "number of isolators in all, an even number >= 2"),
+        "working_range": ("positive", "m", "HSLDS design: amplitude of relative motion over "
+                                           "which the mount stiffness stays within +/-20 %"),
+    },
+}
+_OPTIONAL_SECTIONS = {"meta", "absorber"}
+_OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
+    ("absorber", "isolator"), ("absorber", "mounts"), ("absorber", "working_range")}
+ISOLATOR_KINDS = ("linear", "hslds")
+
+
+@dataclass(frozen=True)
+class CarBody:
+    """Car body: ``mass`` m_b (kg), ``pitch_inertia`` J_b (kg m^2), ``bogie_half_spacing``
+    l_b (m)."""
+
+    mass: float
+    pitch_inertia: float
+    bogie_half_spacing: float
+
+
+@dataclass(frozen=True)
+class Bogie:
+    """Bogie frame (each of two): ``mass`` m_t (kg), ``pitch_inertia`` J_t (kg m^2),
+    ``half_wheelbase`` l_w (m)."""
+
+    mass: float
+    pitch_inertia: float
+    half_wheelbase: float
+
+
+@dataclass(frozen=True)
+class Suspension:
+    """A suspension stage; ``stiffness`` (N/m) and ``damping`` (N s/m) are per axle box
+    (primary) or per side (secondary), i.e. half the planar value (SPEC §1)."""
+
+    stiffness: float
+    damping: float
+
+
+@dataclass(frozen=True)
+class Absorber:
+    """Under-frame equipment as absorber: ``mass`` m_e (kg), ``pitch_inertia`` J_e (kg m^2),
+    ``stiffness_per_side`` k_e (N/m) and ``damping_per_side`` c_e (N s/m) per support at
+    ±``half_support_span`` l_e (m); ``isolator`` kind, ``mounts`` (number of isolators) and the
+    HSLDS ``working_range`` (m) for the nonlinear model."""
+
+    mass: float
+    pitch_inertia: float
+    stiffness_per_side: float
+    damping_per_side: float
+    half_support_span: float
+    isolator: str = "linear"
+    mounts: int = 4
+    working_range: float = 0.015  # m, HSLDS design requirement (the isolator design default)
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A validated vehicle definition (SI). Build with :meth:`load` or :meth:`from_dict`."""
+
+    name: str
+    car_body: CarBody
+    bogie: Bogie
+    primary: Suspension
+    secondary: Suspension
+    absorber: Absorber | None
+    source: str = ""
+    description: str = ""
+    path: str = ""
+
+    # ---------------------------------------------------------------- construction
+    @classmethod
+    def load(cls, name_or_path: str | Path | None = None) -> "Vehicle":
+        """Load a vehicle by name (``models/<name>.toml``) or path; default ``crh-trailer``."""
+        path = resolve_model_path(name_or_path or "crh-trailer")
+        data = load_toml(path, VehicleFileError)
+        return cls.from_dict(data, origin=str(path))
+
+    @classmethod
+    def from_dict(cls, data: dict, origin: str = "<dict>") -> "Vehicle":
+        """Validate a parsed vehicle mapping; raise :class:`VehicleFileError` listing every problem."""
+        errors = _validate(data, origin)
+        if errors:
+            raise VehicleFileError("; ".join(errors) if len(errors) < 2 else
+                                   f"{len(errors)} problems: " + "; ".join(errors))
+        cb, bg, pr, se = (data[s] for s in ("car_body", "bogie", "primary", "secondary"))
+        ab = data.get("absorber")
+        meta = data.get("meta", {})
+        return cls(
+            name=meta.get("name", Path(origin).stem),
+            car_body=CarBody(float(cb["mass"]), float(cb["pitch_inertia"]),
+                             float(cb["bogie_half_spacing"])),
+            bogie=Bogie(float(bg["mass"]), float(bg["pitch_inertia"]), float(bg["half_wheelbase"])),
+            primary=Suspension(float(pr["stiffness_per_axle_box"]), float(pr["damping_per_axle_box"])),
+            secondary=Suspension(float(se["stiffness_per_side"]), float(se["damping_per_side"])),
+            absorber=None if ab is None else Absorber(
+                float(ab["mass"]), float(ab["pitch_inertia"]), float(ab["stiffness_per_side"]),
+                float(ab["damping_per_side"]), float(ab["half_support_span"]),
+                ab.get("isolator", "linear"), int(ab.get("mounts", 4)),
+                float(ab.get("working_range", 0.015))),
+            source=meta.get("source", ""),
+            description=meta.get("description", ""),
+            path=origin,
+        )
+
+    def to_dict(self) -> dict:
+        """The vehicle as a TOML-shaped mapping (round-trips through :meth:`from_dict`)."""
+        out = {
+            "meta": {"name": self.name, "description": self.description, "source": self.source},
+            "car_body": dataclasses.asdict(self.car_body),
+            "bogie": dataclasses.asdict(self.bogie),
+            "primary": {"stiffness_per_axle_box": self.primary.stiffness,
+                        "damping_per_axle_box": self.primary.damping},
+            "secondary": {"stiffness_per_side": self.secondary.stiffness,
+                          "damping_per_side": self.secondary.damping},
+        }
+        if self.absorber is not None:
+            out["absorber"] = dataclasses.asdict(self.absorber)
+        return out
+
+    def with_overrides(self, overrides: dict) -> "Vehicle":
+        """A copy with dotted keys replaced, e.g. ``{"absorber.stiffness_per_side": 5e4}``.
+
+        The result is validated like a file; a misspelt key is an error with a suggestion.
+        """
+        data = self.to_dict()
+        for dotted, value in overrides.items():
+            section, _, key = str(dotted).partition(".")
+            if section not in SCHEMA or not key:
+                raise VehicleFileError(
+                    f"override '{dotted}': not a vehicle parameter (use section.key, sections: "
+                    f"{', '.join(SCHEMA)}){closest(section, SCHEMA)}")
+            if section == "absorber" and "absorber" not in data:
+                raise VehicleFileError(f"override '{dotted}': this vehicle has no absorber")
+            data.setdefault(section, {})[key] = value
+        return Vehicle.from_dict(data, origin=f"{self.path or self.name} (with overrides)")
+
+    def without_absorber(self) -> "Vehicle":
+        """The 6-DOF vehicle: absorber and its suspension removed, its mass not added elsewhere."""
+        return dataclasses.replace(self, absorber=None)
+
+    def with_isolator(self, kind: str) -> "Vehicle":
+        """A copy with the absorber's isolator kind (``"linear"`` or ``"hslds"``) replaced."""
+        check_choice("isolator", kind, ISOLATOR_KINDS, VehicleFileError)
+        if self.absorber is None:
+            return self
+        return dataclasses.replace(self, absorber=dataclasses.replace(self.absorber, isolator=kind))
+
+    # ---------------------------------------------------------------- geometry
+    @property
+    def has_absorber(self) -> bool:
+        """True for the 8-DOF vehicle (absorber present)."""
+        return self.absorber is not None
+
+    @property
+    def wheel_positions_m(self) -> tuple[float, float, float, float]:
+        """Wheelset positions in the car-body frame, x forward, front to back (w1..w4), m."""
+        lb, lw = self.car_body.bogie_half_spacing, self.bogie.half_wheelbase
+        return (lb + lw, lb - lw, -lb + lw, -lb - lw)
+
+    @property
+    def wheel_lags_m(self) -> tuple[float, ...]:
+        """Distance of each wheelset behind the leading one, d_i = x_w1 - x_wi, m."""
+        x = self.wheel_positions_m
+        return tuple(x[0] - xi for xi in x)
+
+
+def available_models() -> list[str]:
+    """Names of the vehicle definitions shipped in ``models/``."""
+    return sorted(p.stem for p in data_dir("models").glob("*.toml"))
+
+
+def resolve_model_path(name_or_path: str | Path) -> Path:
+    """A vehicle name in ``models/`` or a path to a TOML file."""
+    text = str(name_or_path)
+    candidate = Path(text).expanduser()
+    if candidate.suffix == ".toml" or candidate.exists() or "/" in text:
+        if not candidate.is_file():
+            raise VehicleFileError(f"{text}: vehicle file not found")
+        return candidate
+    path = data_dir("models") / f"{text}.toml"
+    if not path.is_file():
+        names = available_models()
+        raise VehicleFileError(f"unknown vehicle '{text}'{closest(text, names)}; "
+                               f"available: {', '.join(names)} (or give a path to a .toml file)")
+    return path
+
+
+def _validate(data: dict, origin: str) -> list[str]:
+    errors: list[str] = []
+    if not isinstance(data, dict):
+        return [f"{origin}: a vehicle file must be a TOML table"]
+    for section in data:
+        if section not in SCHEMA:
+            errors.append(f"{origin}: unknown section [{section}]{closest(section, SCHEMA)}")
+    for section, keys in SCHEMA.items():
+        table = data.get(section)
+        if table is None:
+            if section not in _OPTIONAL_SECTIONS:
+                errors.append(f"{origin}: missing section [{section}]")
+            continue
+        if not isinstance(table, dict):
+            errors.append(f"{origin}: [{section}] must be a table")
+            continue
+        for key in table:
+            if key not in keys:
+                errors.append(f"{origin}: unknown key {section}.{key}{closest(key, keys)}")
+        for key, (rule, unit, meaning) in keys.items():
+            where = f"{origin}: {section}.{key}"
+            if key not in table:
+                if (section, key) not in _OPTIONAL_KEYS:
+                    errors.append(f"{where} is missing ({meaning}, {unit})")
+                continue
+            value = table[key]
+            message = _check_value(rule, value, unit)
+            if message:
+                errors.append(f"{where} = {value!r}: {message}")
+    return errors
+
+
+def _check_value(rule: str, value, unit: str) -> str | None:
+    if rule == "text":
+        return None if isinstance(value, str) else "must be a string"
+    if rule == "isolator":
+        if value not in ISOLATOR_KINDS:
+            return f"must be one of {', '.join(ISOLATOR_KINDS)}{closest(str(value), ISOLATOR_KINDS)}"
+        return None
+    if rule == "mounts":
+        if isinstance(value, bool) or not isinstance(value, int) or value < 2 or value % 2:
+            return "must be an even integer >= 2 (half the isolators at each support)"
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"must be a number in {unit} (SI; no unit strings)"
+    if not math.isfinite(value):
+        return "must be finite"
+    if rule == "positive" and not value > 0:
+        return f"must be positive ({unit})"
+    if rule == "nonnegative" and value < 0:
+        return f"must not be negative ({unit})"
+    return None

@@ -164,3 +164,30 @@ def test_markdown_tables_render_to_html():
     html = report_module._table_html("| a | `b` |\n|---|---|\n| 1 < 2 | **x** |")
     assert "<th>a</th><th><code>b</code></th>" in html
     assert "<td>1 &lt; 2</td><td><strong>x</strong></td>" in html
+
+
+@pytest.mark.slow
+def test_paper_comparison_covers_every_quotation(quick_report):
+    from rail_mbs.report import paper
+
+    out, _ = quick_report
+    results = json.loads((out / "results.json").read_text())
+    rows = results["paper_comparison"]
+    ref = paper.load_reference()
+    # every Table 3 cell (6 modes x linear/SIMPACK x f/zeta) and every statement has a row
+    assert len(rows) == 4 * len(ref["table3"]["mode"]) + len(ref["statement"])
+    assert all(r["status"] in paper.STATUSES for r in rows)
+    # the reproduced Sperling reductions are the run's: the sweep's W_z at 400 km/h
+    # (evaluate_case per case) minus each other, the route table computed separately
+    sp = results["sperling"]
+    i = sp["speeds_kmh"].index(400.0)
+    where = {"centre": "car body centre", "leading": "above the leading bogie",
+             "trailing": "above the trailing bogie"}
+    for p, text in where.items():
+        row = next(r for r in rows if r["quantity"].endswith(f"400 km/h, {text}"))
+        assert row["reproduced"] == pytest.approx(
+            sp["without_absorber"][p][i] - sp["with_absorber"][p][i], rel=1e-9)
+    k = next(r for r in rows if r["item"] == "fig16")
+    assert k["reproduced"] == results["equipment_optimum_stiffness_per_mount_n_per_m"]
+    md = (out / "report.md").read_text()
+    assert md.index("Fidelity summary") < md.index("## Summary")

@@ -16,6 +16,12 @@ def register(sub) -> None:
                     "Fig. 16 on the nonlinear model, absorber optimisation, Monte Carlo over "
                     "track seeds). Writes DIR/*.png, DIR/report.md, a self-contained "
                     "DIR/report.html and DIR/results.json. Exit status 1 if an item failed.")
+    p.add_argument("--model", default=None, metavar="NAME|PATH",
+                   help="vehicle definition (name in models/ or path to a .toml; default "
+                        "crh-trailer, the paper's): every item runs on it, the HSLDS mounts "
+                        "designed for it, the sweeps around its own values; the paper's "
+                        "published numbers stand beside ours only for a vehicle with the "
+                        "paper's content")
     p.add_argument("--out", default="out/report", metavar="DIR",
                    help="output folder (default out/report)")
     p.add_argument("--quick", action="store_true",
@@ -33,8 +39,8 @@ def _command(args) -> str:
     """The command line of this run (for the report's provenance), rebuilt from ``args``."""
     words = ["rail-mbs", "reproduce", "--out", str(args.out)]
     words += ["--quick"] * args.quick + ["--resume"] * args.resume
-    for option, value in (("--workers", args.workers), ("--dask", args.dask),
-                          ("--only", args.only)):
+    for option, value in (("--model", args.model), ("--workers", args.workers),
+                          ("--dask", args.dask), ("--only", args.only)):
         if value is not None:
             words += [option, str(value)]
     return shlex.join(words)
@@ -47,7 +53,7 @@ def run(args) -> int:
     try:
         report = reproduce(args.out, quick=args.quick, workers=args.workers,
                            dask_address=args.dask, resume=args.resume, only=args.only,
-                           progress=not args.quiet, command=_command(args))
+                           progress=not args.quiet, command=_command(args), model=args.model)
     except KeyboardInterrupt:
         print(f"rail-mbs reproduce: interrupted; {args.out}/report.md holds what finished. Run "
               f"the same command with --resume to reuse the finished sweep cases.",

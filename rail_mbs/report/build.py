@@ -44,7 +44,10 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..studies.linear import linear_modes
 from ..sweep.studies import _md_table
+from ..vehicle.definition import Vehicle
+from . import paper
 
 __all__ = ["Settings", "QUICK", "FULL", "Item", "ITEMS", "ItemOutcome", "Report", "reproduce",
            "SPEC_ITEMS"]
@@ -144,14 +147,20 @@ class ItemOutcome:
 
 class _Context:
     def __init__(self, out_dir: Path, settings: Settings, workers, dask_address, resume,
-                 progress):
+                 progress, model=None):
+        # ``model`` as the sweeps take it (a shipped name or a path); the vehicle loaded once.
+        self.model = str(model) if model is not None else paper.PAPER_VEHICLE
+        self.vehicle = Vehicle.load(self.model)
+        # The paper's numbers stand beside ours only for the paper's vehicle (by content).
+        self.is_paper = paper.is_paper_vehicle(self.vehicle)
+        self.reference = paper.load_reference() if self.is_paper else None
         self.out_dir = out_dir
         self.settings = settings
         self.workers = workers
         self.dask_address = dask_address
         self.resume = resume
         self.progress = progress
-        self.shared: dict = {}
+        self.shared: dict = {"paper_inputs": {}}
         self._stack = contextlib.ExitStack()
         self._executor = None
 
@@ -173,16 +182,24 @@ class _Context:
         self._stack.close()
 
     @property
-    def vehicle(self):
-        from ..vehicle.definition import Vehicle
-
-        return Vehicle.load()
-
-    @property
     def spectrum(self):
         from ..track.spectra import load_spectrum
 
         return load_spectrum("german-high")
+
+
+def _paper_rows(ctx, out, item: str, **computed) -> None:
+    """Record numbers the paper comparison needs; for the paper's vehicle, show this item's
+    rows (paper | reproduced | deviation | status) and keep them with its numbers."""
+    ctx.shared["paper_inputs"].update(computed)
+    if ctx.reference is None:
+        return
+    rows = paper.compare(ctx.shared["paper_inputs"], ctx.reference, items=[item])
+    if rows:
+        out.table(paper.comparison_table_markdown(rows, _md_table),
+                  "The paper beside the reproduction (deviation = reproduced − paper; status "
+                  "from the stated tolerance)")
+        out.numbers["paper_comparison"] = rows
 
 
 def _fmt(x, digits: int = 4) -> str:
@@ -196,9 +213,12 @@ def _fig02(ctx, out):
     from ..absorber import theory as absorber
     from ..absorber.plots import plot_fig2
 
-    mu = 0.1
+    # The paper draws mu = 0.1; another vehicle is shown at its own mass ratio m_e/m_b.
+    v = ctx.vehicle
+    mu = 0.1 if ctx.is_paper or v.absorber is None else \
+        float(f"{v.absorber.mass / v.car_body.mass:.3g}")
     out.figure(plot_fig2(mass_ratio=mu), "fig02_absorber_amplification.png",
-               "Acceleration amplification of the main mass, μ = 0.1")
+               f"Acceleration amplification of the main mass, μ = {mu:g}")
     t = absorber.tune(mu)
     lam_p, lam_q, (h_p, h_q) = absorber.fixed_points(mu, t.frequency_ratio)
     zeta_cf = float(absorber.optimal_damping_ratio_closed_form(mu))
@@ -210,7 +230,7 @@ def _fig02(ctx, out):
     out.numbers.update(t.to_json())
     out.numbers.update({"damping_ratio_closed_form": zeta_cf,
                         "fixed_points": {"P": [lam_p, h_p], "Q": [lam_q, h_q]}})
-    out.how("`rail_mbs.absorber.plots.plot_fig2(mass_ratio=0.1)` (as `scripts/"
+    out.how(f"`rail_mbs.absorber.plots.plot_fig2(mass_ratio={mu:g})` (as `scripts/"
             "fig02_absorber_amplification.py`); tuning from `rail_mbs.absorber.theory.tune` "
             "(β_opt = 1/√(1+μ), damping = numerical minimax of the peak) and "
             "`fixed_points` (λ, height) of P and Q.")
@@ -279,11 +299,13 @@ def _peak_rows(outputs, speed_kmh, ctx):
 def _fig05(ctx, out):
     from ..studies.linear import plot_fig5
 
-    out.figure(plot_fig5(speed_kmh=350.0), "fig05_body_psd.png",
+    out.figure(plot_fig5(ctx.vehicle, speed_kmh=350.0), "fig05_body_psd.png",
                "Car body bounce and pitch acceleration PSD, 350 km/h")
     table, numbers = _peak_rows(("bounce", "pitch"), 350.0, ctx)
     out.table(table, "PSD peak reductions in 0.3–3 Hz (units: (m/s²)²/Hz, pitch (rad/s²)²/Hz)")
     out.numbers["peak_reduction"] = numbers
+    _paper_rows(ctx, out, "fig05",
+                bounce_peak_frequency_hz=numbers["bounce"]["without_absorber_peak_hz"])
     out.how("`rail_mbs.studies.linear.plot_fig5(speed_kmh=350)` (as `scripts/fig05_body_psd.py`):"
             " PEM on the default grid (0.005 Hz below 5 Hz), german-high, vehicle with and "
             "without absorber; peaks by `rail_mbs.studies.linear.peak_reduction`.")
@@ -292,7 +314,7 @@ def _fig05(ctx, out):
 def _fig06(ctx, out):
     from ..studies.linear import plot_fig6
 
-    out.figure(plot_fig6(speed_kmh=350.0), "fig06_bogie_psd.png",
+    out.figure(plot_fig6(ctx.vehicle, speed_kmh=350.0), "fig06_bogie_psd.png",
                "Vertical acceleration PSD above the leading and trailing bogie, 350 km/h")
     table, numbers = _peak_rows(("leading", "trailing"), 350.0, ctx)
     out.table(table, "PSD peak reductions in 0.3–3 Hz ((m/s²)²/Hz)")
@@ -308,7 +330,7 @@ def _fig07(ctx, out):
 
     step = ctx.settings.speed_step_kmh
     speeds = [200.0 + step * i for i in range(int(round(200 / step)) + 1)]
-    study = speed_study(speeds_kmh=speeds, **ctx.sweep_options())
+    study = speed_study(ctx.model, speeds_kmh=speeds, **ctx.sweep_options())
     out.figure(study.plot(), "fig07_sperling_speed.png",
                "Sperling index vs speed, with and without absorber")
     every = max(1, int(round(50 / step)))
@@ -336,6 +358,16 @@ def _fig07(ctx, out):
             f"difference {max_diff if diffs else math.nan:.2e}.")
     out.provenance["sweep"] = {"cases": len(r.cases), "cached": r.n_cached, "run": r.n_run,
                                "executor": r.executor}
+    # How far the route choice moves W_z and the absorber's reduction (the paper states the
+    # reductions at 400 km/h); every route on the same PEM PSDs.
+    routes = paper.sperling_routes(ctx.vehicle, ctx.spectrum, 400.0)
+    rows = [[name] + [f"{v['without'][p]:.3f} → {v['with'][p]:.3f} "
+                      f"({v['without'][p] - v['with'][p]:.3f})" for p in paper.POINTS]
+            for name, v in routes.items()]
+    out.table(_md_table(["route", *(f"W_z {p}: without → with (reduction)" for p in paper.POINTS)],
+                        rows), "Sperling index at 400 km/h by route")
+    out.numbers["sperling_routes_400_kmh"] = routes
+    _paper_rows(ctx, out, "fig07", sperling_routes_400=routes)
 
 
 # -- Fig. 8
@@ -343,9 +375,20 @@ def _fig08(ctx, out):
     from ..studies.linear import plot_fig8
     from ..sweep.studies import ratio_study
 
-    out.figure(plot_fig8(speed_kmh=350.0), "fig08_mass_ratio.png",
+    v = ctx.vehicle
+    if ctx.is_paper:
+        curves, sweep = {}, {}
+    else:  # ratios around the vehicle's own mu_m = m_e/m_b and mu_J = J_e/J_b
+        own_m = v.absorber.mass / v.car_body.mass
+        own_j = v.absorber.pitch_inertia / v.car_body.pitch_inertia
+        around = lambda own, factors: tuple(float(f"{own * f:.3g}") for f in factors)  # noqa: E731
+        curves = {"mass_ratios": around(own_m, (1 / 3, 2 / 3, 1, 4 / 3)),
+                  "inertia_ratios": around(own_j, (1 / 3, 2 / 3, 1, 4 / 3))}
+        grid = (1 / 6, 1 / 3, 1 / 2, 2 / 3, 5 / 6, 1, 7 / 6, 4 / 3, 5 / 3, 2)
+        sweep = {"mass_ratios": around(own_m, grid), "inertia_ratios": around(own_j, grid)}
+    out.figure(plot_fig8(v, speed_kmh=350.0, **curves), "fig08_mass_ratio.png",
                "Bounce PSD per mass ratio, pitch PSD per inertia ratio (each re-tuned)")
-    study = ratio_study(**ctx.sweep_options())
+    study = ratio_study(ctx.model, **sweep, **ctx.sweep_options())
     out.figure(study.plot(), "fig08_ratio_sweep.png",
                "The same as sweeps: acceleration RMS in 0.3–3 Hz vs μ_m and μ_J")
     out.table(study.table_markdown())
@@ -353,8 +396,15 @@ def _fig08(ctx, out):
     out.how("`rail_mbs.studies.linear.plot_fig8(speed_kmh=350)` (as `scripts/fig08_mass_ratio.py`"
             "): PEM at 350 km/h for μ_m ∈ {0.05, 0.1, 0.154, 0.2} and μ_J ∈ {0.01, 0.027, 0.05, "
             "0.1}, each absorber re-tuned by `retune_absorber` (fixed-point β, minimax ζ; pitch "
-            "by the support span). The numbers: `rail_mbs.sweep.studies.ratio_study`, two linear "
-            "sweeps (`scripts/sweeps/fig08_*.toml`).")
+            "by the support span). The numbers: `rail_mbs.sweep.studies.ratio_study`, two "
+            "linear sweeps (`scripts/sweeps/fig08_*.toml`)." + (
+                "" if ctx.is_paper else " Ratios for this vehicle: around its own μ_m and μ_J "
+                f"(curves {curves['mass_ratios']} and {curves['inertia_ratios']})."))
+    if ctx.is_paper:
+        routes = paper.peak_reduction_routes(v, ctx.spectrum, 350.0, mass_ratio=0.1,
+                                             inertia_ratio=0.1)
+        out.numbers["peak_reduction_routes_ratio_0.1"] = routes
+        _paper_rows(ctx, out, "fig08", peak_reduction_routes=routes)
 
 
 # -- Fig. 9, 12, 13
@@ -382,26 +432,30 @@ def _fig12(ctx, out):
     from ..isolator.plots import plot_fig12
 
     design = design_hslds_mounts(ctx.vehicle)
+    a = ctx.vehicle.absorber
     out.figure(plot_fig12(design), "fig12_isolator_stiffness.png",
                "HSLDS isolator force and tangent stiffness about equilibrium, k_a,opt marked")
     out.text("```\n" + design.format_table() + "\n```")
     out.numbers.update(design.to_json())
     out.how("`rail_mbs.isolator.plots.plot_fig12()` (as `scripts/fig12_isolator_stiffness.py`)"
             "; the mount the Exudyn model uses: `rail_mbs.isolator.design.design_hslds_mounts"
-            "(vehicle)` = `design_isolator(6000 kg, 4 mounts, k_a,opt = k_e/2 = 23.5 kN/m per "
-            "mount, working range = the vehicle file's absorber.working_range)`.")
+            f"(vehicle)` = `design_isolator({a.mass:g} kg, {a.mounts} mounts, k_a,opt = "
+            f"k_e/{a.mounts // 2} = {a.stiffness_per_side / (a.mounts // 2) / 1e3:.4g} kN/m per "
+            f"mount, working range = the vehicle file's absorber.working_range "
+            f"({1e3 * a.working_range:g} mm))`.")
 
 
 def _fig13(ctx, out):
     from ..isolator.design import design_isolator
     from ..isolator.plots import plot_fig13
 
-    out.figure(plot_fig13(), "fig13_static_deflection.png",
+    a = ctx.vehicle.absorber
+    out.figure(plot_fig13(a.mass, a.mounts), "fig13_static_deflection.png",
                "Static deflection, HSLDS vs linear isolator, over the suspension frequency")
     rows, numbers = [], []
     for f in (0.5, 0.63, 1.0, 1.5, 2.0):
         try:
-            d = design_isolator(6000.0, 4, frequency_hz=f)
+            d = design_isolator(a.mass, a.mounts, frequency_hz=f)
         except Exception as exc:  # noqa: BLE001 - a frequency with no design is a result
             rows.append([f"{f:g}", "–", "–", "–", f"no design: {type(exc).__name__}"])
             continue
@@ -414,8 +468,9 @@ def _fig13(ctx, out):
     out.table(_md_table(["f_opt (Hz)", "δ_st HSLDS (mm)", "δ linear = g/(2πf)² (mm)", "ratio",
                          "design"], rows))
     out.numbers["static_deflection"] = numbers
-    out.how("`rail_mbs.isolator.plots.plot_fig13()` (as `scripts/fig13_static_deflection.py`),"
-            " 6000 kg on 4 mounts, working range ±15 mm; rows by `design_isolator` at the "
+    out.how(f"`rail_mbs.isolator.plots.plot_fig13()` (as `scripts/fig13_static_deflection.py`),"
+            f" {a.mass:g} kg on {a.mounts} mounts, working range ±15 mm; rows by "
+            "`design_isolator` at the "
             "listed frequencies.")
 
 
@@ -454,6 +509,38 @@ def _table3(ctx, out):
 
     v = ctx.vehicle
     kind = v.absorber.isolator if v.absorber else "linear"
+    # The paper's Table 3: six modes WITHOUT the absorber, its linear and SIMPACK models; ours:
+    # the linear model and the Exudyn model (SIMPACK's role) of the same vehicle.
+    computed = {"linear_modes_without_absorber": paper.modes_json(
+                    linear_modes(v.without_absorber())),
+                "exudyn_modes_without_absorber": paper.modes_json(
+                    exudyn_modes(v.without_absorber()))}
+    if ctx.is_paper:
+        computed["primary_damping_fit"] = paper.fit_primary_damping(v, ctx.reference)
+        out.table(paper.table3_markdown(computed, ctx.reference, _md_table),
+                  "Table 3 as the paper prints it (vehicle without absorber, six modes): the "
+                  "paper's linear and SIMPACK columns beside our linear and Exudyn columns")
+        fit = computed["primary_damping_fit"]
+        out.text(f"The paper's bogie damping ratios (and bogie frequencies) follow from the "
+                 f"linear model with a primary damping of "
+                 f"{fit['damping_per_axle_box_n_s_per_m'] / 1e3:.2f} kN s/m per axle box "
+                 f"(least squares on the four bogie damping ratios), not the "
+                 f"{fit['file_damping_per_axle_box_n_s_per_m'] / 1e3:g} kN s/m its Table 1 "
+                 f"prints: " + ", ".join(f"{m['name']} {m['frequency_hz']:.4f} Hz, "
+                                        f"{100 * m['damping_ratio']:.2f} %"
+                                        for m in fit["modes"]
+                                        if not m["name"].startswith("car body")) + ".")
+    else:
+        out.table(_md_table(["mode", "f_d linear (Hz)", "f_d Exudyn (Hz)", "ζ linear (%)",
+                             "ζ Exudyn (%)"],
+                            [[a["name"], f"{a['frequency_hz']:.4f}", f"{b['frequency_hz']:.4f}",
+                              f"{100 * a['damping_ratio']:.2f}", f"{100 * b['damping_ratio']:.2f}"]
+                             for a, b in zip(computed["linear_modes_without_absorber"],
+                                             computed["exudyn_modes_without_absorber"])]),
+                  "Vehicle without absorber: linear model vs Exudyn model")
+    out.numbers["without_absorber"] = computed
+    _paper_rows(ctx, out, "table3", **computed)
+    out.text("Our own addition: the 8-mode vehicle with the absorber, both engines.")
     for isolator in ("linear", "hslds"):
         rows = compare_modes(v, isolator)
         out.table(_md_table(
@@ -468,8 +555,6 @@ def _table3(ctx, out):
     ctx.shared["modes_exudyn"] = modes_to_json(exudyn_modes(v, isolator=kind))["modes"]
     ctx.shared["modes_exudyn_hslds"] = modes_to_json(exudyn_modes(v, isolator="hslds"))["modes"]
     if "modes_linear" not in ctx.shared:
-        from ..studies.linear import linear_modes
-
         ctx.shared["modes_linear"] = modes_to_json(linear_modes(v))["modes"]
     out.how("`rail_mbs.mbs.analysis.compare_modes` (`rail-mbs modes --engine exudyn`): the "
             "Exudyn model solved for its static equilibrium (gravity on, track input off), "
@@ -482,7 +567,8 @@ def _fig16(ctx, out):
     from ..mbs.analysis import equipment_stiffness_study
 
     st = ctx.settings
-    study = equipment_stiffness_study(exudyn_check=True,
+    study = equipment_stiffness_study(model=ctx.vehicle, mounts=ctx.vehicle.absorber.mounts,
+                                      exudyn_check=True,
                                       check_duration_s=st.fig16_check_duration_s, seed=1)
     doc = study.to_json()
     k = study.optimum_stiffness_n_per_m
@@ -501,6 +587,14 @@ def _fig16(ctx, out):
                               ", ".join(f"{a} {_fmt(b)}" for a, b in v2.items())]
                              for k2, v2 in check.items()]))
     ctx.shared["equipment_optimum"] = k
+    if ctx.is_paper:
+        # the paper does not say what its optimum minimises: the other criterion at hand
+        alt = equipment_stiffness_study(model=ctx.vehicle, criterion="sperling_centre",
+                                        exudyn_check=False)
+        _paper_rows(ctx, out, "fig16", equipment_optimum_n_per_m=k,
+                    equipment_optimum_alternatives={
+                        "minimum of the Sperling index at the centre":
+                            alt.optimum_stiffness_n_per_m})
     out.numbers.update(doc)
     out.provenance.update({"check_seed": 1, "check_duration_s": st.fig16_check_duration_s})
     out.figure(study.plot(), "fig16_equipment_stiffness.png",
@@ -516,7 +610,8 @@ def _amplitude(ctx, out):
     from ..mbs.analysis import amplitude_study
 
     st = ctx.settings
-    study = amplitude_study(st.amplitude_scales, duration_s=st.amplitude_duration_s, seed=1)
+    study = amplitude_study(st.amplitude_scales, model=ctx.vehicle,
+                            duration_s=st.amplitude_duration_s, seed=1)
     doc = study.to_json()
     ratio = doc["ratio_hslds_over_linear"]["centre"]
     band = next(iter(ratio))
@@ -542,7 +637,12 @@ def _sweep16(ctx, out):
     from ..sweep.studies import equipment_stiffness_study
 
     st = ctx.settings
-    study = equipment_stiffness_study("exudyn-pem", stiffness_per_mount=st.sweep16_per_mount,
+    # the grid is drawn around the paper's 23.5 kN/m per mount; another vehicle: around its own
+    a = ctx.vehicle.absorber
+    scale = 1.0 if ctx.is_paper else a.stiffness_per_side / (a.mounts // 2) / 23.5e3
+    grid = tuple(float(f"{k * scale:.4g}") for k in st.sweep16_per_mount)
+    study = equipment_stiffness_study("exudyn-pem", ctx.model, stiffness_per_mount=grid,
+                                      mounts=a.mounts,
                                       duration_s=st.sweep16_duration_s, seed=1,
                                       **ctx.sweep_options())
     out.figure(study.plot(), "fig16_sweep_exudyn.png",
@@ -563,7 +663,7 @@ def _optimise(ctx, out):
     from ..sweep.studies import optimise_absorber
 
     st = ctx.settings
-    opt = optimise_absorber(speeds_kmh=st.optimise_speeds_kmh,
+    opt = optimise_absorber(ctx.model, speeds_kmh=st.optimise_speeds_kmh,
                             max_evaluations=st.optimise_evaluations)
     out.figure(opt.plot(), "absorber_optimisation.png",
                "Sperling index vs speed: optimised absorber beside the paper's design")
@@ -582,7 +682,8 @@ def _monte_carlo(ctx, out):
     from ..sweep.studies import monte_carlo_study
 
     st = ctx.settings
-    study = monte_carlo_study(seeds=st.monte_carlo_seeds, duration_s=st.monte_carlo_duration_s,
+    study = monte_carlo_study(seeds=st.monte_carlo_seeds, model=ctx.model,
+                              duration_s=st.monte_carlo_duration_s,
                               **ctx.sweep_options())
     out.figure(study.plot(), "monte_carlo_exudyn.png",
                "Welch PSD over track seeds (mean, ±σ, min–max) against PEM")
@@ -692,16 +793,22 @@ class Report:
 
     def results(self) -> dict:
         shared = self._shared
+        vehicle = shared.get("vehicle", {})
         modes = {"linear": shared.get("modes_linear"), "exudyn": shared.get("modes_exudyn"),
                  "exudyn_hslds": shared.get("modes_exudyn_hslds"),
-                 "vehicle": "crh-trailer (with absorber; Exudyn isolators as in the vehicle file, "
-                            "and HSLDS)"}
+                 "vehicle": f"{vehicle.get('name', paper.PAPER_VEHICLE)} (with absorber; Exudyn "
+                            f"isolators as in the vehicle file, and HSLDS)"}
+        comparison = self.paper_comparison()
         return {
             "modes": modes,
             "sperling": shared.get("sperling"),
             "welch_pem_band_ratio": shared.get("welch_pem_band_ratio"),
             "welch_pem_band_ratio_monte_carlo": shared.get("welch_pem_band_ratio_monte_carlo"),
             "equipment_optimum_stiffness_per_mount_n_per_m": shared.get("equipment_optimum"),
+            "vehicle": vehicle,
+            # the paper's published numbers beside ours (paper's vehicle only, else [])
+            "paper_comparison": comparison,
+            "paper_comparison_summary": paper.status_counts(comparison),
             "items": {o.key: {"title": o.title, "spec_item": o.spec, "status": o.status,
                               "error": o.error, "wall_time_s": o.wall_time_s,
                               "figures": o.figures, "numbers": o.numbers,
@@ -709,6 +816,14 @@ class Report:
             "provenance": self.provenance | {"wall_time_s": self.wall_time_s,
                                              "settings": dataclasses.asdict(self.settings)},
         }
+
+    def paper_comparison(self) -> list:
+        """Every quotation of the paper this run computed a number for, beside that number
+        (:func:`rail_mbs.report.paper.compare`); empty unless the vehicle is the paper's."""
+        reference = self._shared.get("paper_reference")
+        if reference is None:
+            return []
+        return paper.compare(self._shared.get("paper_inputs", {}), reference)
 
     def markdown(self) -> str:
         return _render_markdown(self)
@@ -753,15 +868,37 @@ def _status_cell(o: ItemOutcome) -> str:
 def _blocks(report: Report) -> list:
     """The report as blocks (shared by the Markdown and the HTML rendering)."""
     st, prov = report.settings, report.provenance
-    b = [("h1", "rail_mbs — reproduction report"),
+    vehicle = report._shared.get("vehicle", {})
+    is_paper = vehicle.get("is_paper_vehicle", True)
+    name = vehicle.get("name", paper.PAPER_VEHICLE)
+    b = [("h1", "rail_mbs — reproduction report" if is_paper else
+                f"rail_mbs — the study for vehicle {name}"),
          ("text", f"Source study: *Low frequency vibration control of railway vehicles based on "
                   f"a high static low dynamic stiffness dynamic vibration absorber* — linear "
                   f"8-DOF model (PEM, Sperling) and a nonlinear Exudyn multibody model in "
-                  f"SIMPACK's role. Run: **{st.name}** "
+                  f"SIMPACK's role. Vehicle: **{name}** (`{vehicle.get('path', '')}`)"
+                  + ("" if is_paper else ", not the paper's (its content differs from the "
+                                         "paper's Table 1), so the paper's numbers are not "
+                                         "shown beside it")
+                  + f". Run: **{st.name}** "
                   f"({'short records, fewer cases' if st.name == 'quick' else 'full records'}), "
                   f"{report.wall_time_s:.1f} s wall time"
-                  f"{', **interrupted**' if report.interrupted else ''}."),
-         ("h2", "Summary"),
+                  f"{', **interrupted**' if report.interrupted else ''}.")]
+    comparison = report.paper_comparison()
+    if comparison:
+        counts = paper.status_counts(comparison)
+        b += [("h2", "Fidelity summary: the paper beside the reproduction"),
+              ("text", "Every number the paper states that this run computed, with the status "
+                       "its tolerance gives: " + ", ".join(f"**{n}** {s}"
+                                                           for s, n in counts.items())
+                       + ". *Explained* means the run itself shows the reason (another route or "
+                         "a fitted parameter reproduces the paper's value, or the difference "
+                         "lies between the paper's own two models); *open* means no reason "
+                         "tried reproduces it. Details and the routes tried: each item below; "
+                         "the same rows in `results.json` under `paper_comparison`."),
+              ("table", paper.comparison_table_markdown(comparison, _md_table,
+                                                        with_item=True))]
+    b += [("h2", "Summary"),
          ("table", _md_table(["item", "SPEC §8", "status", "wall time (s)", "figures"],
                              [[o.title, o.spec or "beyond the paper", _status_cell(o),
                                f"{o.wall_time_s:.1f}", ", ".join(o.figures) or "–"]
@@ -910,7 +1047,7 @@ def _missing_module(exc: BaseException) -> str | None:
 
 def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None = None,
               dask_address: str | None = None, resume: bool = False, only=None,
-              progress: bool = True, stream=None, command: str = "") -> Report:
+              progress: bool = True, stream=None, command: str = "", model=None) -> Report:
     """Run every item of :data:`ITEMS` (or those named in ``only``) into ``out_dir``.
 
     Parameters
@@ -923,6 +1060,10 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
         recomputes everything.
     only : item keys to run (default all).
     progress : a line per item on ``stream`` (default stderr) and progress bars on a terminal.
+    model : vehicle name or path (default the paper's ``crh-trailer``): every item runs on it
+        (its HSLDS mounts designed for it, sweeps around its own values) and the report is
+        titled with its name; the paper's published numbers stand beside ours only when the
+        vehicle has the paper's content (:func:`rail_mbs.report.paper.is_paper_vehicle`).
 
     Returns
     -------
@@ -943,6 +1084,8 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
             raise InputError(f"unknown report item '{bad[0]}'{closest(bad[0], known)}; items: "
                              f"{', '.join(i.key for i in ITEMS)}")
         items = [i for i in ITEMS if i.key in wanted]
+    # the vehicle first: a bad --model is an input error before anything is written
+    ctx = _Context(out_dir, settings, workers, dask_address, resume, progress, model)
     out_dir.mkdir(parents=True, exist_ok=True)
     provenance = {"command": command or "rail_mbs.report.build.reproduce()",
                   "started": time.strftime("%Y-%m-%d %H:%M:%S %z"),
@@ -951,7 +1094,12 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
                               f"{os.cpu_count()} CPUs",
                   "versions": _versions(), "git": _git(),
                   "executor": {"workers": workers, "dask": dask_address}}
-    ctx = _Context(out_dir, settings, workers, dask_address, resume, progress)
+    ctx.shared["vehicle"] = {"name": ctx.vehicle.name, "model": ctx.model,
+                             "path": ctx.vehicle.path,
+                             "digest": paper.vehicle_digest(ctx.vehicle),
+                             "is_paper_vehicle": ctx.is_paper}
+    ctx.shared["paper_reference"] = ctx.reference
+    provenance["vehicle"] = ctx.shared["vehicle"]
     report = Report(out_dir, settings, [ItemOutcome(i.key, i.title, i.spec, i.shows)
                                         for i in items], provenance, _shared=ctx.shared)
     start = time.perf_counter()

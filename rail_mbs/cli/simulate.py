@@ -1,6 +1,7 @@
 """``rail-mbs simulate`` and ``rail-mbs compare``: the Exudyn multibody model in time domain.
 
-``simulate`` runs the nonlinear model over a synthesised track and writes ``DIR/summary.json``,
+``simulate`` runs the nonlinear model over a synthesised or measured track (``--profile``), with
+discrete events (``--event``) if asked, and writes ``DIR/summary.json``,
 ``DIR/psd.csv`` (Welch, same header as ``rail-mbs psd``) and ``DIR/history.npz`` (time and
 every sensor). ``compare`` runs it and the linear PEM on the same vehicle, speed and spectrum
 and writes ``DIR/comparison.json`` (band-RMS ratios Welch/PEM per output) and
@@ -8,8 +9,10 @@ and writes ``DIR/comparison.json`` (band-RMS ratios Welch/PEM per output) and
 
 A scenario TOML (``--scenario FILE``) holds the same keys as the flags — ``model``,
 ``absorber`` (bool), ``isolator``, ``speed`` (km/h; ``speed_kmh`` also accepted), ``spectrum``,
-``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``fade_in`` (m); flags given on the command
-line override it. A run that diverges saves what it computed and exits with status 1.
+``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``fade_in`` (m), ``profile`` (a measured
+profile CSV), ``profile_columns``, ``profile_z_unit``, ``profile_x_unit``, and
+``[[track.events]]`` tables (discrete events, like ``--event``); flags given on the command line
+override it. A run that diverges saves what it computed and exits with status 1.
 """
 
 from __future__ import annotations
@@ -18,9 +21,12 @@ import argparse
 import sys
 
 from ._common import finite_float, non_negative_int, positive_float
+from .track import add_profile_args
 
 _FLAG_TO_FIELD = {"speed": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
-                  "duration": "duration_s", "dt": "dt_s", "scale": "scale"}
+                  "duration": "duration_s", "dt": "dt_s", "scale": "scale",
+                  "profile": "profile", "columns": "profile_columns",
+                  "z_unit": "profile_z_unit", "x_unit": "profile_x_unit", "event": "events"}
 
 
 def _add_run_args(p: argparse.ArgumentParser) -> None:
@@ -35,7 +41,20 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--speed", type=positive_float, default=None, metavar="KMH",
                    help="vehicle speed in km/h (required here or in the scenario file)")
     p.add_argument("--spectrum", default=None, metavar="NAME",
-                   help="track irregularity spectrum (default german-high)")
+                   help="track irregularity spectrum (default german-high); 'none' for level "
+                        "track (events alone)")
+    p.add_argument("--profile", default=None, metavar="FILE.csv",
+                   help="run over a measured profile instead of a synthesised track: the "
+                        "leading wheelset starts at its first chainage, faded in like a "
+                        "synthesised track; the run must end inside the file")
+    add_profile_args(p)
+    p.add_argument("--event", action="append", default=None, metavar="KIND:KEY=V,...",
+                   help="a discrete event on the track, repeatable, lengths in m: "
+                        "cosine:depth=D,length=L,at=A; dipped-joint:depth=D,half_length=L,at=A; "
+                        "step:height=H[,length=0.5],at=A (smoothed by a raised cosine over "
+                        "length); ramp:height=H,length=L,at=A. Positive depth: the rail drops; "
+                        "positive height: it rises. 'at' is the chainage where it starts (on a "
+                        "synthesised track 0 is the leading wheelset at t = 0)")
     p.add_argument("--seed", type=non_negative_int, default=None, metavar="N",
                    help="seed of the synthesised track (default 0)")
     p.add_argument("--duration", type=positive_float, default=None, metavar="S",
@@ -45,7 +64,9 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scale", type=finite_float, default=None, metavar="X",
                    help="factor on the irregularity amplitude (default 1)")
     p.add_argument("--scenario", default=None, metavar="FILE.toml",
-                   help="scenario file with the same keys as these flags; flags override it")
+                   help="scenario file with the same keys as these flags (profile, "
+                        "profile_columns, profile_z_unit, profile_x_unit; events as "
+                        "[[track.events]] tables); flags override it")
     p.add_argument("--user-function", choices=("symbolic", "python"), default="symbolic",
                    help="HSLDS force law as compiled symbolic (default) or Python user function")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
@@ -56,7 +77,7 @@ def register(sub) -> None:
     commands = (
         ("simulate", "time-domain run of the nonlinear Exudyn multibody model",
          ("Run the planar multibody vehicle (Exudyn, generalized-alpha) over a synthesised "
-          "track; write DIR/summary.json, DIR/psd.csv (Welch) and DIR/history.npz. SI units; "
+          "or measured track with optional discrete events; write DIR/summary.json, DIR/psd.csv (Welch) and DIR/history.npz. SI units; "
           "speed in km/h."), run_simulate),
         ("compare", "Exudyn run vs linear PEM (Fig. 15): band-RMS ratios and plot",
          ("Run the Exudyn model and the linear PEM for the same vehicle, speed and spectrum; "
@@ -73,6 +94,7 @@ def resolve(args):
     """(vehicle, scenario, isolator) from the flags over the scenario file (flags win)."""
     from ..errors import InputError
     from ..mbs.simulation import Scenario, load_scenario
+    from ..track.events import parse_event
     from ..vehicle.definition import Vehicle
 
     fields, choices = ({}, {}) if args.scenario is None else load_scenario(args.scenario)
@@ -80,6 +102,8 @@ def resolve(args):
         value = getattr(args, flag)
         if value is not None:
             fields[name] = value
+    if args.event is not None:
+        fields["events"] = tuple(parse_event(text) for text in args.event)
     if "speed_kmh" not in fields:
         raise InputError("the speed is required: give --speed KMH or speed in the scenario file")
     scenario = Scenario(**fields)
@@ -121,26 +145,43 @@ def run_simulate(args) -> int:
     result = _run(args, vehicle, scenario, isolator)
     result.save(args.out)
     if not args.quiet:
-        ride = result.ride()
+        from ..errors import InputError
+
+        peak = result.peak_acceleration()
+        text = ("peak |a| centre/leading/trailing "
+                f"{peak['centre']:.3f}/{peak['leading']:.3f}/{peak['trailing']:.3f} m/s^2")
+        try:
+            ride = result.ride()
+        except InputError:      # a record too short for the ride indices (a short event run)
+            pass
+        else:
+            text += (f"; Sperling centre/leading/trailing {ride['centre'].sperling:.3f}/"
+                     f"{ride['leading'].sperling:.3f}/{ride['trailing'].sperling:.3f}")
         print(f"simulated {result.simulated_time_s:g} s in {result.integration_wall_time_s:.2f} s "
               f"({result.speed_ratio:.0f} simulated s per s), {result.isolator} isolators; "
-              f"Sperling centre/leading/trailing "
-              f"{ride['centre'].sperling:.3f}/{ride['leading'].sperling:.3f}/"
-              f"{ride['trailing'].sperling:.3f}; wrote {args.out}", file=sys.stderr)
+              f"{text}; wrote {args.out}", file=sys.stderr)
     return 0
 
 
 def run_compare(args) -> int:
     from pathlib import Path
 
-    from ..mbs.analysis import compare_with_pem
+    from ..errors import InputError
     from ..io import save_figure, write_json
+    from ..mbs.analysis import compare_with_pem
+    from ..mbs.simulation import NO_SPECTRUM
 
     vehicle, scenario, isolator = resolve(args)
+    if scenario.spectrum == NO_SPECTRUM:
+        raise InputError(f"compare needs a spectrum for the linear PEM reference (spectrum "
+                         f"'{NO_SPECTRUM}' has none); name the spectrum the track should follow")
     result = _run(args, vehicle, scenario, isolator)
     comparison = compare_with_pem(vehicle, result=result)
     out = Path(args.out)
-    write_json(out / "comparison.json", comparison.to_json())
+    document = comparison.to_json()
+    if result.profile is not None:
+        document["profile"] = result.profile
+    write_json(out / "comparison.json", document)
     save_figure(comparison.plot(), out / "comparison.png")
     if not args.quiet:
         r = comparison.ratios

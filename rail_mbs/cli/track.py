@@ -4,15 +4,29 @@ Sub-commands::
 
     rail-mbs track spectra [--json]
     rail-mbs track synth --spectrum NAME --length M [--dx M] [--seed N] --out FILE.csv
-    rail-mbs track check FILE.csv --spectrum NAME
+    rail-mbs track check FILE.csv --spectrum NAME [--columns X,Z|X,ZL,ZR] [--z-unit m|mm]
+                                                  [--x-unit m|km]
 """
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from ._common import (add_spectrum_arg, non_negative_float, non_negative_int, positive_float,
                       print_json)
+
+
+def add_profile_args(p: argparse.ArgumentParser) -> None:
+    """``--columns``, ``--z-unit``, ``--x-unit``: how to read a measured profile CSV."""
+    p.add_argument("--columns", default=None, metavar="X,Z|X,ZL,ZR",
+                   help="header names of the chainage and height columns; with two height "
+                        "columns (left and right rail) their mean is used; other columns are "
+                        "ignored (default x_m,z_m)")
+    p.add_argument("--z-unit", choices=("m", "mm"), default=None,
+                   help="unit of the height column(s) (default m)")
+    p.add_argument("--x-unit", choices=("m", "km"), default=None,
+                   help="unit of the chainage column (default m)")
 
 
 def _add_direction_arg(parser) -> None:
@@ -63,7 +77,9 @@ def register(sub) -> None:
                                           "PSD and the RMS (mm) beside sqrt of the band variance, and "
                                           "write a PNG beside the CSV (FILE.check.png).")
     ck.add_argument("profile", metavar="FILE.csv",
-                    help="profile CSV with header x_m,z_m[,dzdx] (m, m, -); any spacing")
+                    help="profile CSV with header x_m,z_m[,dzdx] (m, m, -), or any header with "
+                         "--columns; any spacing")
+    add_profile_args(ck)
     add_spectrum_arg(ck)
     _add_direction_arg(ck)
     ck.add_argument("--segment", type=positive_float, default=None, metavar="M",
@@ -133,7 +149,8 @@ def run_check(args) -> int:
 
     spectrum = load_spectrum(args.spectrum, direction=args.direction)
     path = Path(args.profile)
-    profile = load_profile_csv(path)
+    profile = load_profile_csv(path, columns=args.columns, z_unit=args.z_unit or "m",
+                               x_unit=args.x_unit or "m")
     ratios = band_ratios(profile, spectrum, segment_m=args.segment, start_m=args.skip)
     rms = rms_check(profile, spectrum, start_m=args.skip)
     print(f"profile: {profile.source}")

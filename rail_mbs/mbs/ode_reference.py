@@ -145,4 +145,5 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         isolator="hslds" if hslds else ("linear" if vehicle.absorber else "none"),
         user_function=f"solve_ivp {method}", wall_time_s=time.perf_counter() - started,
         integration_wall_time_s=wall, steps=int(solution.t.size - 1),
-        newton_iterations=int(solution.nfev))
+        newton_iterations=int(solution.nfev), track_source=inputs.profile.source,
+        profile=inputs.profile.info, events=inputs.event_schedule())

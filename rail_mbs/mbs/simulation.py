@@ -29,12 +29,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, SimulationDivergedError, closest
+from ..checks import check_choice
+from ..errors import InputError, ProfileError, SimulationDivergedError, closest
 from .build import build_exudyn_vehicle, quiet_console, solver_settings
 from ..linear.model import OUTPUTS
 from ..linear.pem import kmh
 from ..progress import Progress
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms
+from ..track.events import events_from_list
+from ..track.profile import (X_UNITS, Z_UNITS, WheelInputs, level_profile, load_profile_csv,
+                             parse_columns, synthesize_profile)
+from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
 
 __all__ = [
@@ -53,6 +58,8 @@ __all__ = [
     "ABSURD_ACCELERATION_M_S2",
     "ABSURD_DISPLACEMENT_M",
     "BANDS_HZ",
+    "NO_SPECTRUM",
+    "SETTLING_FRACTION",
 ]
 
 #: Run-in discarded before PSDs and ride indices, s (capped at a fifth of the record).
@@ -61,6 +68,11 @@ DEFAULT_DISCARD_S = 10.0
 ABSURD_ACCELERATION_M_S2 = 1.0e3
 #: A body moving this far (m) from its static equilibrium means the integration has diverged.
 ABSURD_DISPLACEMENT_M = 1.0
+#: Spectrum name for level track (no synthesised irregularity; events alone).
+NO_SPECTRUM = "none"
+#: The car body has settled after the last event once its centre acceleration stays within
+#: this fraction of its peak.
+SETTLING_FRACTION = 0.05
 #: Bands of the band-RMS comparison, Hz.
 BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
 #: Largest time step accepted, s.
@@ -107,7 +119,21 @@ class Scenario:
     scale : float
         Factor on the irregularity amplitude.
     fade_in_m : float
-        Cosine fade-in at the start of the track, m.
+        Cosine fade-in at the start of the track (synthesised or measured), m.
+    profile : str or None
+        A measured profile CSV (:func:`rail_mbs.track.profile.load_profile_csv`) to run over instead
+        of a synthesised track; the leading wheelset starts at its first chainage and the run
+        must end inside it. ``spectrum`` is then not used for the track (``compare`` still
+        uses it for the PEM).
+    profile_columns : tuple of str or None
+        Header names (X, Z) or (X, ZL, ZR) of the profile (None: ``x_m``, ``z_m``).
+    profile_z_unit, profile_x_unit : str
+        Units of the profile's heights ("m" | "mm") and chainage ("m" | "km").
+    events : tuple of TrackEvent
+        Discrete events superposed on the track (:mod:`rail_mbs.track.events`); mappings and
+        ``kind:key=value`` strings are converted.
+
+    ``spectrum = "none"`` gives level track (events alone).
     """
 
     speed_kmh: float = 350.0
@@ -117,6 +143,11 @@ class Scenario:
     dt_s: float = 1e-3
     scale: float = 1.0
     fade_in_m: float = 50.0
+    profile: str | None = None
+    profile_columns: tuple | None = None
+    profile_z_unit: str = "m"
+    profile_x_unit: str = "m"
+    events: tuple = ()
 
     def __post_init__(self):
         for name in ("speed_kmh", "duration_s", "dt_s"):
@@ -138,6 +169,18 @@ class Scenario:
         if self.dt_s > self.duration_s:
             raise InputError(f"scenario dt_s = {self.dt_s:g} s is longer than duration_s = "
                              f"{self.duration_s:g} s")
+        if isinstance(self.fade_in_m, bool) or not isinstance(self.fade_in_m, (int, float)) \
+                or not (self.fade_in_m >= 0 and math.isfinite(self.fade_in_m)):
+            raise InputError(f"scenario fade_in_m = {self.fade_in_m!r}: must be a number >= 0 (m)")
+        if self.profile is not None:
+            if not isinstance(self.profile, (str, Path)) or not str(self.profile):
+                raise InputError(f"scenario profile = {self.profile!r}: must be a CSV file path")
+            object.__setattr__(self, "profile", str(self.profile))
+        object.__setattr__(self, "profile_columns",
+                           parse_columns(self.profile_columns, "scenario profile_columns"))
+        check_choice("scenario profile_z_unit", self.profile_z_unit, tuple(Z_UNITS))
+        check_choice("scenario profile_x_unit", self.profile_x_unit, tuple(X_UNITS))
+        object.__setattr__(self, "events", events_from_list(self.events or (), "scenario events"))
 
     @property
     def steps(self) -> int:
@@ -145,15 +188,22 @@ class Scenario:
         return max(1, int(round(self.duration_s / self.dt_s)))
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(self)
+        out["events"] = [event.to_dict() for event in self.events]
+        out["profile_columns"] = list(self.profile_columns) if self.profile_columns else None
+        return out
 
 
 #: Keys of a scenario TOML file (the ``simulate`` flags) -> Scenario field or vehicle choice.
 SCENARIO_FILE_KEYS = {
     "speed": "speed_kmh", "speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
     "duration": "duration_s", "dt": "dt_s", "scale": "scale", "fade_in": "fade_in_m",
+    "profile": "profile", "profile_columns": "profile_columns",
+    "profile_z_unit": "profile_z_unit", "profile_x_unit": "profile_x_unit", "track": "events",
     "isolator": None, "model": None, "absorber": None,
 }
+#: Keys of a scenario file's ``[track]`` table.
+TRACK_TABLE_KEYS = ("events",)
 
 
 def scenario_from_dict(data: dict, origin: str = "<scenario>") -> tuple[dict, dict]:
@@ -161,7 +211,11 @@ def scenario_from_dict(data: dict, origin: str = "<scenario>") -> tuple[dict, di
 
     Keys (same names as the ``rail-mbs simulate`` flags): ``speed`` (km/h; ``speed_kmh`` is
     accepted too, as in sweep files), ``spectrum``, ``seed``, ``duration`` (s), ``dt`` (s),
-    ``scale``, ``fade_in`` (m), and the vehicle choices ``model``, ``absorber`` (bool),
+    ``scale``, ``fade_in`` (m), the measured track ``profile`` (CSV path),
+    ``profile_columns`` ("X,Z" / "X,ZL,ZR" or a list), ``profile_z_unit`` ("m" | "mm"),
+    ``profile_x_unit`` ("m" | "km"), discrete events as ``[[track.events]]`` tables
+    (``kind = "cosine"``, ``depth``, ``length``, ``at``, ... in m; see
+    :mod:`rail_mbs.track.events`), and the vehicle choices ``model``, ``absorber`` (bool),
     ``isolator`` ("linear" | "hslds").
 
     Returns
@@ -185,7 +239,7 @@ def scenario_from_dict(data: dict, origin: str = "<scenario>") -> tuple[dict, di
         errors.append(f"{origin}: give 'speed' or 'speed_kmh', not both")
     if "absorber" in data and not isinstance(data["absorber"], bool):
         errors.append(f"{origin}: absorber = {data['absorber']!r}: must be true or false")
-    for key in ("model", "isolator", "spectrum"):
+    for key in ("model", "isolator", "spectrum", "profile", "profile_z_unit", "profile_x_unit"):
         if key in data and not isinstance(data[key], str):
             errors.append(f"{origin}: {key} = {data[key]!r}: must be a string")
     for key in ("speed", "speed_kmh", "duration", "dt", "scale", "fade_in"):
@@ -194,6 +248,25 @@ def scenario_from_dict(data: dict, origin: str = "<scenario>") -> tuple[dict, di
             errors.append(f"{origin}: {key} = {data[key]!r}: must be a number")
     if "seed" in data and (isinstance(data["seed"], bool) or not isinstance(data["seed"], int)):
         errors.append(f"{origin}: seed = {data['seed']!r}: must be an integer")
+    events = ()
+    track = data.get("track")
+    if track is not None:
+        if not isinstance(track, dict):
+            errors.append(f"{origin}: track must be a table ([track] or [[track.events]])")
+        else:
+            for key in track:
+                if key not in TRACK_TABLE_KEYS:
+                    errors.append(f"{origin}: unknown key 'track.{key}'"
+                                  f"{closest(str(key), TRACK_TABLE_KEYS)}; valid: track.events")
+            try:
+                events = events_from_list(track.get("events", []), f"{origin}: track.events")
+            except InputError as exc:
+                errors.append(str(exc))
+    if "profile_columns" in data:
+        try:
+            parse_columns(data["profile_columns"], f"{origin}: profile_columns")
+        except InputError as exc:
+            errors.append(str(exc))
     if errors:
         raise InputError("; ".join(errors))
     scenario = {}
@@ -202,16 +275,27 @@ def scenario_from_dict(data: dict, origin: str = "<scenario>") -> tuple[dict, di
         target = SCENARIO_FILE_KEYS[key]
         if target is None:
             vehicle_choices[key] = value
+        elif target == "events":
+            scenario[target] = events
+        elif target in ("seed", "spectrum", "profile", "profile_columns", "profile_z_unit",
+                        "profile_x_unit"):
+            scenario[target] = value
         else:
-            scenario[target] = float(value) if target not in ("seed", "spectrum") else value
+            scenario[target] = float(value)
     return scenario, vehicle_choices
 
 
 def load_scenario(path) -> tuple[dict, dict]:
-    """Read a scenario TOML file: see :func:`scenario_from_dict`."""
+    """Read a scenario TOML file: see :func:`scenario_from_dict`. A relative ``profile`` path
+    is relative to the scenario file."""
     from ..data import load_toml
 
-    return scenario_from_dict(load_toml(Path(path), InputError), origin=str(path))
+    path = Path(path)
+    scenario, choices = scenario_from_dict(load_toml(path, InputError), origin=str(path))
+    if scenario.get("profile") is not None:
+        profile = Path(scenario["profile"]).expanduser()
+        scenario["profile"] = str(profile if profile.is_absolute() else path.parent / profile)
+    return scenario, choices
 
 
 # ------------------------------------------------------------------------------ result
@@ -249,6 +333,14 @@ class SimulationResult:
         False for the partial history of a run that failed.
     failure : str
         Why it failed ("" if it did not).
+    track_source : str
+        What the wheels ran over (:attr:`rail_mbs.track.profile.TrackProfile.source`).
+    profile : dict or None
+        The measured profile's ``path``, ``sha256``, ``columns`` and ``units``
+        (:attr:`rail_mbs.track.profile.TrackProfile.info`), None on a synthesised or level track.
+    events : list of dict
+        The discrete events with the times the vehicle meets them
+        (:meth:`rail_mbs.track.profile.WheelInputs.event_schedule`).
     """
 
     time_s: np.ndarray
@@ -267,6 +359,9 @@ class SimulationResult:
     design: dict | None = None
     completed: bool = True
     failure: str = ""
+    track_source: str = ""
+    profile: dict | None = None
+    events: list = field(default_factory=list)
 
     # ---------------------------------------------------------------- basics
     @property
@@ -290,6 +385,67 @@ class SimulationResult:
     def _after(self, name, discard_s):
         start = int(round(self._discard(discard_s) * self.fs_hz))
         return self.signals[name][start:]
+
+    def transient_start_s(self, discard_s: float | None = None) -> float:
+        """Start of the window of the transient metrics (peaks, travel, stop contact), s.
+
+        The run-in (``discard_s``, default :meth:`default_discard_s`), but never later than
+        the moment the leading wheelset reaches the first event: a run-in does not hide an
+        event.
+        """
+        start = self._discard(discard_s)
+        if self.events:
+            first = min(e["t_leading_arrives_s"] for e in self.events)
+            start = min(start, max(first, 0.0))
+        return start
+
+    def _transient(self, name, discard_s):
+        start = int(round(self.transient_start_s(discard_s) * self.fs_hz))
+        return self.signals[name][start:]
+
+    def peak_acceleration(self, discard_s: float | None = None) -> dict:
+        """Largest |vertical acceleration| at the car body centre, above the leading and above
+        the trailing bogie after :meth:`transient_start_s`, m/s² (``{centre, leading,
+        trailing}``; NaN for an empty window)."""
+        out = {}
+        for point in POINTS:
+            a = self._transient(OUTPUT_SIGNALS[point], discard_s)
+            out[point] = float(np.max(np.abs(a))) if a.size else math.nan
+        return out
+
+    def settling(self, fraction: float = SETTLING_FRACTION) -> dict | None:
+        """How long the car body centre takes to settle after the last event.
+
+        The reference time is when the last wheelset leaves the last event's end
+        (``after_t_s``); the body has settled once |acceleration at the centre| stays at or
+        below ``fraction`` of its peak since the leading wheelset met the first event.
+
+        Returns
+        -------
+        dict or None
+            None without events. Else ``time_s`` (settled this long after ``after_t_s``, s;
+            None if it had not settled by the end of the record), ``settled`` (bool),
+            ``after_t_s``, ``threshold_m_s2`` and ``fraction``.
+        """
+        if not self.events:
+            return None
+        t_last = max(e["t_trailing_leaves_s"] for e in self.events)
+        t_first = max(min(e["t_leading_arrives_s"] for e in self.events), 0.0)
+        a = np.abs(self.signals["car_body_acc_centre"])
+        t = self.time_s
+        out = {"time_s": None, "settled": False, "after_t_s": float(t_last),
+               "threshold_m_s2": None, "fraction": float(fraction)}
+        if t.size == 0 or t_last > t[-1] or t_first > t[-1]:
+            return out
+        threshold = fraction * float(np.max(a[t >= t_first]))
+        out["threshold_m_s2"] = threshold
+        above = np.flatnonzero(a > threshold)
+        if above.size and above[-1] == t.size - 1:
+            return out       # still moving at the end of the record
+        settled_at = float(t[above[-1] + 1]) if above.size else float(t[0])
+        out["time_s"] = max(0.0, settled_at - t_last)
+        out["settled"] = True
+        return out
 
     # ---------------------------------------------------------------- analyses
     def welch(self, discard_s: float | None = None, segment_s: float = 20.0) -> PSDResult:
@@ -356,7 +512,9 @@ class SimulationResult:
             u − u_static), and for HSLDS ``working_interval_m``, ``working_range_used``
             (amplitude over the smaller half-width of the working interval),
             ``fraction_outside_working_range`` and ``left_loaded_branch`` (u < 0 reached:
-            the force law is outside its validity there).
+            the force law is outside its validity there); for every support the transient
+            ``travel_max_m``, ``stop_contact_fraction`` and ``stop_force_max_n``
+            (:meth:`_stop_metrics`, from :meth:`transient_start_s`).
         """
         out = []
         for support in self.supports:
@@ -373,6 +531,7 @@ class SimulationResult:
                     "static_deflection_m": u0, "min_deflection_m": float(u.min()),
                     "max_deflection_m": float(u.max()),
                     "amplitude_m": float(np.max(np.abs(d))), "rms_m": float(np.std(d))}
+            item.update(self._stop_metrics(side, u0, discard_s))
             interval = support.get("working_interval_m")
             if interval is not None:
                 lo, hi = interval
@@ -384,6 +543,26 @@ class SimulationResult:
                 item["fraction_outside_working_range"] = float(np.mean((u < lo) | (u > hi)))
                 item["left_loaded_branch"] = bool(u.min() < 0.0)
             out.append(item)
+        return out
+
+    def _stop_metrics(self, side: str, u0: float, discard_s) -> dict:
+        """Transient travel and stop contact of one support after :meth:`transient_start_s`.
+
+        ``travel_max_m``: largest |u − u_eq|, m. ``stop_contact_fraction``: time share with a
+        non-zero stop force; ``stop_force_max_n``: its largest magnitude, N - both from the
+        signal ``isolator_<side>_stop_force`` (the stops' share of the mount force, N, zero out
+        of contact) where the model has stops, else 0 (a mount without stops never touches
+        one).
+        """
+        u = self._transient(f"isolator_{side}_deflection", discard_s)
+        out = {"travel_max_m": float(np.max(np.abs(u - u0))) if u.size else math.nan,
+               "stop_contact_fraction": 0.0, "stop_force_max_n": 0.0}
+        name = f"isolator_{side}_stop_force"
+        if name in self.signals:
+            f = self._transient(name, discard_s)
+            if f.size:
+                out["stop_contact_fraction"] = float(np.mean(f != 0.0))
+                out["stop_force_max_n"] = float(np.max(np.abs(f)))
         return out
 
     def _output_welch(self, discard: float, segment_s: float) -> PSDResult | None:
@@ -441,8 +620,18 @@ class SimulationResult:
             out["welch_segment_s"] = psd.meta["segment_s"]
             out["band_rms"] = {o: {f"{lo:g}-{hi:g} Hz": psd.band_rms(o, lo, hi)
                                    for lo, hi in BANDS_HZ} for o in OUTPUTS}
+        out["peak_acceleration"] = self.peak_acceleration(discard)
+        out["transient_start_s"] = self.transient_start_s(discard)
         out["isolators"] = self.isolator_motion(discard)
         out["supports"] = self.supports
+        out["track"] = self.track_source
+        if self.profile is not None:
+            out["profile"] = self.profile
+        out["events"] = self.events
+        settling = self.settling()
+        out["settling_time_s"] = None if settling is None else settling["time_s"]
+        if settling is not None:
+            out["settling"] = settling
         if self.design is not None:
             out["isolator_design"] = self.design
         out["units"] = dict(SIGNAL_UNITS)
@@ -482,25 +671,49 @@ class SimulationResult:
 
 # ------------------------------------------------------------------------------ the run
 def track_inputs(vehicle: Vehicle, scenario: Scenario):
-    """The wheel inputs of a scenario: a synthesised, faded-in profile long enough for the run.
+    """The wheel inputs of a scenario: the track under the vehicle for the whole run.
+
+    The track is a measured profile (``scenario.profile``, faded in over ``fade_in_m``), level
+    track (``spectrum = "none"``) or a synthesised, faded-in profile long enough for the run,
+    with the scenario's events superposed.
 
     Returns
     -------
     rail_mbs.track.profile.WheelInputs
-        Wheel 1 starts at x = 0 (trailing wheels on level track before it), irregularity
-        scaled by ``scenario.scale``.
-    """
-    from ..track.spectra import load_spectrum
-    from ..track.profile import WheelInputs, synthesize_profile
+        Wheel 1 starts at grid position x = 0 (the file's first chainage, or chainage 0 on a
+        synthesised or level track; trailing wheels on level track before it), irregularity
+        scaled by ``scenario.scale`` (events are not scaled).
 
-    spectrum = load_spectrum(scenario.spectrum)
+    Raises
+    ------
+    ProfileError
+        The profile file is unusable, or the run does not fit inside it.
+    """
     speed = kmh(scenario.speed_kmh)
     # wheel 1 runs from x = 0 to V T; one extra metre covers the last step and round-off
-    length = speed * scenario.duration_s + 1.0 + 2 * speed * scenario.dt_s
+    travel = speed * scenario.duration_s
+    length = travel + 1.0 + 2 * speed * scenario.dt_s
     length = max(length, scenario.fade_in_m + 1.0)
-    profile = synthesize_profile(spectrum, length, seed=scenario.seed,
-                                 fade_in_m=scenario.fade_in_m)
-    return WheelInputs(profile, vehicle.wheel_positions_m, speed, scale=scenario.scale)
+    if scenario.profile is not None:
+        profile = load_profile_csv(scenario.profile, columns=scenario.profile_columns,
+                                   z_unit=scenario.profile_z_unit,
+                                   x_unit=scenario.profile_x_unit)
+        if travel > profile.length_m * (1 + 1e-12):
+            start = profile.chainage_start_m
+            raise ProfileError(
+                f"{scenario.profile}: the run needs {travel:.6g} m of track ({scenario.duration_s:g}"
+                f" s at {scenario.speed_kmh:g} km/h from the first chainage {start:.6g} m); the "
+                f"file has {profile.length_m:.6g} m (to {start + profile.length_m:.6g} m): use "
+                f"a duration of at most {profile.length_m / speed:.6g} s")
+        if scenario.fade_in_m > 0:
+            profile = profile.with_fade_in(scenario.fade_in_m)
+    elif scenario.spectrum == NO_SPECTRUM:
+        profile = level_profile(length)
+    else:
+        profile = synthesize_profile(load_spectrum(scenario.spectrum), length,
+                                     seed=scenario.seed, fade_in_m=scenario.fade_in_m)
+    return WheelInputs(profile, vehicle.wheel_positions_m, speed, scale=scenario.scale,
+                       events=scenario.events)
 
 
 def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *,
@@ -559,7 +772,9 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         newton_iterations=run.newton_iterations, jacobian_updates=run.jacobian_updates,
         supports=[s.to_json() for s in model.supports],
         design=model.design.to_json() if model.design is not None else None,
-        completed=not run.failure, failure=run.failure)
+        completed=not run.failure, failure=run.failure,
+        track_source=inputs.profile.source, profile=inputs.profile.info,
+        events=inputs.event_schedule())
     if run.failure:
         exc = SimulationDivergedError(f"diverged at t = {run.failure_time_s:.4g} s: "
                                       f"{run.failure}", run.failure_time_s)

@@ -31,6 +31,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import io
 import math
 import operator
@@ -44,20 +45,32 @@ from ..checks import non_negative, positive
 from ..errors import InputError, ProfileError, closest
 from ..io import write_csv
 from .spectra import load_spectrum
+from .events import evaluate_events, events_from_list
 
 __all__ = [
     "TrackProfile",
     "synthesize_profile",
     "load_profile_csv",
+    "level_profile",
+    "parse_columns",
     "WheelInputs",
     "MIN_PROFILE_POINTS",
     "CSV_COLUMNS",
+    "Z_UNITS",
+    "X_UNITS",
+    "MAX_GAP_FACTOR",
 ]
 
 #: Fewest data rows a measured profile may have.
 MIN_PROFILE_POINTS = 4
 #: Columns a profile CSV may have (x_m and z_m required; dzdx optional).
 CSV_COLUMNS = ("x_m", "z_m", "dzdx")
+#: Units a measured profile's heights may be in -> factor to m.
+Z_UNITS = {"m": 1.0, "mm": 1e-3}
+#: Units a measured profile's chainage may be in -> factor to m.
+X_UNITS = {"m": 1.0, "km": 1e3}
+#: A spacing of more than this many median spacings in a measured profile is a gap.
+MAX_GAP_FACTOR = 10.0
 # Largest synthesised grid (points): 5e7 points are 400 MB per array.
 _MAX_POINTS = 50_000_000
 
@@ -86,6 +99,13 @@ class TrackProfile:
     fade_in_m : float
         Length of the cosine fade-in at the start, m (0 for measured profiles). Statistics of
         the profile should skip this stretch.
+    chainage_start_m : float
+        Track chainage of grid point x = 0, m: the first position of a measured file; 0 for a
+        synthesised profile (chainage 0 is where the leading wheelset starts). Events are
+        placed on chainage.
+    info : dict or None
+        Where a measured profile came from (:func:`load_profile_csv`): path, sha256, columns,
+        units.
     """
 
     x_m: np.ndarray
@@ -96,6 +116,8 @@ class TrackProfile:
     seed: int | None = None
     spectrum_name: str | None = None
     fade_in_m: float = 0.0
+    chainage_start_m: float = 0.0
+    info: dict | None = None
 
     def __post_init__(self):
         self.x_m = np.ascontiguousarray(self.x_m, dtype=float)
@@ -116,6 +138,9 @@ class TrackProfile:
                                f"0, dx, 2 dx, ... with dx = {self.dx_m:g} m")
         if not (np.all(np.isfinite(self.z_m)) and np.all(np.isfinite(self.dzdx))):
             raise ProfileError(f"profile {self.source!r}: z_m and dzdx must be finite")
+        self.chainage_start_m = float(self.chainage_start_m)
+        if not math.isfinite(self.chainage_start_m):
+            raise ProfileError(f"profile {self.source!r}: chainage_start_m must be finite")
 
     def __repr__(self) -> str:
         return (f"TrackProfile({self.n_points} points, dx = {self.dx_m:g} m, length "
@@ -372,6 +397,13 @@ def synthesize_profile(spectrum, length_m: float, dx_m: float | None = None, see
                         spectrum_name=spectrum.name, fade_in_m=fade)
 
 
+def level_profile(length_m: float) -> TrackProfile:
+    """Level track (z = 0) from chainage 0 to ``length_m`` (m): the base for events alone."""
+    length = positive("length_m", length_m, "m", ProfileError)
+    return TrackProfile(x_m=[0.0, length], z_m=[0.0, 0.0], dzdx=[0.0, 0.0], dx_m=length,
+                        source=f"level track, length {length:g} m")
+
+
 def _checked_seed(seed):
     if seed is None:
         return int(np.random.SeedSequence().entropy)
@@ -385,19 +417,26 @@ def _checked_seed(seed):
 
 
 # --------------------------------------------------------------------------------------------
-def load_profile_csv(path, dx_m: float | None = None) -> TrackProfile:
+def load_profile_csv(path, dx_m: float | None = None, columns=None, z_unit: str = "m",
+                     x_unit: str = "m", max_gap_factor: float = MAX_GAP_FACTOR) -> TrackProfile:
     """Read a measured profile from a CSV file and resample it to a uniform grid.
 
-    File format: an optional block of ``#`` comment lines, then a header naming the columns
-    (``x_m`` and ``z_m`` required, ``dzdx`` optional, in any order), then one row per point,
-    comma-separated. Blank lines and further ``#`` lines are skipped. Positions must increase
-    strictly; any spacing is allowed.
+    File format: an optional block of ``#`` comment lines, then a header naming the columns,
+    then one row per point, comma-separated. Blank lines and further ``#`` lines are skipped.
+    Positions (chainages) must increase strictly; any spacing is allowed up to a gap rule
+    (below).
 
-    The profile is shifted so that it starts at x = 0 (the offset is recorded in ``source``)
-    and linearly interpolated onto the grid 0, dx, ..., L (L = x_last - x_first). If the file
-    has no ``dzdx`` column the slope is the second-order finite difference of the resampled z.
-    No fade-in is applied (use :meth:`TrackProfile.with_fade_in`); note that wheels see level
-    track before x = 0, so a profile with z(0) ≠ 0 has a step there.
+    Columns: by default the header must be ``x_m`` and ``z_m`` (m), optionally ``dzdx``, in any
+    order. ``columns`` names the header columns to use instead - ``(X, Z)``, or
+    ``(X, ZL, ZR)`` for the left and right rail, which are averaged (this planar model sees
+    the mean of the two rails) - and any other columns of the file are ignored, numeric or
+    not. The slope is then the second-order finite difference of the resampled z.
+
+    The profile is shifted so that it starts at x = 0; its first chainage is kept as
+    :attr:`TrackProfile.chainage_start_m` (events are placed on the file's chainage) and the
+    profile is linearly interpolated onto the grid 0, dx, ..., L (L = x_last - x_first). No
+    fade-in is applied (use :meth:`TrackProfile.with_fade_in`); wheels see level track before
+    x = 0, so a profile with z(0) ≠ 0 has a step there.
 
     Parameters
     ----------
@@ -406,21 +445,42 @@ def load_profile_csv(path, dx_m: float | None = None) -> TrackProfile:
     dx_m : float, optional
         Grid step of the resampled profile, m. Default: the median spacing of the file's
         positions, adjusted slightly so the grid ends at L.
+    columns : sequence of str or str, optional
+        Header names ``(X, Z)`` or ``(X, ZL, ZR)``; a string ``"X,Z"`` is split at commas.
+    z_unit : {"m", "mm"}
+        Unit of the height column(s).
+    x_unit : {"m", "km"}
+        Unit of the chainage column.
+    max_gap_factor : float, default 10
+        A spacing larger than this many median spacings is a gap in the data (an error: the
+        profile there would be a straight line nobody measured).
 
     Returns
     -------
     TrackProfile
+        With :attr:`TrackProfile.info` = ``{path, sha256, columns, units, rows,
+        chainage_start_m, chainage_end_m}`` (chainages in m).
 
     Raises
     ------
     ProfileError
         Naming the file and the line: unreadable file, missing/unknown/duplicate columns,
-        malformed rows (wrong number of fields, not a number), NaN or infinite values,
-        positions that do not increase strictly, fewer than ``MIN_PROFILE_POINTS`` rows.
+        malformed rows (wrong number of fields, an empty field - a gap -, not a number), NaN or
+        infinite values, positions that do not increase strictly or jump by more than
+        ``max_gap_factor`` median spacings, fewer than ``MIN_PROFILE_POINTS`` rows; an unknown
+        unit.
     """
     path = Path(path)
+    if z_unit not in Z_UNITS:
+        raise ProfileError(f"{path}: z unit '{z_unit}': must be one of {', '.join(Z_UNITS)}"
+                           f"{closest(str(z_unit), Z_UNITS)}")
+    if x_unit not in X_UNITS:
+        raise ProfileError(f"{path}: x unit '{x_unit}': must be one of {', '.join(X_UNITS)}"
+                           f"{closest(str(x_unit), X_UNITS)}")
+    chosen = parse_columns(columns, str(path))
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
+        text = raw.decode()
     except OSError as exc:
         raise ProfileError(f"{path}: cannot read: {exc.strerror}") from None
     except UnicodeDecodeError:
@@ -435,26 +495,38 @@ def load_profile_csv(path, dx_m: float | None = None) -> TrackProfile:
             break
     if header_index is None:
         raise ProfileError(f"{path}: empty file; expected a header 'x_m,z_m[,dzdx]' and data rows")
-    columns = [name.strip() for name in lines[header_index].split(",")]
+    header = [name.strip() for name in lines[header_index].split(",")]
+    where = f"{path}, line {header_index + 1}"
+    if _all_numbers(header):
+        raise ProfileError(f"{where}: the first line must be a header naming the columns "
+                           f"(x_m, z_m[, dzdx], or any names with --columns X,Z), found data "
+                           f"'{lines[header_index].strip()}'")
+    duplicates = sorted({c for c in header if header.count(c) > 1})
     problems = []
-    for name in columns:
-        if name not in CSV_COLUMNS:
-            try:
-                float(name)
-                problems.append(f"the first line must be a header naming the columns "
-                                f"({', '.join(CSV_COLUMNS)}), found data '{lines[header_index].strip()}'")
-                break
-            except ValueError:
-                problems.append(f"unknown column '{name}'{closest(name, CSV_COLUMNS)}; allowed: "
-                                f"{', '.join(CSV_COLUMNS)}")
-    for name in ("x_m", "z_m"):
-        if name not in columns and not problems:
-            problems.append(f"missing column '{name}' in the header")
-    duplicates = sorted({c for c in columns if columns.count(c) > 1})
-    if duplicates:
-        problems.append(f"duplicate column(s) {', '.join(duplicates)}")
+    if chosen is None:
+        unknown = [f"'{name}'{closest(name, CSV_COLUMNS)}" for name in header
+                   if name not in CSV_COLUMNS]
+        if unknown:
+            problems.append(f"unknown column{'s' if len(unknown) > 1 else ''} "
+                            f"{', '.join(unknown)}; allowed: {', '.join(CSV_COLUMNS)} (or name "
+                            f"the columns to use with --columns X,Z)")
+        for name in ("x_m", "z_m"):
+            if name not in header and not problems:
+                problems.append(f"missing column '{name}' in the header (columns: "
+                                f"{', '.join(header)}); name the columns with --columns X,Z")
+        use = ["x_m", "z_m"] + (["dzdx"] if "dzdx" in header else [])
+        if duplicates:
+            problems.append(f"duplicate column(s) {', '.join(duplicates)}")
+    else:
+        for name in chosen:
+            if name not in header:
+                problems.append(f"no column '{name}'{closest(name, header)}; the header has "
+                                f"{', '.join(header)}")
+            elif name in duplicates:
+                problems.append(f"column '{name}' appears more than once in the header")
+        use = list(chosen)
     if problems:
-        raise ProfileError(f"{path}, line {header_index + 1}: " + "; ".join(problems))
+        raise ProfileError(f"{where}: " + "; ".join(problems))
 
     line_numbers = []
     data_lines = []
@@ -467,27 +539,40 @@ def load_profile_csv(path, dx_m: float | None = None) -> TrackProfile:
     if n_rows < MIN_PROFILE_POINTS:
         raise ProfileError(f"{path}: {n_rows} data row(s); a profile needs at least "
                            f"{MIN_PROFILE_POINTS}")
-    data = _parse_rows(path, data_lines, line_numbers, len(columns))
+    indices = [header.index(name) for name in use]
+    data = _parse_rows(path, data_lines, line_numbers, header, indices)
 
     bad = ~np.isfinite(data)
     if np.any(bad):
         row, col = np.argwhere(bad)[0]
-        raise ProfileError(f"{path}, line {line_numbers[row]}: {columns[col]} is "
-                           f"'{data_lines[row].split(',')[col].strip()}'; NaN and infinite values "
-                           f"are not allowed")
-    x = data[:, columns.index("x_m")]
-    z = data[:, columns.index("z_m")]
+        raise ProfileError(f"{path}, line {line_numbers[row]}: {use[col]} is "
+                           f"'{data_lines[row].split(',')[indices[col]].strip()}'; NaN and "
+                           f"infinite values are not allowed")
+    x_name = use[0]
+    x = data[:, 0] * X_UNITS[x_unit]
+    if chosen is not None and len(chosen) == 3:
+        z = 0.5 * (data[:, 1] + data[:, 2]) * Z_UNITS[z_unit]
+    else:
+        z = data[:, 1] * Z_UNITS[z_unit]
     steps = np.diff(x)
     if np.any(steps <= 0):
         row = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise ProfileError(f"{path}, line {line_numbers[row]}: positions must increase strictly; "
-                           f"x_m = {x[row]:.10g} follows x_m = {x[row - 1]:.10g} on line "
-                           f"{line_numbers[row - 1]}")
+                           f"{x_name} = {data[row, 0]:.10g} follows {x_name} = "
+                           f"{data[row - 1, 0]:.10g} on line {line_numbers[row - 1]}")
+    median_step = float(np.median(steps))
+    gap_factor = positive("max_gap_factor", max_gap_factor, "", ProfileError)
+    if np.any(steps > gap_factor * median_step):
+        row = int(np.flatnonzero(steps > gap_factor * median_step)[0]) + 1
+        raise ProfileError(f"{path}, line {line_numbers[row]}: a gap in the data: {x_name} jumps "
+                           f"by {steps[row - 1] / X_UNITS[x_unit]:.6g} {x_unit} from line "
+                           f"{line_numbers[row - 1]}, more than {gap_factor:g} times the median "
+                           f"spacing ({median_step / X_UNITS[x_unit]:.6g} {x_unit})")
 
     offset = float(x[0])
     x_rel = x - offset
     length = float(x_rel[-1])
-    step = float(np.median(steps)) if dx_m is None else positive("dx_m", dx_m, "m", ProfileError)
+    step = median_step if dx_m is None else positive("dx_m", dx_m, "m", ProfileError)
     n_intervals = max(1, int(round(length / step)))
     if n_intervals + 1 > _MAX_POINTS:
         raise ProfileError(f"{path}: resampling to dx = {step:g} m needs {n_intervals + 1} points; "
@@ -495,22 +580,56 @@ def load_profile_csv(path, dx_m: float | None = None) -> TrackProfile:
     dx = length / n_intervals
     grid = np.arange(n_intervals + 1) * dx
     z_grid = np.interp(grid, x_rel, z)
-    if "dzdx" in columns:
-        slope_grid = np.interp(grid, x_rel, data[:, columns.index("dzdx")])
+    if "dzdx" in use:
+        slope_grid = np.interp(grid, x_rel, data[:, use.index("dzdx")])
         slope_note = "slope from the file"
     else:
         slope_grid = np.gradient(z_grid, dx, edge_order=2)
         slope_note = "slope by finite differences"
     shift = f", x shifted by {-offset:g} m" if offset != 0.0 else ""
-    source = f"{path.name} ({n_rows} rows, resampled to dx {dx:g} m{shift}, {slope_note})"
-    return TrackProfile(x_m=grid, z_m=z_grid, dzdx=slope_grid, dx_m=dx, source=source)
+    mean_note = f", mean of {use[1]} and {use[2]}" if len(use) == 3 and "dzdx" not in use else ""
+    source = (f"{path.name} ({n_rows} rows, resampled to dx {dx:g} m{shift}, {slope_note}"
+              f"{mean_note})")
+    info = {"path": str(path), "sha256": hashlib.sha256(raw).hexdigest(), "columns": use,
+            "units": {"x": x_unit, "z": z_unit}, "rows": n_rows,
+            "chainage_start_m": offset, "chainage_end_m": float(x[-1])}
+    return TrackProfile(x_m=grid, z_m=z_grid, dzdx=slope_grid, dx_m=dx, source=source,
+                        chainage_start_m=offset, info=info)
 
 
-def _parse_rows(path, data_lines, line_numbers, n_columns):
-    """Parse comma-separated rows fast; on failure, find and name the first bad line."""
+def parse_columns(columns, origin: str = "columns"):
+    """``None`` or a tuple of 2 (X, Z) or 3 (X, ZL, ZR) header names from a sequence or "X,Z"."""
+    if columns is None:
+        return None
+    names = columns.split(",") if isinstance(columns, str) else list(columns)
+    if not all(isinstance(n, str) for n in names):
+        raise ProfileError(f"{origin}: columns must be header names, got {columns!r}")
+    names = tuple(n.strip() for n in names)
+    if len(names) not in (2, 3) or not all(names):
+        raise ProfileError(f"{origin}: columns '{','.join(names)}': give X,Z (chainage, height) "
+                           f"or X,ZL,ZR (chainage, left and right rail, averaged)")
+    if len(set(names)) != len(names):
+        raise ProfileError(f"{origin}: columns '{','.join(names)}' name a column twice")
+    return names
+
+
+def _all_numbers(fields) -> bool:
     try:
-        data = np.loadtxt(io.StringIO("\n".join(data_lines)), delimiter=",", ndmin=2)
-        if data.shape[1] == n_columns:
+        for field in fields:
+            float(field)
+    except ValueError:
+        return False
+    return True
+
+
+def _parse_rows(path, data_lines, line_numbers, header, indices):
+    """The used columns of the rows as floats, fast; on failure name the first bad line."""
+    n_columns = len(header)
+    try:
+        data = np.loadtxt(io.StringIO("\n".join(data_lines)), delimiter=",", ndmin=2,
+                          usecols=indices)
+        if data.shape == (len(data_lines), len(indices)) and all(
+                line.count(",") == n_columns - 1 for line in data_lines):
             return data
     except ValueError:
         pass
@@ -519,13 +638,17 @@ def _parse_rows(path, data_lines, line_numbers, n_columns):
         if len(fields) != n_columns:
             raise ProfileError(f"{path}, line {lineno}: {len(fields)} field(s), the header has "
                                f"{n_columns}: '{line}'")
-        for field in fields:
+        for i in indices:
+            field = fields[i].strip()
+            if not field:
+                raise ProfileError(f"{path}, line {lineno}: {header[i]} is empty (a gap in the "
+                                   f"data); every row needs a number in each column used")
             try:
                 float(field)
             except ValueError:
-                raise ProfileError(f"{path}, line {lineno}: '{field.strip()}' is not a number") from None
+                raise ProfileError(f"{path}, line {lineno}: '{field}' is not a number "
+                                   f"({header[i]})") from None
     raise ProfileError(f"{path}: could not parse the data rows")  # pragma: no cover
-
 
 # --------------------------------------------------------------------------------------------
 class WheelInputs:
@@ -554,6 +677,11 @@ class WheelInputs:
         Factor on the irregularity (e.g. for amplitude studies), dimensionless.
     start_x_m : float, default 0.0
         Track position x0 of wheel 1 at t = 0, m (≤ the profile end).
+    events : sequence of TrackEvent (or their mappings / ``kind:key=v`` strings), optional
+        Discrete events superposed on the profile (:mod:`rail_mbs.track.events`), placed on
+        the track's chainage (grid position x is chainage x + ``profile.chainage_start_m``).
+        They are evaluated in closed form at each wheel's position, with their analytic
+        slope, and are not multiplied by ``scale``.
 
     Notes
     -----
@@ -564,7 +692,7 @@ class WheelInputs:
     """
 
     def __init__(self, profile: TrackProfile, wheel_positions_m, speed_m_s: float,
-                 scale: float = 1.0, start_x_m: float = 0.0):
+                 scale: float = 1.0, start_x_m: float = 0.0, events=()):
         if not isinstance(profile, TrackProfile):
             raise InputError(f"profile must be a TrackProfile, got {type(profile).__name__}")
         positions = getattr(wheel_positions_m, "wheel_positions_m", wheel_positions_m)
@@ -593,6 +721,8 @@ class WheelInputs:
         self.scale = scale
         self.start_x_m = start
         self.lags_m = lags
+        self.events = events_from_list(events or ())
+        self._chainage_offset = profile.chainage_start_m
         self._z = profile.z_m * scale
         self._zdot = profile.dzdx * (scale * speed)
         # pure-Python data for the scalar path, built on its first call (Python lists index
@@ -623,6 +753,20 @@ class WheelInputs:
     def duration_s(self) -> float:
         """Time until wheel 1 reaches the end of the profile, s."""
         return (self._x_end - self.start_x_m) / self.speed_m_s
+
+    def event_schedule(self) -> list:
+        """Each event (:meth:`TrackEvent.to_json`: kind, sizes, ``at``, ``end``, chainages in m)
+        with ``t_leading_arrives_s`` (wheel 1 reaches its start) and ``t_trailing_leaves_s``
+        (the last wheelset passes its end), s."""
+        out = []
+        for event in self.events:
+            start = event.at_m - self._chainage_offset - self.start_x_m
+            end = event.end_m - self._chainage_offset - self.start_x_m + float(self.lags_m[-1])
+            item = event.to_json()
+            item["t_leading_arrives_s"] = start / self.speed_m_s
+            item["t_trailing_leaves_s"] = end / self.speed_m_s
+            out.append(item)
+        return out
 
     def positions_m(self, t):
         """Track position of each wheelset at times ``t`` (s): shape t.shape + (n_wheels,), m."""
@@ -660,8 +804,13 @@ class WheelInputs:
         if self._z_steps is None:
             self._z_steps = np.diff(self._z)
             self._zdot_steps = np.diff(self._zdot)
-        return _interpolate(x, self.profile.dx_m, self._z, self._zdot, self.profile.source,
-                            self._z_steps, self._zdot_steps)
+        z, zdot = _interpolate(x, self.profile.dx_m, self._z, self._zdot, self.profile.source,
+                               self._z_steps, self._zdot_steps)
+        if self.events:
+            z_event, slope_event = evaluate_events(self.events, x + self._chainage_offset)
+            z = z + z_event
+            zdot = zdot + self.speed_m_s * slope_event
+        return z, zdot
 
     def displacement(self, t):
         """Displacement under each wheelset, m; shape ``t.shape + (n_wheels,)``."""
@@ -707,6 +856,15 @@ class WheelInputs:
             v0 = zdot_data[j]
             z_out.append(z0 + frac * (z_data[j + 1] - z0))
             zdot_out.append(v0 + frac * (zdot_data[j + 1] - v0))
+        if self.events:
+            speed = self.speed_m_s
+            offset = self._chainage_offset
+            for i, lag in enumerate(self._lags):
+                chainage = lead - lag + offset
+                for event in self.events:
+                    dz, slope = event.evaluate_scalar(chainage)
+                    z_out[i] += dz
+                    zdot_out[i] += speed * slope
         result = (tuple(z_out), tuple(zdot_out))
         self._cached_t = t
         self._cached = result

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import scipy.signal
 
+from rail_mbs.ride import indices as ride
 from rail_mbs.vehicle.elements import Attachment, Body, SpringDamper
 from rail_mbs.errors import SimulationDivergedError, SnapThroughError
 from rail_mbs.mbs.build import build_exudyn_system, build_exudyn_vehicle
@@ -291,6 +292,10 @@ def test_result_save_and_welch_outputs(vehicle, tmp_path):
     assert set(summary["sperling"]) == {"centre", "leading", "trailing"}
     with np.load(tmp_path / "history.npz") as history:
         assert "time_s" in history and "car_body_acc_leading" in history
+        # GB/T 5599-2019 Annex E lines of the saved record give the summary's value
+        gbt, _ = ride.sperling_gbt5599_from_time_history(
+            history["car_body_acc_trailing"], result.fs_hz, discard_s=summary["discard_s"])
+        assert summary["sperling_gbt5599"]["trailing"] == pytest.approx(gbt, rel=1e-12)
         assert "absorber_z" not in history
     header = (tmp_path / "psd.csv").read_text().splitlines()[0]
     assert header == ",".join(CSV_HEADER)

@@ -37,7 +37,7 @@ def test_ride_command_json_contract_and_routes_agree(run_cli):
     assert status == 0, err
     doc = json.loads(out)
     assert doc["speeds_kmh"] == [200.0, 300.0, 400.0]
-    for key in ("sperling", "sperling_cubic", "sperling_covariance"):
+    for key in ("sperling", "sperling_cubic", "sperling_gbt5599", "sperling_covariance"):
         assert set(doc[key]) == {"centre", "leading", "trailing"}
         assert all(len(v) == 3 for v in doc[key].values())
     for p in ("centre", "leading", "trailing"):

@@ -281,11 +281,13 @@ def test_ride_indices_from_psd_and_time_history_agree_for_sinusoid():
     from_th = ride.ride_indices(acceleration=sine(A_SINE, F_SINE, 65.0), fs_hz=FS, discard_s=5.0)
     assert from_psd.source == "psd" and from_psd.sperling_cubic_std is None
     assert from_th.source == "time history"
-    for name in ("sperling", "sperling_cubic", "wb_rms", "nmv_z"):
+    for name in ("sperling", "sperling_cubic", "sperling_gbt5599", "wb_rms", "nmv_z"):
         assert getattr(from_th, name) == pytest.approx(getattr(from_psd, name), rel=1e-4), name
     assert from_psd.sperling == pytest.approx(W_SINE, rel=1e-5)
     assert set(from_th.to_dict()) == {"sperling", "sperling_cubic", "sperling_cubic_std",
-                                      "wb_rms", "nmv_z", "source", "window_s"}
+                                      "wb_rms", "nmv_z", "source", "window_s",
+                                      "sperling_gbt5599", "sperling_gbt5599_std",
+                                      "nmv_z_values", "nmv_note", "f_band_hz"}
     assert from_psd.sperling_grade == "acceptable"  # 2.788
 
 
@@ -321,3 +323,134 @@ def test_weighting_sections_multiply_to_the_weighting(weighting):
                                rtol=1e-12)
     expected = ride.sperling_weighting(f) if weighting == "sperling" else np.abs(_wb_by_hand(f))
     np.testing.assert_allclose(np.abs(product), expected, rtol=2e-5)
+
+
+# ------------------------------------------------------------------------------------------
+# GB/T 5599-2019 Annex E frequency-line Sperling
+# ------------------------------------------------------------------------------------------
+
+# Three tones on lines of a 5 s window, one in each branch of F(f):
+#   2 Hz, A = 0.5 m/s²:  F = 0.325·2² = 1.3     A³F/f = 0.125·1.3/2    = 0.08125
+#  10 Hz, A = 0.2 m/s²:  F = 400/10² = 4        A³F/f = 0.008·4/10     = 0.0032
+#  30 Hz, A = 0.1 m/s²:  F = 1                  A³F/f = 0.001/30       = 0.0000333…
+#   Σ = 0.0844833…;  W = 3.57 · Σ^0.1 = 3.57 · 0.781047 = 2.788337
+TONES = ((2.0, 0.5), (10.0, 0.2), (30.0, 0.1))
+W_GBT_TONES = 3.57 * (0.08125 + 0.0032 + 0.001 / 30) ** 0.1
+
+
+def test_gbt5599_correction_branches():
+    assert ride.gbt5599_correction([0.5, 2.0, 5.9]) == pytest.approx([0.08125, 1.3, 11.31325])
+    assert ride.gbt5599_correction([6.0, 10.0, 20.0]) == pytest.approx([400 / 36, 4.0, 1.0])
+    assert ride.gbt5599_correction([20.5, 40.0]) == pytest.approx([1.0, 1.0])
+
+
+def test_gbt5599_two_tone_time_history_is_the_hand_sum_of_lines():
+    assert W_GBT_TONES == pytest.approx(2.788337, abs=2e-6)
+    a = sum(sine(amp, f, 20.0, phase=0.3 * f) for f, amp in TONES)
+    mean, std = ride.sperling_gbt5599_from_time_history(a, FS, window_s=5.0)
+    assert mean == pytest.approx(W_GBT_TONES, rel=1e-9)
+    assert std == pytest.approx(0.0, abs=1e-9)  # every window sees the same lines
+    # the band decides which lines count: without the 30 Hz tone
+    mean_25, _ = ride.sperling_gbt5599_from_time_history(a, FS, f_max=25.0)
+    assert mean_25 == pytest.approx(3.57 * (0.08125 + 0.0032) ** 0.1, rel=1e-9)
+
+
+def test_gbt5599_from_psd_of_the_tones_is_the_hand_sum_of_lines():
+    f, g = narrow_rectangle_psd(*TONES[0][:1], TONES[0][1] ** 2 / 2)
+    for f0, amp in TONES[1:]:
+        g = g + narrow_rectangle_psd(f0, amp**2 / 2)[1]
+    assert ride.sperling_gbt5599_from_psd(f, g, window_s=5.0) == pytest.approx(W_GBT_TONES,
+                                                                               rel=1e-6)
+
+
+def test_gbt5599_and_garg_dukkipati_lines_differ_as_the_weightings_do():
+    # Per line at equal amplitude: 3.57 (A³F/f)^0.1 against (100 A B(f))^0.3
+    ratio = {f: ride.sperling_gbt5599_from_lines([f], [0.3])
+             / (100 * 0.3 * ride.sperling_weighting(f)) ** 0.3 for f in (0.5, 2.0, 20.0, 30.0)}
+    assert ratio[0.5] == pytest.approx(1.037, abs=2e-3)
+    assert ratio[2.0] == pytest.approx(0.996, abs=2e-3)
+    assert ratio[20.0] == pytest.approx(1.056, abs=2e-3)
+    assert ratio[30.0] == pytest.approx(1.157, abs=2e-3)
+    with pytest.raises(InputError, match="positive frequencies"):
+        ride.sperling_gbt5599_from_lines([0.0, 1.0], [0.1, 0.1])
+
+
+# ------------------------------------------------------------------------------------------
+# W_d and the full EN 12299 N_MV
+# ------------------------------------------------------------------------------------------
+
+def wd_closed_form(f):
+    """|W_d| as a product of magnitudes written out (not via the polynomials)."""
+    hp2 = (f / 0.4) ** 4 / (1 + (f / 0.4) ** 4)
+    lp2 = 1 / (1 + (f / 100.0) ** 4)
+    av2 = (1 + (f / 2.0) ** 2) / ((1 - (f / 2.0) ** 2) ** 2 + (f / (0.63 * 2.0)) ** 2)
+    return np.sqrt(hp2 * lp2 * av2)
+
+
+def test_wd_weighting_against_closed_form_and_iso2631_table():
+    f = np.array([0.1, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 80.0])
+    assert ride.wd_weighting(f) == pytest.approx(wd_closed_form(f), rel=1e-10)
+    # ISO 2631-1 table A.2 (W_d): 1 Hz 1.011, 2 Hz 0.890, 4 Hz 0.512, 8 Hz 0.253, 16 Hz 0.125
+    assert ride.wd_weighting([1.0, 2.0, 4.0, 8.0, 16.0]) == pytest.approx(
+        [1.011, 0.890, 0.512, 0.253, 0.125], abs=1.5e-3)
+    # the one-sample-ahead discrete filter reproduces it on a sinusoid
+    a = sine(1.0, 3.0, 20.0)
+    rms = np.sqrt(np.mean(ride.weighted_signal(a, FS, "wd")[5000:] ** 2))
+    assert rms == pytest.approx(wd_closed_form(3.0) / math.sqrt(2), rel=1e-4)
+
+
+def windows_with_rms(values, n):
+    """A record whose consecutive n-sample windows have exactly these RMS values (±c)."""
+    sign = np.where(np.arange(n) % 2, -1.0, 1.0)
+    return np.concatenate([c * sign for c in values])
+
+
+def test_nmv_one_value_per_five_minutes_with_known_percentiles(rng):
+    fs, n = 10.0, 50  # 5 s windows of 50 samples
+    block1 = rng.permutation(np.arange(1.0, 61.0))
+    block2 = 2.0 * rng.permutation(np.arange(1.0, 61.0))
+    tail = np.full(10, 1000.0)  # 50 s that do not fill a block: not used
+    z = np.concatenate([windows_with_rms(block1, n), windows_with_rms(block2, n),
+                        windows_with_rms(tail, n), np.full(20, 1e6)])  # + a partial window
+    # 95th percentile of 1..60 (linear): position 0.95·59 = 56.05 -> 57 + 0.05 = 57.05
+    result = ride.comfort_index_from_weighted(z, fs)
+    assert result.a_zp95 == pytest.approx((57.05, 114.1), rel=1e-12)
+    assert result.nmv_z == pytest.approx((6 * 57.05, 6 * 114.1), rel=1e-12)
+    assert result.windows == (60, 60) and result.nmv is None
+    assert "last 10 windows (50 s)" in result.note
+    # the full index: lateral windows at half the vertical RMS, longitudinal constant 3 m/s²
+    y = 0.5 * z
+    x = windows_with_rms(np.full(z.size // n, 3.0), n)
+    x = np.concatenate([x, np.zeros(z.size - x.size)])
+    full = ride.comfort_index_from_weighted(z, fs, lateral_wd=y, longitudinal_wd=x)
+    assert full.a_yp95 == pytest.approx((28.525, 57.05), rel=1e-12)
+    assert full.a_xp95 == pytest.approx((3.0, 3.0), rel=1e-12)
+    assert full.nmv == pytest.approx(
+        [6 * math.sqrt(57.05**2 + 28.525**2 + 9), 6 * math.sqrt(114.1**2 + 57.05**2 + 9)],
+        rel=1e-12)
+    with pytest.raises(InputError, match="both the lateral and the longitudinal"):
+        ride.comfort_index_from_weighted(z, fs, lateral_wd=y)
+
+
+def test_nmv_shorter_record_says_so_and_uses_its_windows():
+    z = windows_with_rms([4.0, 1.0, 7.0, 2.0, 6.0, 3.0, 5.0], 50)
+    result = ride.comfort_index_from_weighted(z, 10.0)
+    # 1..7: position 0.95·6 = 5.7 -> 6 + 0.7 = 6.7
+    assert result.a_zp95 == pytest.approx((6.7,), rel=1e-12)
+    assert result.windows == (7,)
+    assert "shorter than EN 12299's 300 s: one value from 7 windows of 5 s" in result.note
+    with pytest.raises(InputError, match="too short for one 5 s RMS window"):
+        ride.comfort_index_from_weighted(z[:49], 10.0)
+
+
+def test_full_nmv_of_three_sinusoids_uses_wb_and_wd():
+    fs = 200.0
+    z, y, x = sine(0.4, 4.0, 20.0, fs), sine(0.3, 1.0, 20.0, fs), sine(0.2, 1.5, 20.0, fs)
+    result = ride.nmv_from_time_history(z, fs, lateral=y, longitudinal=x, discard_s=5.0)
+    a_z = 0.4 * ride.wb_weighting(4.0) / math.sqrt(2)
+    a_y = 0.3 * wd_closed_form(1.0) / math.sqrt(2)
+    a_x = 0.2 * wd_closed_form(1.5) / math.sqrt(2)
+    assert result.windows == (3,) and "shorter" in result.note
+    assert result.nmv_z == pytest.approx((6 * a_z,), rel=1e-3)
+    assert result.nmv == pytest.approx((6 * math.sqrt(a_x**2 + a_y**2 + a_z**2),), rel=1e-3)
+    assert ride.nmv_z_from_time_history(z, fs, discard_s=5.0) == pytest.approx(6 * a_z, rel=1e-3)

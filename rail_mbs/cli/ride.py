@@ -9,14 +9,17 @@ def register(sub) -> None:
     p = sub.add_parser("ride", help="Sperling index vs speed (linear model)",
                        description="Sperling index W_z at the car body centre and above the "
                                    "bogies, by the spectral RMS route (default), the "
-                                   "frequency-line (cubic) method and the covariance route; "
-                                   "W_b-weighted RMS (m/s^2) and the stationary N_MV,z estimate.")
+                                   "frequency-line (cubic) method with the Garg-Dukkipati "
+                                   "weighting, GB/T 5599-2019 Annex E (lines 0.5-40 Hz) and the "
+                                   "covariance route; W_b-weighted RMS (m/s^2) and the "
+                                   "stationary N_MV,z estimate.")
     p.add_argument("--speeds", type=speed_list, default="200,250,300,350,400", metavar="KMH,...",
                    help="comma-separated speeds in km/h (default 200,250,300,350,400)")
     add_model_args(p)
     add_spectrum_arg(p)
     p.add_argument("--window", type=positive_float, default=5.0, metavar="S",
-                   help="window length in s of the frequency-line Sperling method (default 5)")
+                   help="window length in s of the frequency-line Sperling methods, lines "
+                        "1/S Hz apart (default 5, as GB/T 5599-2019)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -33,15 +36,15 @@ def run(args) -> int:
     if args.json:
         print_json(doc)
         return 0
-    print(f"{vehicle.name}, {args.spectrum}; Sperling W_z (RMS route / frequency-line "
-          f"{args.window:g} s / covariance)")
-    print(f"{'km/h':>6}  " + "  ".join(f"{p:>24}" for p in ("centre", "leading", "trailing")))
+    print(f"{vehicle.name}, {args.spectrum}; Sperling W_z (RMS route / lines {args.window:g} s "
+          f"Garg-Dukkipati / lines GB/T 5599-2019 Annex E / covariance)")
+    print(f"{'km/h':>6}  " + "  ".join(f"{p:>32}" for p in ("centre", "leading", "trailing")))
     for i, v in enumerate(doc["speeds_kmh"]):
         cells = []
         for p in ("centre", "leading", "trailing"):
             cov = doc.get("sperling_covariance", {}).get(p)
             cov_text = f"{cov[i]:.3f}" if cov else "  -  "
             cells.append(f"{doc['sperling'][p][i]:.3f} / {doc['sperling_cubic'][p][i]:.3f} / "
-                         f"{cov_text}")
-        print(f"{v:6.0f}  " + "  ".join(f"{c:>24}" for c in cells))
+                         f"{doc['sperling_gbt5599'][p][i]:.3f} / {cov_text}")
+        print(f"{v:6.0f}  " + "  ".join(f"{c:>32}" for c in cells))
     return 0

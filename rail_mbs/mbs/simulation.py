@@ -613,8 +613,11 @@ class SimulationResult:
             out["sperling"] = {p: float(ride[p].sperling) for p in POINTS}
             out["sperling_cubic"] = {p: float(ride[p].sperling_cubic) for p in POINTS}
             out["sperling_cubic_window_s"] = ride["centre"].window_s
+            out["sperling_gbt5599"] = {p: float(ride[p].sperling_gbt5599) for p in POINTS}
+            out["sperling_gbt5599_window_s"] = ride["centre"].window_s
             out["wb_rms_m_s2"] = {p: float(ride[p].wb_rms) for p in POINTS}
             out["nmv_z"] = {p: float(ride[p].nmv_z) for p in POINTS}
+            out["nmv_z_note"] = ride["centre"].nmv_note
         psd = self._output_welch(discard, segment_s)
         if psd is not None:
             out["welch_segment_s"] = psd.meta["segment_s"]

@@ -1,4 +1,4 @@
-"""Ride quality of vertical car-body acceleration: Sperling index, W_b-weighted RMS, N_MV,z.
+"""Ride quality of car-body acceleration: Sperling index, W_b/W_d-weighted RMS, EN 12299 N_MV.
 
 One set of functions serves both kinds of input, in the style of :mod:`scipy.signal` (arrays
 in, numbers or arrays out, no plotting):
@@ -8,8 +8,8 @@ in, numbers or arrays out, no plotting):
 * a **time history** ``a`` of acceleration in m/s² sampled at ``fs_hz`` (the Exudyn model, a
   measurement), functions ``*_from_time_history``.
 
-Conventions (SPEC §4)
----------------------
+Conventions
+-----------
 Sperling weighting, Garg & Dukkipati form (f in Hz)::
 
     B(f) = 0.588 sqrt((1.911 f² + (0.25 f²)²) / ((1 - 0.277 f²)² + (1.563 f - 0.0368 f³)²))
@@ -19,13 +19,25 @@ RMS ("covariance", "spectral") route: ``σ_w² = ∫ G B² df`` and ``W_z = (2·
 ``σ_w = A B(f)/√2`` and so ``W_z = (100 A B(f))^0.3`` — the classic single-frequency Sperling
 value ``(a B)^0.3`` with a in cm/s².
 
-Frequency-line ("cubic", GB/T 5599 style) route: ``W_z = [Σ_i (A_i B_i)³]^0.1`` over lines
-``f_i`` in 0.5–40 Hz, A_i the line amplitude in m/s² and ``B_i = 100 B(f_i)`` (SI prefactor
-58.8 = 100 × 0.588). A sinusoid on a line gives the same classic value as the RMS route.
+Frequency-line ("cubic") route with the Garg–Dukkipati weighting: ``W_z = [Σ_i (A_i B_i)³]^0.1``
+over lines ``f_i`` in 0.5–40 Hz, A_i the line amplitude in m/s² and ``B_i = 100 B(f_i)`` (SI
+prefactor 58.8 = 100 × 0.588). A sinusoid on a line gives the same classic value as the RMS
+route. Lines are those of T_w-second windows (GB/T 5599-2019 uses 5 s).
+
+GB/T 5599-2019 Annex E, the standard's own frequency-line form (``*_gbt5599_*``): per line
+``W_i = 3.57 [(A_i³/f_i) F(f_i)]^0.1`` and ``W = (Σ W_i^10)^0.1 = 3.57 (Σ A_i³ F(f_i)/f_i)^0.1``
+with A_i in m/s² and the vertical correction ``F(f) = 0.325 f²`` (0.5–5.9 Hz), ``400/f²``
+(5.9–20 Hz), ``1`` (above 20 Hz). Same lines and amplitudes as the cubic route; at equal A_i it
+gives up to 2.6 % more than the Garg–Dukkipati lines in 1–10 Hz and 16 % more at 30 Hz.
+
+EN 12299 comfort index: ``N_MV = 6 √(a_XP95² + a_YP95² + a_ZP95²)``, a_P95 the 95th percentile
+of the 5-s RMS values of the weighted acceleration (W_d longitudinal and lateral, W_b
+vertical), one value per 5 minutes (sixty 5-s windows). W_d: band limit as W_b, a–v transition
+at f₃ = f₄ = 2 Hz with Q₄ = 0.63, no upward step, K = 1.
 
 W_b (EN 12299 / ISO 2631-4, vertical): the product of a band limit (2nd-order Butterworth
 high-pass at 0.4 Hz and low-pass at 100 Hz), an a–v transition and an upward step, times
-``K = 0.4``. SPEC §4 writes the upward step with unity gain at DC (2.56 at high frequency);
+``K = 0.4``. Written here with the upward step of unity gain at DC (2.56 at high frequency);
 ISO 8041 writes it with unity gain at high frequency and ``K = 1.024 = 0.4 × 2.56``. The two
 are the same weighting: ``|W_b(15.915 Hz)| = 0.8126`` (ISO 8041's value at 100 rad/s).
 
@@ -39,7 +51,7 @@ References
    evaluation* (W_b, N_MV).
 .. [4] ISO 2631-4:2001 and ISO 8041-1:2017 (W_b parameters and reference values).
 .. [5] GB/T 5599-2019, *Specification for dynamic performance assessment and testing
-   verification of rolling stock* (frequency-line Sperling index, 5 s windows).
+   verification of rolling stock*, Annex E (frequency-line Sperling index, 5 s windows).
 .. [6] P. D. Welch, "The use of fast Fourier transform for the estimation of power spectra",
    IEEE Trans. Audio Electroacoust. 15 (1967) 70–73.
 """
@@ -63,14 +75,23 @@ __all__ = [
     "WEIGHTINGS",
     "sperling_weighting",
     "sperling_weighting_tf",
+    "WD_PARAMETERS",
+    "GBT5599_PREFACTOR",
+    "EN12299_WINDOW_S",
+    "EN12299_VALUE_S",
     "wb_weighting",
     "wb_weighting_tf",
+    "wd_weighting",
+    "gbt5599_correction",
     "weighting_frequency_response",
     "weighting_sections",
     "sperling_from_sigma",
     "weighted_variance_from_psd",
     "sperling_from_psd",
     "sperling_cubic_from_psd",
+    "sperling_gbt5599_from_lines",
+    "sperling_gbt5599_from_psd",
+    "sperling_gbt5599_from_time_history",
     "wb_rms_from_psd",
     "nmv_z_from_psd",
     "band_rms_from_psd",
@@ -79,6 +100,9 @@ __all__ = [
     "sperling_cubic_from_time_history",
     "wb_rms_from_time_history",
     "nmv_z_from_time_history",
+    "nmv_from_time_history",
+    "comfort_index_from_weighted",
+    "ComfortIndex",
     "band_rms_from_time_history",
     "welch_psd",
     "RideIndices",
@@ -91,11 +115,19 @@ __all__ = [
 SPERLING_PREFACTOR = 0.588
 #: Prefactor of B_i in the frequency-line method with A_i in m/s² (= 100 × 0.588).
 SPERLING_LINE_PREFACTOR_SI = 58.8
-#: W_b parameters of SPEC §4 (frequencies in Hz); upward step with unity gain at DC.
+#: W_b parameters, EN 12299 / ISO 2631-4 (frequencies in Hz); upward step with unity gain at DC.
 WB_PARAMETERS = {"f1": 0.4, "f2": 100.0, "f3": 16.0, "f4": 16.0, "Q4": 0.55,
                  "f5": 2.5, "Q5": 0.9, "f6": 4.0, "Q6": 0.95, "K": 0.4}
+#: W_d parameters, EN 12299 / ISO 2631-1 (longitudinal and lateral; Hz): the band limit of
+#: W_b, an a–v transition at 2 Hz, no upward step, K = 1.
+WD_PARAMETERS = {"f1": 0.4, "f2": 100.0, "f3": 2.0, "f4": 2.0, "Q4": 0.63, "K": 1.0}
 #: Names accepted by the ``weighting`` arguments (``None`` means unweighted).
-WEIGHTINGS = ("sperling", "wb")
+WEIGHTINGS = ("sperling", "wb", "wd")
+#: GB/T 5599-2019 Annex E: W = 3.57 (Σ A_i³ F(f_i)/f_i)^0.1 (3.57 = 0.896 · 100^0.3).
+GBT5599_PREFACTOR = 3.57
+#: EN 12299: RMS windows of 5 s, one N_MV per 5 minutes (sixty windows).
+EN12299_WINDOW_S = 5.0
+EN12299_VALUE_S = 300.0
 
 _TWO_PI = 2.0 * math.pi
 
@@ -151,20 +183,33 @@ def sperling_weighting_tf():
     return num, den
 
 
-def _wb_sections():
-    """W_b as a list of (num, den) polynomial pairs in s; their product is W_b(s)."""
-    p = WB_PARAMETERS
-    w1, w2, w3, w4, w5, w6 = (_TWO_PI * p[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6"))
+def _band_limit_and_transition(p):
+    """High-pass, low-pass (2nd-order Butterworth) and a–v transition sections of W_b/W_d."""
+    w1, w2, w3, w4 = (_TWO_PI * p[k] for k in ("f1", "f2", "f3", "f4"))
     r2 = math.sqrt(2.0)
     return [
         (np.array([1.0, 0.0, 0.0]), np.array([1.0, r2 * w1, w1**2])),          # high-pass
         (np.array([w2**2]), np.array([1.0, r2 * w2, w2**2])),                  # low-pass
         (np.array([1.0 / w3, 1.0]),                                            # a-v transition
          np.array([1.0 / w4**2, 1.0 / (p["Q4"] * w4), 1.0])),
+    ]
+
+
+def _wb_sections():
+    """W_b as a list of (num, den) polynomial pairs in s; their product is W_b(s)."""
+    p = WB_PARAMETERS
+    w5, w6 = _TWO_PI * p["f5"], _TWO_PI * p["f6"]
+    return _band_limit_and_transition(p) + [
         (np.array([1.0 / w5**2, 1.0 / (p["Q5"] * w5), 1.0]),                   # upward step
          np.array([1.0 / w6**2, 1.0 / (p["Q6"] * w6), 1.0])),
         (np.array([p["K"]]), np.array([1.0])),                                 # gain
     ]
+
+
+def _wd_sections():
+    """W_d (EN 12299 longitudinal/lateral) as (num, den) pairs in s: no upward step, K = 1."""
+    return _band_limit_and_transition(WD_PARAMETERS) + [
+        (np.array([WD_PARAMETERS["K"]]), np.array([1.0]))]
 
 
 def wb_weighting_tf():
@@ -199,13 +244,14 @@ def weighting_sections(weighting):
 
     Parameters
     ----------
-    weighting : {"sperling", "wb"}
+    weighting : {"sperling", "wb", "wd"}
 
     Returns
     -------
     list of (ndarray, ndarray)
         Sperling: one section, :func:`sperling_weighting_tf`. W_b: high-pass, low-pass,
-        a–v transition, upward step (unity at DC) and the static gain ``([K], [1])``.
+        a–v transition, upward step (unity at DC) and the static gain ``([K], [1])``. W_d:
+        high-pass, low-pass, a–v transition and ``([1], [1])``.
     """
     return [(np.array(n, dtype=float), np.array(d, dtype=float))
             for n, d in _sections(weighting)]
@@ -216,6 +262,8 @@ def _sections(weighting):
         return [sperling_weighting_tf()]
     if weighting == "wb":
         return _wb_sections()
+    if weighting == "wd":
+        return _wd_sections()
     raise InputError(f"unknown weighting {weighting!r}; expected one of "
                      f"{', '.join(repr(w) for w in WEIGHTINGS)} or None")
 
@@ -227,7 +275,7 @@ def weighting_frequency_response(f_hz, weighting):
     ----------
     f_hz : array_like
         Frequency in Hz.
-    weighting : {"sperling", "wb", None}
+    weighting : {"sperling", "wb", "wd", None}
         ``None`` returns ones.
 
     Returns
@@ -258,6 +306,42 @@ def wb_weighting(f_hz):
         ≈ 0.39 at 1 Hz, ≈ 1.05 at 6–8 Hz, 0.8126 at 15.915 Hz; → 0.4 (f/0.4 Hz)² as f → 0.
     """
     out = np.abs(weighting_frequency_response(f_hz, "wb"))
+    return out if out.ndim else float(out)
+
+
+def wd_weighting(f_hz):
+    """Magnitude ``|W_d(i 2π f)|`` of the EN 12299 longitudinal and lateral weighting.
+
+    ``W_d(s) = s²/(s² + √2ω₁s + ω₁²) · ω₂²/(s² + √2ω₂s + ω₂²) · (1 + s/ω₃)/(1 + s/(Q₄ω₄) +
+    s²/ω₄²)`` with f₁ = 0.4 Hz, f₂ = 100 Hz, f₃ = f₄ = 2 Hz, Q₄ = 0.63 (:data:`WD_PARAMETERS`).
+
+    Parameters
+    ----------
+    f_hz : array_like
+        Frequency in Hz.
+
+    Returns
+    -------
+    ndarray or float
+        ≈ 1 over 0.5–2 Hz, → 2 Hz/f above a few Hz (0.25 at 8 Hz), dimensionless.
+
+    References
+    ----------
+    EN 12299:2009; ISO 2631-1:1997 table A.2.
+    """
+    out = np.abs(weighting_frequency_response(f_hz, "wd"))
+    return out if out.ndim else float(out)
+
+
+def gbt5599_correction(f_hz):
+    """Vertical frequency correction F(f) of GB/T 5599-2019 Annex E (dimensionless).
+
+    ``F(f) = 0.325 f²`` for f ≤ 5.9 Hz, ``400/f²`` for 5.9 < f ≤ 20 Hz, ``1`` above 20 Hz
+    (f in Hz). The standard defines it from 0.5 Hz; below, the first branch is continued.
+    """
+    f = np.asarray(f_hz, dtype=float)
+    with np.errstate(divide="ignore"):
+        out = np.where(f <= 5.9, 0.325 * f * f, np.where(f <= 20.0, 400.0 / (f * f), 1.0))
     return out if out.ndim else float(out)
 
 
@@ -342,7 +426,7 @@ def sperling_grade(w_z):
     """Passenger-car grade of a Sperling index.
 
     Returns ``"excellent"`` for W < 2.5, ``"good"`` for 2.5 ≤ W < 2.75, ``"acceptable"``
-    for 2.75 ≤ W ≤ 3.0 and ``"not acceptable"`` above 3.0 (GB/T 5599; SPEC §4).
+    for 2.75 ≤ W ≤ 3.0 and ``"not acceptable"`` above 3.0 (GB/T 5599-2019).
     """
     w = float(w_z)
     if not math.isfinite(w) or w < 0:
@@ -399,7 +483,7 @@ def weighted_variance_from_psd(f_hz, psd, weighting="sperling"):
         Frequency grid in Hz, strictly increasing.
     psd : array_like
         One-sided PSD G(f) on that grid, in (unit)²/Hz — (m/s²)²/Hz for acceleration.
-    weighting : {"sperling", "wb", None}, optional
+    weighting : {"sperling", "wb", "wd", None}, optional
         Frequency weighting (default Sperling B(f), prefactor 0.588); ``None`` gives the
         plain variance over the grid.
 
@@ -413,7 +497,7 @@ def weighted_variance_from_psd(f_hz, psd, weighting="sperling"):
 
 
 def sperling_from_psd(f_hz, psd):
-    """Sperling index W_z of a one-sided acceleration PSD (RMS / spectral route, SPEC §4).
+    """Sperling index W_z of a one-sided acceleration PSD (RMS / spectral route).
 
     Parameters
     ----------
@@ -448,8 +532,107 @@ def _cubic_sum(f_lines, amplitude):
     return np.sum((amplitude * b_si) ** 3, axis=-1) ** 0.1
 
 
+def _gbt5599_sum(f_lines, amplitude):
+    return GBT5599_PREFACTOR * np.sum(amplitude**3 * gbt5599_correction(f_lines) / f_lines,
+                                      axis=-1) ** 0.1
+
+
+def _psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max):
+    """Lines ``f_i = i/T_w`` in [f_min, f_max] and ``A_i = sqrt(2 ∫ G df)`` over their bins."""
+    f, g = _as_psd(f_hz, psd)
+    window_s = _positive("window_s", window_s)
+    i = _line_frequencies(window_s, _non_negative("f_min", f_min), _positive("f_max", f_max))
+    df = 1.0 / window_s
+    f_lines = i * df
+    a2 = 2.0 * _linear_integral(f, g, f_lines - 0.5 * df, f_lines + 0.5 * df)
+    return f_lines, np.sqrt(np.maximum(a2, 0.0))
+
+
+def _window_line_amplitudes(a, fs_hz, window_s, discard_s, f_min, f_max):
+    """Lines of consecutive T_w windows after the run-in and their FFT amplitudes in m/s².
+
+    Returns ``(f_lines, amplitude)`` with ``amplitude`` of shape (windows, lines).
+    """
+    x, fs = _as_signal(a, fs_hz)
+    window_s = _positive("window_s", window_s)
+    rest = _after_run_in(x, fs, discard_s, need_s=window_s, what=f"one {window_s:g} s window")
+    n = int(round(window_s * fs))
+    windows = rest[: (rest.size // n) * n].reshape(-1, n)
+    window_true = n / fs
+    k = _line_frequencies(window_true, _non_negative("f_min", f_min), _positive("f_max", f_max),
+                          f_limit=(n - 1) // 2)
+    return k / window_true, 2.0 * np.abs(np.fft.rfft(windows, axis=1)[:, k]) / n
+
+
+def sperling_gbt5599_from_lines(f_hz, amplitude):
+    """Sperling index of GB/T 5599-2019 Annex E from spectral lines.
+
+    ``W = (Σ W_i^10)^0.1 = 3.57 (Σ A_i³ F(f_i)/f_i)^0.1``, per line ``W_i = 3.57 [(A_i³/f_i)
+    F(f_i)]^0.1`` with F of :func:`gbt5599_correction`.
+
+    Parameters
+    ----------
+    f_hz : array_like
+        Line frequencies in Hz (> 0).
+    amplitude : array_like
+        Line amplitudes A_i in m/s² (same length; the last axis if 2-D, one row per window).
+
+    Returns
+    -------
+    float or ndarray
+        W, one per row of ``amplitude``.
+    """
+    f = np.asarray(f_hz, dtype=float)
+    amp = np.asarray(amplitude, dtype=float)
+    if f.ndim != 1 or amp.shape[-1:] != f.shape or np.any(f <= 0) or np.any(amp < 0):
+        raise InputError(f"lines need positive frequencies and non-negative amplitudes of "
+                         f"equal length, got shapes {f.shape} and {amp.shape}")
+    out = _gbt5599_sum(f, amp)
+    return out if np.ndim(out) else float(out)
+
+
+def sperling_gbt5599_from_psd(f_hz, psd, window_s=5.0, f_min=0.5, f_max=40.0):
+    """Sperling index of GB/T 5599-2019 Annex E from a one-sided acceleration PSD.
+
+    Lines and amplitudes as :func:`sperling_cubic_from_psd` (``f_i = i/T_w`` in [f_min,
+    f_max], ``A_i² = 2 ∫ G df`` over the line's bin of width 1/T_w), summed by
+    :func:`sperling_gbt5599_from_lines`.
+
+    Parameters
+    ----------
+    f_hz, psd : array_like
+        Frequency grid in Hz and one-sided acceleration PSD in (m/s²)²/Hz.
+    window_s : float, optional
+        Window length T_w in s (default 5 s, GB/T 5599-2019). The result depends on it.
+    f_min, f_max : float, optional
+        Band of the lines in Hz (default 0.5–40 Hz; lines on the limits are included).
+
+    Returns
+    -------
+    float
+    """
+    return float(_gbt5599_sum(*_psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max)))
+
+
+def sperling_gbt5599_from_time_history(a, fs_hz, window_s=5.0, discard_s=0.0,
+                                       f_min=0.5, f_max=40.0):
+    """Sperling index of GB/T 5599-2019 Annex E from an acceleration time history.
+
+    Windows and line amplitudes as :func:`sperling_cubic_from_time_history` (consecutive
+    T_w windows after the run-in, rectangular FFT, ``A_k = 2|X_k|/n``); W per window by
+    :func:`sperling_gbt5599_from_lines`.
+
+    Returns
+    -------
+    mean, std : float
+        Mean and (ddof = 0) standard deviation of the per-window indices.
+    """
+    w = _gbt5599_sum(*_window_line_amplitudes(a, fs_hz, window_s, discard_s, f_min, f_max))
+    return float(np.mean(w)), float(np.std(w))
+
+
 def sperling_cubic_from_psd(f_hz, psd, window_s=5.0, f_min=0.5, f_max=40.0):
-    """Frequency-line ("cubic", GB/T 5599-style) Sperling index from a one-sided PSD.
+    """Frequency-line ("cubic") Sperling index, Garg–Dukkipati weighting, from a one-sided PSD.
 
     The PSD stands in for the spectrum of a T_w-second window: lines ``f_i = i/T_w`` in
     [f_min, f_max], line amplitude ``A_i = sqrt(2 ∫ G df)`` over the line's bin
@@ -478,13 +661,7 @@ def sperling_cubic_from_psd(f_hz, psd, window_s=5.0, f_min=0.5, f_max=40.0):
     line amplitudes, ``E[A³] = (3√π/4) E[A²]^{3/2}``, so its mean is up to
     ``(3√π/4)^0.1 ≈ 1.029`` times this value.
     """
-    f, g = _as_psd(f_hz, psd)
-    window_s = _positive("window_s", window_s)
-    i = _line_frequencies(window_s, _non_negative("f_min", f_min), _positive("f_max", f_max))
-    df = 1.0 / window_s
-    f_lines = i * df
-    a2 = 2.0 * _linear_integral(f, g, f_lines - 0.5 * df, f_lines + 0.5 * df)
-    return float(_cubic_sum(f_lines, np.sqrt(np.maximum(a2, 0.0))))
+    return float(_cubic_sum(*_psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max)))
 
 
 def wb_rms_from_psd(f_hz, psd):
@@ -564,8 +741,9 @@ def weighted_signal(a, fs_hz, weighting):
         1-D signal (e.g. acceleration in m/s²), uniformly sampled.
     fs_hz : float
         Sampling frequency in Hz.
-    weighting : {"sperling", "wb", None}
-        Sperling B(s) (prefactor 0.588), EN 12299 W_b(s), or ``None`` (a copy of ``a``).
+    weighting : {"sperling", "wb", "wd", None}
+        Sperling B(s) (prefactor 0.588), EN 12299 W_b(s) (vertical) or W_d(s) (longitudinal,
+        lateral), or ``None`` (a copy of ``a``).
 
     Returns
     -------
@@ -599,7 +777,7 @@ def weighted_signal(a, fs_hz, weighting):
 
 
 def sperling_from_time_history(a, fs_hz, discard_s=0.0):
-    """Sperling index W_z of an acceleration time history (RMS route, SPEC §4).
+    """Sperling index W_z of an acceleration time history (RMS route).
 
     The whole record is filtered by B(s) (:func:`weighted_signal`); the RMS σ_w of the
     filtered signal after the run-in gives ``W_z = (2·10⁴ σ_w²)^0.15``.
@@ -628,19 +806,161 @@ def _rms_after_run_in(weighted, fs, discard_s):
     return math.sqrt(float(np.mean(w * w)))
 
 
-def _nmv_z_of_weighted(weighted, fs, discard_s, window_s):
-    """``6 a_ZP95`` of an already W_b-weighted signal (see :func:`nmv_z_from_time_history`);
-    ``window_s`` already checked positive."""
-    w = _after_run_in(weighted, fs, discard_s, need_s=window_s,
-                      what=f"one {window_s:g} s RMS window")
+def _p95_values(weighted, fs, window_s, windows_per_value):
+    """95th percentiles of the window RMS values, one per block of ``windows_per_value``.
+
+    Returns ``(p95 per block, windows per block, note)``; ``weighted`` is already after the
+    run-in and at least one window long.
+    """
     n = int(round(window_s * fs))
-    rms = np.sqrt(np.mean(w[: (w.size // n) * n].reshape(-1, n) ** 2, axis=1))
-    return 6.0 * float(np.percentile(rms, 95.0))
+    count = weighted.size // n
+    rms = np.sqrt(np.mean(weighted[: count * n].reshape(-1, n) ** 2, axis=1))
+    if count < windows_per_value:
+        note = (f"record {weighted.size / fs:.4g} s (after the run-in) is shorter than "
+                f"EN 12299's {windows_per_value * window_s:g} s: one value from {count} "
+                f"windows of {window_s:g} s instead of {windows_per_value}")
+        return np.percentile(rms, 95.0, keepdims=True), (count,), note
+    blocks = count // windows_per_value
+    left = count - blocks * windows_per_value
+    note = "" if not left else (
+        f"the last {left} windows ({left * window_s:g} s) do not fill "
+        f"{windows_per_value * window_s:g} s and are not used")
+    p95 = np.percentile(rms[: blocks * windows_per_value].reshape(blocks, -1), 95.0, axis=1)
+    return p95, (windows_per_value,) * blocks, note
+
+
+@dataclass(frozen=True)
+class ComfortIndex:
+    """EN 12299 mean comfort index N_MV of a time history, one value per 5 minutes.
+
+    Attributes
+    ----------
+    nmv_z : tuple of float
+        Vertical part ``6 a_ZP95`` per 5-minute block.
+    nmv : tuple of float or None
+        Full index ``6 √(a_XP95² + a_YP95² + a_ZP95²)`` per block; ``None`` unless the
+        longitudinal and lateral signals were given.
+    a_zp95, a_yp95, a_xp95 : tuple of float (or None)
+        95th percentiles of the 5-s RMS values of the W_b (vertical) and W_d (lateral,
+        longitudinal) weighted accelerations, m/s², per block.
+    windows : tuple of int
+        Number of RMS windows behind each value (60 for a full 5 minutes of 5 s windows).
+    window_s : float
+        RMS window, s.
+    note : str
+        Empty when every value has its full 5 minutes; otherwise what was done instead (a
+        shorter record gives one value from the windows there are).
+    """
+
+    nmv_z: tuple
+    nmv: tuple | None
+    a_zp95: tuple
+    a_yp95: tuple | None
+    a_xp95: tuple | None
+    windows: tuple
+    window_s: float
+    note: str
+
+    def to_dict(self) -> dict:
+        """Plain dict of the fields (JSON-ready)."""
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+
+
+def comfort_index_from_weighted(vertical_wb, fs_hz, lateral_wd=None, longitudinal_wd=None,
+                                window_s=EN12299_WINDOW_S, value_s=EN12299_VALUE_S) -> ComfortIndex:
+    """EN 12299 N_MV from accelerations that are already frequency-weighted.
+
+    Each signal is cut into consecutive ``window_s`` windows (a partial last one is dropped)
+    and the windows into blocks of ``value_s`` (EN 12299: sixty 5-s windows = 5 minutes);
+    per block a_P95 is the 95th percentile (linear interpolation, :func:`numpy.percentile`)
+    of the window RMS values. A remainder shorter than a block is not used (the note says
+    so); a record shorter than one block gives one value from the windows it has.
+
+    Parameters
+    ----------
+    vertical_wb : array_like
+        W_b-weighted vertical acceleration in m/s².
+    fs_hz : float
+        Sampling frequency in Hz.
+    lateral_wd, longitudinal_wd : array_like, optional
+        W_d-weighted lateral and longitudinal accelerations in m/s², as long as the
+        vertical one; give both for the full index.
+    window_s : float, optional
+        RMS window in s (default 5).
+    value_s : float, optional
+        Length of record behind one value in s (default 300 = sixty 5-s windows; the
+        nearest whole number of windows, at least one).
+
+    Returns
+    -------
+    ComfortIndex
+    """
+    z, fs = _as_signal(vertical_wb, fs_hz)
+    window_s = _positive("window_s", window_s)
+    value_s = _positive("value_s", value_s)
+    per_value = max(1, int(round(value_s / window_s)))
+    if (lateral_wd is None) != (longitudinal_wd is None):
+        raise InputError("the full N_MV needs both the lateral and the longitudinal "
+                         "acceleration (or neither, for the vertical part alone)")
+    _after_run_in(z, fs, 0.0, need_s=window_s, what=f"one {window_s:g} s RMS window")
+    a_z, windows, note = _p95_values(z, fs, window_s, per_value)
+    a_y = a_x = full = None
+    if lateral_wd is not None:
+        y, _ = _as_signal(lateral_wd, fs)
+        x, _ = _as_signal(longitudinal_wd, fs)
+        if not y.size == x.size == z.size:
+            raise InputError(f"lateral, longitudinal and vertical accelerations must have "
+                             f"equal length, got {y.size}, {x.size} and {z.size} samples")
+        a_y = _p95_values(y, fs, window_s, per_value)[0]
+        a_x = _p95_values(x, fs, window_s, per_value)[0]
+        full = tuple(map(float, 6.0 * np.sqrt(a_x**2 + a_y**2 + a_z**2)))
+        a_y, a_x = tuple(map(float, a_y)), tuple(map(float, a_x))
+    return ComfortIndex(nmv_z=tuple(map(float, 6.0 * a_z)), nmv=full,
+                        a_zp95=tuple(map(float, a_z)), a_yp95=a_y, a_xp95=a_x,
+                        windows=windows, window_s=float(window_s), note=note)
+
+
+def nmv_from_time_history(vertical, fs_hz, lateral=None, longitudinal=None, discard_s=0.0,
+                          window_s=EN12299_WINDOW_S) -> ComfortIndex:
+    """EN 12299 mean comfort index N_MV of acceleration time histories, per 5 minutes.
+
+    The vertical acceleration is weighted by W_b, the lateral and longitudinal ones (when
+    given, both) by W_d (:func:`weighted_signal`); after the run-in, each 5 minutes of record
+    give one value (:func:`comfort_index_from_weighted`):
+    ``N_MV = 6 √(a_XP95² + a_YP95² + a_ZP95²)`` and its vertical part ``N_MV,z = 6 a_ZP95``.
+
+    Parameters
+    ----------
+    vertical : array_like
+        Vertical acceleration in m/s².
+    fs_hz : float
+        Sampling frequency in Hz.
+    lateral, longitudinal : array_like, optional
+        Lateral and longitudinal accelerations in m/s² at the same point, same sampling.
+    discard_s : float, optional
+        Run-in to discard in s (≳ 3 s for the 0.4 Hz high-pass to settle).
+    window_s : float, optional
+        RMS window in s (default 5).
+
+    Returns
+    -------
+    ComfortIndex
+    """
+    z, fs = _as_signal(vertical, fs_hz)
+    window_s = _positive("window_s", window_s)
+
+    def weighted(signal, weighting):
+        return None if signal is None else _after_run_in(
+            weighted_signal(signal, fs, weighting), fs, discard_s, need_s=window_s,
+            what=f"one {window_s:g} s RMS window")
+
+    return comfort_index_from_weighted(weighted(z, "wb"), fs, weighted(lateral, "wd"),
+                                       weighted(longitudinal, "wd"), window_s=window_s)
 
 
 def sperling_cubic_from_time_history(a, fs_hz, window_s=5.0, discard_s=0.0,
                                      f_min=0.5, f_max=40.0):
-    """Frequency-line ("cubic", GB/T 5599-style) Sperling index from a time history.
+    """Frequency-line ("cubic") Sperling index, Garg–Dukkipati weighting, from a time history.
 
     After the run-in the record is cut into consecutive windows of ``n = round(T_w fs)``
     samples (a partial last window is dropped); each window's FFT (rectangular window, no
@@ -666,16 +986,7 @@ def sperling_cubic_from_time_history(a, fs_hz, window_s=5.0, discard_s=0.0,
     mean, std : float
         Mean and (population, ddof = 0) standard deviation of the per-window indices.
     """
-    x, fs = _as_signal(a, fs_hz)
-    window_s = _positive("window_s", window_s)
-    rest = _after_run_in(x, fs, discard_s, need_s=window_s, what=f"one {window_s:g} s window")
-    n = int(round(window_s * fs))
-    windows = rest[: (rest.size // n) * n].reshape(-1, n)
-    window_true = n / fs
-    k = _line_frequencies(window_true, _non_negative("f_min", f_min), _positive("f_max", f_max),
-                          f_limit=(n - 1) // 2)
-    amplitude = 2.0 * np.abs(np.fft.rfft(windows, axis=1)[:, k]) / n
-    w = _cubic_sum(k / window_true, amplitude)
+    w = _cubic_sum(*_window_line_amplitudes(a, fs_hz, window_s, discard_s, f_min, f_max))
     return float(np.mean(w)), float(np.std(w))
 
 
@@ -691,8 +1002,9 @@ def nmv_z_from_time_history(a, fs_hz, discard_s=0.0, window_s=5.0):
 
     The W_b-weighted acceleration after the run-in is cut into consecutive ``window_s``
     windows (5 s per EN 12299; a partial last one is dropped); a_ZP95 is the 95th percentile
-    (linear interpolation, :func:`numpy.percentile`) of their RMS values. EN 12299 evaluates
-    one N_MV per 5 minutes (60 windows); this uses every complete window of the record.
+    (linear interpolation, :func:`numpy.percentile`) of their RMS values, one per 5 minutes
+    of record (:func:`nmv_from_time_history`). A record shorter than 5 minutes gives one
+    value from the windows it has; a longer one returns the largest of its 5-minute values.
 
     Parameters
     ----------
@@ -710,9 +1022,7 @@ def nmv_z_from_time_history(a, fs_hz, discard_s=0.0, window_s=5.0):
     float
         ``6 a_ZP95`` with a in m/s².
     """
-    x, fs = _as_signal(a, fs_hz)
-    window_s = _positive("window_s", window_s)
-    return _nmv_z_of_weighted(weighted_signal(x, fs, "wb"), fs, discard_s, window_s)
+    return max(nmv_from_time_history(a, fs_hz, discard_s=discard_s, window_s=window_s).nmv_z)
 
 
 def band_rms_from_time_history(a, fs_hz, f_lo, f_hi, discard_s=0.0):
@@ -742,7 +1052,7 @@ def band_rms_from_time_history(a, fs_hz, f_lo, f_hi, discard_s=0.0):
 
 
 def welch_psd(a, fs_hz, segment_s=20.0, discard_s=0.0):
-    """One-sided PSD of a time history by Welch's method (SPEC §7).
+    """One-sided PSD of a time history by Welch's method [6].
 
     :func:`scipy.signal.welch` with a Hann window of ``round(segment_s fs)`` samples, 50 %
     overlap, constant detrending per segment, density scaling.
@@ -792,7 +1102,7 @@ class RideIndices:
     Attributes
     ----------
     sperling : float
-        W_z by the RMS route (SPEC's default).
+        W_z by the RMS route (the default: it does not depend on a resolution).
     sperling_cubic : float
         W_z by the frequency-line method with ``window_s`` windows (mean over windows for a
         time history).
@@ -801,11 +1111,23 @@ class RideIndices:
     wb_rms : float
         W_b-weighted RMS in m/s².
     nmv_z : float
-        ``6 a_ZP95`` (time history) or the stationary estimate ``6 σ_Wb`` (PSD).
+        ``6 a_ZP95`` (time history: the largest of the 5-minute values) or the stationary
+        estimate ``6 σ_Wb`` (PSD).
     source : str
         ``"psd"`` or ``"time history"``.
     window_s : float
-        Window of the frequency-line method, s (N_MV uses EN 12299's 5 s).
+        Window of the frequency-line methods, s (N_MV uses EN 12299's 5 s).
+    sperling_gbt5599 : float
+        W_z of GB/T 5599-2019 Annex E on the same lines (mean over windows for a time
+        history).
+    sperling_gbt5599_std : float or None
+        Spread (ddof = 0) of its per-window values; ``None`` for a PSD.
+    nmv_z_values : tuple of float or None
+        ``6 a_ZP95`` per 5 minutes of record (time history); ``None`` for a PSD.
+    nmv_note : str
+        How N_MV was taken when not from full 5-minute blocks (short record, PSD estimate).
+    f_band_hz : tuple of float
+        Band of the frequency lines, Hz.
     """
 
     sperling: float
@@ -815,6 +1137,11 @@ class RideIndices:
     nmv_z: float
     source: str
     window_s: float
+    sperling_gbt5599: float = math.nan
+    sperling_gbt5599_std: float | None = None
+    nmv_z_values: tuple | None = None
+    nmv_note: str = ""
+    f_band_hz: tuple = (0.5, 40.0)
 
     @property
     def sperling_grade(self) -> str:
@@ -832,7 +1159,7 @@ class RideIndices:
 
 
 def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s=5.0,
-                 discard_s=0.0) -> RideIndices:
+                 discard_s=0.0, f_min=0.5, f_max=40.0) -> RideIndices:
     """All ride indices from either a PSD or a time history.
 
     Parameters
@@ -842,10 +1169,12 @@ def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s
     acceleration, fs_hz : array_like and float, optional
         Acceleration time history in m/s² sampled at ``fs_hz``.
     window_s : float, optional
-        Window of the frequency-line Sperling method, s; default 5. (N_MV always uses the
-        5-s RMS windows of EN 12299.)
+        Window of the frequency-line Sperling methods (Garg–Dukkipati and GB/T 5599-2019
+        Annex E), s; default 5. (N_MV always uses the 5-s RMS windows of EN 12299.)
     discard_s : float, optional
         Run-in discarded from a time history, s (ignored for a PSD).
+    f_min, f_max : float, optional
+        Band of the frequency lines in Hz (default 0.5–40 Hz).
 
     Returns
     -------
@@ -859,26 +1188,39 @@ def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s
     if have_psd:
         if psd is None or f_hz is None:
             raise InputError("a PSD needs both psd= and f_hz=")
+        lines = _psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max)
         return RideIndices(
             sperling=sperling_from_psd(f_hz, psd),
-            sperling_cubic=sperling_cubic_from_psd(f_hz, psd, window_s=window_s),
+            sperling_cubic=float(_cubic_sum(*lines)),
             sperling_cubic_std=None,
             wb_rms=wb_rms_from_psd(f_hz, psd),
             nmv_z=nmv_z_from_psd(f_hz, psd),
             source="psd",
             window_s=float(window_s),
+            sperling_gbt5599=float(_gbt5599_sum(*lines)),
+            nmv_note="stationary estimate 6 sigma_Wb from a PSD (no 5 s statistics)",
+            f_band_hz=(float(f_min), float(f_max)),
         )
     if acceleration is None or fs_hz is None:
         raise InputError("a time history needs both acceleration= and fs_hz=")
     x, fs = _as_signal(acceleration, fs_hz)
-    mean, std = sperling_cubic_from_time_history(x, fs, window_s=window_s, discard_s=discard_s)
+    lines_f, lines_a = _window_line_amplitudes(x, fs, window_s, discard_s, f_min, f_max)
+    cubic, gbt = _cubic_sum(lines_f, lines_a), _gbt5599_sum(lines_f, lines_a)
     wb = weighted_signal(x, fs, "wb")  # filtered once for W_b RMS and N_MV
+    comfort = comfort_index_from_weighted(
+        _after_run_in(wb, fs, discard_s, need_s=EN12299_WINDOW_S,
+                      what=f"one {EN12299_WINDOW_S:g} s RMS window"), fs)
     return RideIndices(
         sperling=sperling_from_time_history(x, fs, discard_s=discard_s),
-        sperling_cubic=mean,
-        sperling_cubic_std=std,
+        sperling_cubic=float(np.mean(cubic)),
+        sperling_cubic_std=float(np.std(cubic)),
         wb_rms=_rms_after_run_in(wb, fs, discard_s),
-        nmv_z=_nmv_z_of_weighted(wb, fs, discard_s, 5.0),
+        nmv_z=max(comfort.nmv_z),
         source="time history",
         window_s=float(window_s),
+        sperling_gbt5599=float(np.mean(gbt)),
+        sperling_gbt5599_std=float(np.std(gbt)),
+        nmv_z_values=comfort.nmv_z,
+        nmv_note=comfort.note,
+        f_band_hz=(float(f_min), float(f_max)),
     )

@@ -28,7 +28,7 @@ __all__ = ["POINTS", "RideTable", "ride_vs_speed", "ride_report", "linear_modes"
 POINTS = ("centre", "leading", "trailing")
 DEFAULT_SPEEDS_KMH = (200.0, 250.0, 300.0, 350.0, 400.0)
 # Ride indices reported per point (fields of rail_mbs.ride.indices.RideIndices) and the band-RMS bands.
-_RIDE_KINDS = ("sperling", "sperling_cubic", "wb_rms", "nmv_z")
+_RIDE_KINDS = ("sperling", "sperling_cubic", "sperling_gbt5599", "wb_rms", "nmv_z")
 _BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
 
 
@@ -48,7 +48,8 @@ class RideTable:
 
     speeds_kmh: list
     sperling: dict = field(default_factory=dict)          # point -> [W_z], RMS route
-    sperling_cubic: dict = field(default_factory=dict)    # point -> [W_z], frequency-line
+    sperling_cubic: dict = field(default_factory=dict)    # point -> [W_z], lines, Garg-Dukkipati
+    sperling_gbt5599: dict = field(default_factory=dict)  # point -> [W_z], GB/T 5599-2019 Annex E
     wb_rms: dict = field(default_factory=dict)            # point -> [m/s^2]
     nmv_z: dict = field(default_factory=dict)             # point -> [stationary 6 sigma_Wb]
     window_s: float = 5.0
@@ -59,12 +60,16 @@ class RideTable:
         return {"speeds_kmh": list(map(float, self.speeds_kmh)),
                 "sperling": self.sperling, "sperling_cubic": self.sperling_cubic,
                 "sperling_cubic_window_s": self.window_s,
+                "sperling_gbt5599": self.sperling_gbt5599,
+                "sperling_gbt5599_window_s": self.window_s,
+                "sperling_gbt5599_band_hz": [0.5, 40.0],
                 "wb_rms_m_s2": self.wb_rms, "nmv_z_stationary": self.nmv_z}
 
 
 def ride_vs_speed(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH, f_hz=None,
                   window_s: float = 5.0, label: str = "") -> RideTable:
-    """Sperling (RMS and frequency-line), W_b RMS and stationary N_MV,z vs speed (km/h)."""
+    """Sperling (RMS, frequency-line Garg–Dukkipati and GB/T 5599-2019 Annex E), W_b RMS and
+    stationary N_MV,z vs speed (km/h)."""
     model = LinearModel.from_vehicle(vehicle)
     table = RideTable(list(speeds_kmh), window_s=window_s, label=label)
     for kind in _RIDE_KINDS:
@@ -298,7 +303,8 @@ def modal_table_markdown(vehicle=None) -> str:
 def ride_report(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH,
                 window_s: float = 5.0) -> dict:
     """The ``rail-mbs ride --json`` document: the spectral RMS route under ``sperling``, the
-    frequency-line method under ``sperling_cubic``, the covariance (Lyapunov) route under
+    frequency-line method with the Garg–Dukkipati weighting under ``sperling_cubic``, GB/T
+    5599-2019 Annex E under ``sperling_gbt5599``, the covariance (Lyapunov) route under
     ``sperling_covariance`` (German spectra only), W_b RMS and stationary N_MV,z."""
     from ..linear.covariance import sperling_covariance
 

@@ -18,7 +18,8 @@ from rail_mbs.linear.model import OUTPUTS, LinearModel
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
 from rail_mbs.linear.pem import output_acceleration_response
 from rail_mbs.mbs.simulation import Scenario, SimulationResult, load_scenario, simulate, track_inputs
-from rail_mbs.track.profile import TrackProfile, WheelInputs, level_profile, load_profile_csv
+from rail_mbs.track.profile import (TrackProfile, WheelInputs, level_profile, load_profile_csv,
+                                    synthesize_profile)
 from rail_mbs.track.events import TrackEvent, event_from_dict, evaluate_events, parse_event
 from rail_mbs.vehicle.definition import Vehicle
 
@@ -139,6 +140,18 @@ def test_step_slope_is_set_by_its_length_in_metres_not_by_the_grid():
         zdot = inputs.velocity(t)[:, 0]
         assert np.max(zdot) == pytest.approx(speed * h * math.pi / (2 * L), rel=1e-6)
         assert np.sum(0.5 * (zdot[1:] + zdot[:-1])) * (t[1] - t[0]) == pytest.approx(h, rel=1e-6)
+
+
+def test_events_superpose_on_a_synthesised_track():
+    profile = synthesize_profile("german-high", 600.0, seed=4)
+    event = "ramp:height=0.02,length=40,at=100"
+    plain = WheelInputs(profile, WHEELS, 70.0, scale=0.5)
+    with_event = WheelInputs(profile, WHEELS, 70.0, scale=0.5, events=[event])
+    alone = WheelInputs(level_profile(600.0), WHEELS, 70.0, events=[event])
+    t = np.linspace(0.0, 8.0, 2001)
+    for a, b, c in zip(with_event.evaluate(t), plain.evaluate(t), alone.evaluate(t)):
+        np.testing.assert_allclose(a, b + c, rtol=0, atol=1e-15)
+    assert alone.evaluate([5.0])[0][0, 0] == pytest.approx(0.02)        # wheel 1 past the ramp
 
 
 def test_events_on_a_measured_profile_use_the_files_chainage(tmp_path):
@@ -369,3 +382,10 @@ def test_cli_track_check_reads_named_columns_in_mm(run_cli, tmp_path):
     assert rms_mm == pytest.approx(2.0 / math.sqrt(2), rel=1e-3)
     status, _, stderr = run_cli("track", "check", path, "--spectrum", "german-high")
     assert status == 2 and "--columns X,Z" in stderr
+
+
+def test_cli_compare_refuses_level_track_before_running(run_cli, tmp_path):
+    status, _, stderr = run_cli("compare", "--speed", "200", "--spectrum", "none",
+                                "--out", tmp_path / "cmp")
+    assert status == 2 and "compare needs a spectrum" in stderr
+    assert not (tmp_path / "cmp").exists()

@@ -389,3 +389,17 @@ def test_cli_compare_refuses_level_track_before_running(run_cli, tmp_path):
                                 "--out", tmp_path / "cmp")
     assert status == 2 and "compare needs a spectrum" in stderr
     assert not (tmp_path / "cmp").exists()
+
+
+def test_shipped_event_scenario_loads():
+    from pathlib import Path
+
+    path = Path(__file__).parent.parent / "scripts" / "scenarios" / "events_on_level_track.toml"
+    fields, choices = load_scenario(path)
+    scenario = Scenario(**fields)
+    assert [e.kind for e in scenario.events] == ["cosine", "dipped-joint", "ramp", "step"]
+    assert scenario.spectrum == "none" and choices == {"isolator": "hslds"}
+    assert scenario.events[3].length_m == 0.5                    # the default smoothing
+    # the vehicle meets every event inside the record
+    inputs = track_inputs(Vehicle.load(), scenario)
+    assert max(e["t_trailing_leaves_s"] for e in inputs.event_schedule()) < scenario.duration_s

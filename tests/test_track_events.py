@@ -202,6 +202,14 @@ def test_bad_measured_profiles_name_file_line_and_rule(tmp_path, body, match):
     assert "m.csv" in str(info.value)
 
 
+def test_spreadsheet_export_with_byte_order_mark_and_crlf(tmp_path):
+    path = tmp_path / "export.csv"
+    path.write_bytes(b"\xef\xbb\xbfchainage,z,note\r\n" + b"".join(
+        f"{i * 0.5},{i * 1e-4},a\r\n".encode() for i in range(10)))
+    p = load_profile_csv(path, columns="chainage,z")
+    assert p.n_points == 10 and p.z_m[-1] == pytest.approx(9e-4)
+
+
 def test_bad_profile_options():
     with pytest.raises(ProfileError, match="give X,Z"):
         load_profile_csv("any.csv", columns="a")

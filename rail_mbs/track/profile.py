@@ -480,7 +480,7 @@ def load_profile_csv(path, dx_m: float | None = None, columns=None, z_unit: str 
     chosen = parse_columns(columns, str(path))
     try:
         raw = path.read_bytes()
-        text = raw.decode()
+        text = raw.decode("utf-8-sig")     # a byte-order mark (spreadsheet export) is not a name
     except OSError as exc:
         raise ProfileError(f"{path}: cannot read: {exc.strerror}") from None
     except UnicodeDecodeError:

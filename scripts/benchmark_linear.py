@@ -1,7 +1,8 @@
 """Benchmark: batched PEM vs a per-frequency Python loop, same grid, same answer.
 
 4 000 frequencies x 5 speeds x both variants (with / without absorber): PSDs of the five outputs
-and the Sperling index at three points. Prints both timings and the ratio.
+and the Sperling index at three points. Prints both timings and the ratio. Then the same
+batched PEM on the flexible car body (3 bending modes) against the rigid one, side by side.
 Usage: python scripts/benchmark_linear.py
 """
 
@@ -67,6 +68,15 @@ def main():
           f"| per-frequency loop | {t_loop:.4f} |")
     print(f"speed-up: {t_loop / t_batch:.1f}x (target >= 20x; batched target < 0.2 s: "
           f"{'met' if t_batch < 0.2 else 'NOT met'})")
+    flexible = Vehicle.load("crh-trailer-flexible")
+    flex_models = [LinearModel.from_vehicle(flexible),
+                   LinearModel.from_vehicle(flexible.without_absorber())]
+    t_rigid, _ = best_of(batched, models, spectrum, repeat=9)
+    t_flex, _ = best_of(batched, flex_models, spectrum, repeat=9)
+    print(f"| batched PEM, rigid car body | {t_rigid:.4f} |\n"
+          f"| batched PEM, flexible car body (3 bending modes) | {t_flex:.4f} |")
+    print(f"flexible / rigid: {t_flex / t_rigid:.2f}x (target <= 2x: "
+          f"{'met' if t_flex <= 2 * t_rigid else 'NOT met'})")
 
 
 if __name__ == "__main__":

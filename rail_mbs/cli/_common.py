@@ -7,7 +7,8 @@ import json
 import sys
 
 __all__ = ["add_model_args", "add_spectrum_arg", "number", "integer", "positive_float",
-           "finite_float", "non_negative_float", "non_negative_int", "speed_list", "print_json"]
+           "finite_float", "non_negative_float", "non_negative_int", "speed_list", "print_json",
+           "add_points_arg"]
 
 
 def _parse(text: str, kind):
@@ -66,6 +67,19 @@ def speed_list(text: str) -> list[float]:
     if not speeds:
         raise argparse.ArgumentTypeError(f"'{text}' holds no speed (give e.g. 200,300 km/h)")
     return speeds
+
+
+def position_list(text: str) -> list[float]:
+    """Comma-separated finite positions in m (car-body-local x, forward positive)."""
+    return [finite_float(part.strip()) for part in text.split(",") if part.strip()]
+
+
+def add_points_arg(parser: argparse.ArgumentParser) -> None:
+    """Add ``--points``: extra car-body floor points (m) as outputs."""
+    parser.add_argument("--points", type=position_list, default=[], metavar="X1,X2,...",
+                        help="extra car-body floor points as outputs: body-local x in m, "
+                             "forward positive (write --points=-3.5,6 when the first is "
+                             "negative); named floor_x+6, floor_x-3.5 in the outputs")
 
 
 def add_model_args(parser: argparse.ArgumentParser) -> None:

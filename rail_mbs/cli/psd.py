@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ._common import add_model_args, add_spectrum_arg, positive_float
+from ._common import add_model_args, add_points_arg, add_spectrum_arg, positive_float
 
 
 def register(sub) -> None:
@@ -16,6 +16,7 @@ def register(sub) -> None:
                    help="vehicle speed in km/h")
     add_model_args(p)
     add_spectrum_arg(p)
+    add_points_arg(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.set_defaults(func=run)
 
@@ -30,10 +31,11 @@ def run(args) -> int:
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:
         vehicle = vehicle.without_absorber()
-    result = pem_psd(LinearModel.from_vehicle(vehicle), load_spectrum(args.spectrum), args.speed)
+    model = LinearModel.from_vehicle(vehicle, points=args.points)
+    result = pem_psd(model, load_spectrum(args.spectrum), args.speed)
     out = Path(args.out)
     result.to_csv(out / "psd.csv")
-    fig = result.plot(("bounce", "pitch", "centre", "leading", "trailing"))
+    fig = result.plot(model.outputs)
     fig.suptitle(f"{vehicle.name}, {args.speed:g} km/h, {args.spectrum}")
     save_figure(fig, out / "psd.png")
     print(f"wrote {out / 'psd.csv'} and {out / 'psd.png'}")

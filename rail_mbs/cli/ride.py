@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ._common import add_model_args, add_spectrum_arg, positive_float, print_json, speed_list
+from ._common import (add_model_args, add_points_arg, add_spectrum_arg, positive_float,
+                      print_json, speed_list)
 
 
 def register(sub) -> None:
@@ -17,6 +18,7 @@ def register(sub) -> None:
                    help="comma-separated speeds in km/h (default 200,250,300,350,400)")
     add_model_args(p)
     add_spectrum_arg(p)
+    add_points_arg(p)
     p.add_argument("--window", type=positive_float, default=5.0, metavar="S",
                    help="window length in s of the frequency-line Sperling methods, lines "
                         "1/S Hz apart (default 5, as GB/T 5599-2019)")
@@ -32,16 +34,18 @@ def run(args) -> int:
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:
         vehicle = vehicle.without_absorber()
-    doc = ride_report(vehicle, load_spectrum(args.spectrum), args.speeds, window_s=args.window)
+    doc = ride_report(vehicle, load_spectrum(args.spectrum), args.speeds, window_s=args.window,
+                      floor_points=args.points)
     if args.json:
         print_json(doc)
         return 0
     print(f"{vehicle.name}, {args.spectrum}; Sperling W_z (RMS route / lines {args.window:g} s "
           f"Garg-Dukkipati / lines GB/T 5599-2019 Annex E / covariance)")
-    print(f"{'km/h':>6}  " + "  ".join(f"{p:>32}" for p in ("centre", "leading", "trailing")))
+    points = list(doc["sperling"])
+    print(f"{'km/h':>6}  " + "  ".join(f"{p:>32}" for p in points))
     for i, v in enumerate(doc["speeds_kmh"]):
         cells = []
-        for p in ("centre", "leading", "trailing"):
+        for p in points:
             cov = doc.get("sperling_covariance", {}).get(p)
             cov_text = f"{cov[i]:.3f}" if cov else "  -  "
             cells.append(f"{doc['sperling'][p][i]:.3f} / {doc['sperling_cubic'][p][i]:.3f} / "

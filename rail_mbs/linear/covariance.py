@@ -33,7 +33,7 @@ import numpy as np
 from scipy import linalg, signal
 
 from ..errors import InputError
-from .model import OUTPUTS, LinearModel
+from .model import LinearModel
 from .pem import wheel_time_lags
 from ..ride.indices import sperling_from_sigma, weighting_sections
 
@@ -127,7 +127,8 @@ def weighted_variance(model: LinearModel, spectrum, speed_m_s: float, weighting:
     weighting : "sperling" (B(s), SPEC §4) or "wb" (EN 12299 W_b).
     pade_order, section_delay_s : each wheel lag is a cascade of ceil(T/section_delay_s)
         [pade_order/pade_order] sections (section_delay_s in s).
-    outputs : names of :data:`rail_mbs.linear.model.OUTPUTS` to evaluate.
+    outputs : names of ``model.outputs`` to evaluate (:data:`rail_mbs.linear.model.OUTPUTS` and the
+        model's extra floor points).
 
     Returns
     -------
@@ -167,8 +168,13 @@ def weighted_variance(model: LinearModel, spectrum, speed_m_s: float, weighting:
     B_chain = np.vstack([B_big, np.zeros((n_v, 1))])
     # Acceleration rows: second half of X' = A_v X + B_v U x_in.
     rows = model.output_rows()
-    acc_rows = {name: np.hstack([rows[OUTPUTS.index(name)] @ (B_v @ U)[n:],
-                                 rows[OUTPUTS.index(name)] @ A_v[n:]])
+    index = {name: i for i, name in enumerate(model.outputs)}
+    unknown = [name for name in outputs if name not in index]
+    if unknown:
+        raise InputError(f"output(s) {', '.join(unknown)}: not outputs of this model (have "
+                         f"{', '.join(model.outputs)})")
+    acc_rows = {name: np.hstack([rows[index[name]] @ (B_v @ U)[n:],
+                                 rows[index[name]] @ A_v[n:]])
                 for name in outputs}
     Aw, Bw, Cw, Dw = _weighting_ss(weighting)
     if np.any(Dw):

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..vehicle.elements import BENDING_ORDINALS
 from .model import state_matrix
 
 __all__ = ["Mode", "modal_analysis", "modes_to_json", "format_mode_table"]
@@ -23,6 +24,9 @@ _CATEGORY = {
     "theta_t1": "bogie pitch", "theta_t2": "bogie pitch",
     "z_e": "absorber bounce", "theta_e": "absorber pitch",
 }
+# A flexible car body's bending coordinates q_b1, q_b2, ...: "car body first bending", ...
+_CATEGORY.update({f"q_b{k}": f"car body {ordinal} bending"
+                  for k, ordinal in enumerate(BENDING_ORDINALS, start=1)})
 
 
 @dataclass

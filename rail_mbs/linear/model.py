@@ -2,6 +2,10 @@
 
 ``M Z'' + C Z' + K Z = K_w z_w + C_w z_w'``, Z in the public DOF order, z_w the four wheelset
 inputs (front to back). State space: X = [Z; Z'], X' = A X + B u, u = [z_w; z_w'].
+
+A flexible car body adds its bending coordinates q_k (modal mass m_b, stiffness m_b w_k^2,
+damping 2 zeta_k m_b w_k) after the rigid DOFs; every element end on it acts through the mode
+shapes at its attachment point (:func:`rail_mbs.elements.point_gradient`).
 """
 
 from __future__ import annotations
@@ -10,15 +14,46 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..vehicle.elements import bodies, dof_names, force_elements
+from ..errors import InputError
 from ..vehicle.definition import Vehicle
+from ..vehicle.elements import bodies, dof_names, dof_slices, force_elements, point_gradient
 
-__all__ = ["LinearModel", "OUTPUTS", "OUTPUT_UNITS", "state_matrix"]
+__all__ = ["LinearModel", "OUTPUTS", "OUTPUT_UNITS", "state_matrix", "floor_point_name",
+           "output_unit", "check_floor_points"]
 
-# Car-body outputs: bounce z_b'', pitch th_b'', and the vertical acceleration at x = 0, +l_b, -l_b.
+# Car-body outputs: bounce z_b'', pitch th_b'' (the rigid coordinates), and the vertical
+# acceleration of the floor at x = 0, +l_b, -l_b (with the bending of a flexible body).
 OUTPUTS = ("bounce", "pitch", "centre", "leading", "trailing")
 OUTPUT_UNITS = {"bounce": "m/s^2", "pitch": "rad/s^2", "centre": "m/s^2", "leading": "m/s^2",
                 "trailing": "m/s^2"}
+
+
+def floor_point_name(x_m: float) -> str:
+    """Output name of the extra car-body floor point at body-local x (m), e.g. ``floor_x+3.5``."""
+    return f"floor_x{float(x_m):+g}"
+
+
+def output_unit(name: str) -> str:
+    """Unit of an output's acceleration: rad/s^2 for pitch, m/s^2 for every floor point."""
+    return OUTPUT_UNITS.get(name, "m/s^2")
+
+
+def check_floor_points(vehicle: Vehicle, points) -> tuple:
+    """The extra floor points (m, body-local x) as floats; each finite, distinct from the
+    others and, on a car body of known length, on the body (|x| <= L/2)."""
+    out = []
+    half = None if vehicle.car_body.length is None else 0.5 * vehicle.car_body.length
+    for x in points:
+        x = float(x)
+        if not np.isfinite(x):
+            raise InputError(f"floor point x = {x!r}: must be a finite position in m")
+        if half is not None and abs(x) > half + 1e-12:
+            raise InputError(f"floor point x = {x:g} m: beyond the car body's end (car_body."
+                             f"length / 2 = {half:g} m)")
+        if floor_point_name(x) in map(floor_point_name, out):
+            raise InputError(f"floor point x = {x:g} m is given twice")
+        out.append(x)
+    return tuple(out)
 
 
 def state_matrix(M, C, K) -> np.ndarray:
@@ -45,7 +80,9 @@ class LinearModel:
     """Mass, damping, stiffness and input matrices of a vehicle (SI).
 
     Build with ``LinearModel.from_vehicle(vehicle)``. ``K_w``, ``C_w`` have one column per
-    wheelset (front to back).
+    wheelset (front to back). ``points``: extra car-body floor points (body-local x, m) whose
+    vertical accelerations are outputs after the five :data:`OUTPUTS`, named by
+    :func:`floor_point_name`.
     """
 
     vehicle: Vehicle
@@ -55,18 +92,23 @@ class LinearModel:
     K: np.ndarray
     K_w: np.ndarray
     C_w: np.ndarray
+    points: tuple = ()
+    body_list: list | None = None
 
     @classmethod
-    def from_vehicle(cls, vehicle: Vehicle) -> "LinearModel":
+    def from_vehicle(cls, vehicle: Vehicle, points=()) -> "LinearModel":
         """Assemble the matrices from the vehicle's element list (SPEC §1)."""
         body_list = bodies(vehicle)
-        index = {b.name: i for i, b in enumerate(body_list)}
-        n = 2 * len(body_list)
+        points = check_floor_points(vehicle, points)
+        n = sum(2 + b.n_bending for b in body_list)
         M = np.zeros((n, n))
-        for i, b in enumerate(body_list):
-            M[2 * i, 2 * i] = b.mass
-            M[2 * i + 1, 2 * i + 1] = b.pitch_inertia
         C, K = np.zeros((n, n)), np.zeros((n, n))
+        for b, (iz, ith, iq) in zip(body_list, dof_slices(body_list).values()):
+            M[iz, iz], M[ith, ith] = b.mass, b.pitch_inertia
+            if iq:   # the beam's own modal mass, damping and stiffness
+                M[iq, iq] = b.bending.modal_mass()
+                C[iq, iq] = b.bending.modal_damping()
+                K[iq, iq] = b.bending.modal_stiffness()
         C_w, K_w = np.zeros((n, 4)), np.zeros((n, 4))
         for element in force_elements(vehicle):
             # Elongation e = v . Z - w . z_w; force on the DOFs = -(k e + c e') v.
@@ -75,19 +117,22 @@ class LinearModel:
             for attachment, sign in ((element.upper, +1.0), (element.lower, -1.0)):
                 if attachment.is_wheel:
                     w[attachment.wheel] -= sign
-                else:
-                    i = index[attachment.body]
-                    v[2 * i] += sign
-                    v[2 * i + 1] += -sign * attachment.x_m  # point displacement z - x*theta
+                else:   # point displacement z - x theta (+ sum phi_k(x) q_k)
+                    v += sign * point_gradient(body_list, attachment.body, attachment.x_m)
             K += element.stiffness * np.outer(v, v)
             C += element.damping * np.outer(v, v)
             K_w += element.stiffness * np.outer(v, w)
             C_w += element.damping * np.outer(v, w)
-        return cls(vehicle, dof_names(vehicle), M, C, K, K_w, C_w)
+        return cls(vehicle, dof_names(vehicle), M, C, K, K_w, C_w, points, body_list)
+
+    @property
+    def outputs(self) -> tuple:
+        """Output names: :data:`OUTPUTS`, then the extra floor points."""
+        return OUTPUTS + tuple(floor_point_name(x) for x in self.points)
 
     @property
     def n_dof(self) -> int:
-        """Number of degrees of freedom (8 with absorber, 6 without)."""
+        """Number of degrees of freedom (8 with absorber, 6 without; + bending modes)."""
         return self.M.shape[0]
 
     def state_space(self):
@@ -99,14 +144,19 @@ class LinearModel:
         return A, B
 
     def output_rows(self) -> np.ndarray:
-        """Rows mapping Z (or its derivatives) to the five :data:`OUTPUTS`, shape (5, n)."""
+        """Rows mapping Z (or its derivatives) to :attr:`outputs`, shape (5 + points, n).
+
+        Bounce and pitch are the rigid coordinates z_b, theta_b; centre (x = 0), leading
+        (x = +l_b), trailing (x = -l_b) and the extra points are floor points
+        ``z_b - x theta_b + sum_k phi_k(x) q_k``.
+        """
         lb = self.vehicle.car_body.bogie_half_spacing
-        rows = np.zeros((len(OUTPUTS), self.n_dof))
+        body_list = self.body_list or bodies(self.vehicle)
+        rows = np.zeros((len(self.outputs), self.n_dof))
         rows[0, 0] = 1.0          # bounce
         rows[1, 1] = 1.0          # pitch
-        rows[2, 0] = 1.0          # centre, x = 0
-        rows[3, :2] = (1.0, -lb)  # above the leading bogie, x = +l_b
-        rows[4, :2] = (1.0, +lb)  # above the trailing bogie, x = -l_b
+        for i, x in enumerate((0.0, +lb, -lb) + tuple(self.points)):
+            rows[2 + i] = point_gradient(body_list, "car_body", x)
         return rows
 
     def receptance(self, f_hz, method: str = "solve", rows=None) -> np.ndarray:

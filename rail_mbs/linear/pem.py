@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import OUTPUTS, LinearModel
 from ..ride.psd import PSDResult
+from .model import LinearModel
 
 __all__ = ["default_frequency_grid", "wheel_time_lags", "pem_psd", "pem_psd_speeds",
            "output_receptance", "output_acceleration_response", "kmh"]
@@ -37,7 +37,8 @@ def wheel_time_lags(model: LinearModel, speed_m_s: float) -> np.ndarray:
 
 
 def output_receptance(model: LinearModel, f_hz) -> np.ndarray:
-    """Acceleration of each output per unit displacement of each wheel, (len(f), 5, 4).
+    """Acceleration of each output per unit displacement of each wheel, (len(f), r, 4) with
+    r = ``len(model.outputs)`` (5 plus the model's extra floor points).
 
     ``-w^2 c H(w)`` in (m/s^2)/m (pitch (rad/s^2)/m), by the modal route of
     :meth:`LinearModel.receptance` with the output rows c contracted first: two small matrix
@@ -52,7 +53,7 @@ def output_receptance(model: LinearModel, f_hz) -> np.ndarray:
 
 def output_acceleration_response(model: LinearModel, f_hz, speed_m_s: float,
                                  receptance=None) -> np.ndarray:
-    """Acceleration of each output per unit (sqrt-PSD) pseudo excitation, (len(f), 5), complex.
+    """Acceleration of each output per unit (sqrt-PSD) pseudo excitation, (len(f), r), complex.
 
     ``-w^2 c H(w) e(w)`` with e the lag phasors; multiply by sqrt(S_z) for the pseudo response.
     ``receptance``: a precomputed :func:`output_receptance` on the same grid.
@@ -66,7 +67,7 @@ def output_acceleration_response(model: LinearModel, f_hz, speed_m_s: float,
 
 def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptance=None,
             label: str = "") -> PSDResult:
-    """One-sided acceleration PSDs of the five car-body outputs at a speed.
+    """One-sided acceleration PSDs of the car-body outputs (``model.outputs``) at a speed.
 
     Parameters
     ----------
@@ -79,14 +80,15 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
 
     Returns
     -------
-    PSDResult with (m/s^2)^2/Hz for bounce/centre/leading/trailing and (rad/s^2)^2/Hz for pitch.
+    PSDResult with (m/s^2)^2/Hz for bounce/centre/leading/trailing (and the extra floor
+    points) and (rad/s^2)^2/Hz for pitch.
     """
     f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
     speed = kmh(speed_kmh)
     response = output_acceleration_response(model, f_hz, speed, receptance)
     s_z = spectrum.temporal_psd(f_hz, speed)
     psd = np.abs(response) ** 2 * s_z[:, None]
-    return PSDResult(f_hz, {name: psd[:, i] for i, name in enumerate(OUTPUTS)},
+    return PSDResult(f_hz, {name: psd[:, i] for i, name in enumerate(model.outputs)},
                      speed_kmh=float(speed_kmh), spectrum=spectrum.name,
                      label=label or f"PEM {speed_kmh:g} km/h")
 

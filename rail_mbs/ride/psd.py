@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..io import write_csv
-from ..linear.model import OUTPUT_UNITS, OUTPUTS
+from ..linear.model import OUTPUTS, output_unit
 
 __all__ = ["PSDResult", "CSV_HEADER", "read_psd_csv", "band_rms"]
 
@@ -22,7 +22,8 @@ CSV_HEADER = ("frequency_hz",) + OUTPUTS
 class PSDResult:
     """One-sided PSDs on a frequency grid.
 
-    ``psd[name]`` for name in :data:`rail_mbs.linear.model.OUTPUTS`: (m/s^2)^2/Hz, pitch (rad/s^2)^2/Hz.
+    ``psd[name]`` for name in :data:`rail_mbs.linear.model.OUTPUTS` (then any extra floor points,
+    ``floor_x+3.5`` ...): (m/s^2)^2/Hz, pitch (rad/s^2)^2/Hz.
     """
 
     f_hz: np.ndarray
@@ -36,8 +37,16 @@ class PSDResult:
         return self.psd[name]
 
     def to_csv(self, path) -> None:
-        """Write ``frequency_hz,bounce,pitch,centre,leading,trailing`` (atomic)."""
-        write_csv(path, CSV_HEADER, [self.f_hz] + [self.psd[o] for o in OUTPUTS])
+        """Write ``frequency_hz,bounce,pitch,centre,leading,trailing`` (then any extra floor
+        points' columns), atomic."""
+        names = self.outputs
+        write_csv(path, ("frequency_hz",) + names, [self.f_hz] + [self.psd[o] for o in names])
+
+    @property
+    def outputs(self) -> tuple:
+        """Output names: :data:`rail_mbs.linear.OUTPUTS` first, then the others in order."""
+        return tuple(o for o in OUTPUTS if o in self.psd) + tuple(
+            o for o in self.psd if o not in OUTPUTS)
 
     def band_rms(self, name: str, f_lo: float, f_hi: float) -> float:
         """RMS of output ``name`` in [f_lo, f_hi] Hz (m/s^2, pitch rad/s^2)."""
@@ -61,7 +70,7 @@ class PSDResult:
             values = np.where(self.psd[name] > 0, self.psd[name], np.nan)  # outside the band
             ax.loglog(self.f_hz, values, label=self.label or None, **line_kw)
             ax.set_xlabel("frequency (Hz)")
-            unit = OUTPUT_UNITS[name]
+            unit = output_unit(name)
             ax.set_ylabel(f"{name} PSD (({unit})$^2$/Hz)")
             ax.set_title(name)
             if self.label:
@@ -78,5 +87,7 @@ def band_rms(f_hz, psd, f_lo: float, f_hi: float) -> float:
 
 def read_psd_csv(path) -> PSDResult:
     """Read a file written by :meth:`PSDResult.to_csv` (Hz, one-sided PSDs)."""
+    with open(path) as handle:
+        header = handle.readline().strip().split(",")[1:]
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    return PSDResult(data[:, 0], {o: data[:, i + 1] for i, o in enumerate(OUTPUTS)})
+    return PSDResult(data[:, 0], {o: data[:, i + 1] for i, o in enumerate(header)})

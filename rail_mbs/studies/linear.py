@@ -32,10 +32,10 @@ _RIDE_KINDS = ("sperling", "sperling_cubic", "sperling_gbt5599", "wb_rms", "nmv_
 _BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
 
 
-def _point_indices(result, window_s: float) -> dict:
-    """``{kind: {point: value}}`` of the ride indices of a PSD result at :data:`POINTS`."""
+def _point_indices(result, window_s: float, points=POINTS) -> dict:
+    """``{kind: {point: value}}`` of the ride indices of a PSD result at ``points``."""
     out = {kind: {} for kind in _RIDE_KINDS}
-    for point in POINTS:
+    for point in points:
         indices = ride_indices(f_hz=result.f_hz, psd=result[point], window_s=window_s)
         for kind in _RIDE_KINDS:
             out[kind][point] = float(getattr(indices, kind))
@@ -67,15 +67,17 @@ class RideTable:
 
 
 def ride_vs_speed(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH, f_hz=None,
-                  window_s: float = 5.0, label: str = "") -> RideTable:
+                  window_s: float = 5.0, label: str = "", floor_points=()) -> RideTable:
     """Sperling (RMS, frequency-line Garg–Dukkipati and GB/T 5599-2019 Annex E), W_b RMS and
-    stationary N_MV,z vs speed (km/h)."""
-    model = LinearModel.from_vehicle(vehicle)
+    stationary N_MV,z vs speed (km/h) at :data:`POINTS` and the extra car-body floor points
+    ``floor_points`` (body-local x, m)."""
+    model = LinearModel.from_vehicle(vehicle, points=floor_points)
+    points = POINTS + model.outputs[len(OUTPUTS):]
     table = RideTable(list(speeds_kmh), window_s=window_s, label=label)
     for kind in _RIDE_KINDS:
-        getattr(table, kind).update({p: [] for p in POINTS})
+        getattr(table, kind).update({p: [] for p in points})
     for result in pem_psd_speeds(model, spectrum, speeds_kmh, f_hz):
-        for kind, values in _point_indices(result, window_s).items():
+        for kind, values in _point_indices(result, window_s, points).items():
             for point, value in values.items():
                 getattr(table, kind)[point].append(value)
     return table
@@ -301,18 +303,21 @@ def modal_table_markdown(vehicle=None) -> str:
 
 
 def ride_report(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH,
-                window_s: float = 5.0) -> dict:
+                window_s: float = 5.0, floor_points=()) -> dict:
     """The ``rail-mbs ride --json`` document: the spectral RMS route under ``sperling``, the
     frequency-line method with the Garg–Dukkipati weighting under ``sperling_cubic``, GB/T
     5599-2019 Annex E under ``sperling_gbt5599``, the covariance (Lyapunov) route under
-    ``sperling_covariance`` (German spectra only), W_b RMS and stationary N_MV,z."""
+    ``sperling_covariance`` (German spectra only), W_b RMS and stationary N_MV,z; each keyed by
+    point (:data:`POINTS`, then the extra floor points ``floor_x+3.5`` ...)."""
     from ..linear.covariance import sperling_covariance
 
-    doc = ride_vs_speed(vehicle, spectrum, speeds_kmh, window_s=window_s).to_json()
+    doc = ride_vs_speed(vehicle, spectrum, speeds_kmh, window_s=window_s,
+                        floor_points=floor_points).to_json()
     if spectrum.kind == "german":
-        model = LinearModel.from_vehicle(vehicle)
-        cov = [sperling_covariance(model, spectrum, kmh(v)) for v in speeds_kmh]
-        doc["sperling_covariance"] = {p: [c.sperling[p] for c in cov] for p in POINTS}
+        model = LinearModel.from_vehicle(vehicle, points=floor_points)
+        points = POINTS + model.outputs[len(OUTPUTS):]
+        cov = [sperling_covariance(model, spectrum, kmh(v), outputs=points) for v in speeds_kmh]
+        doc["sperling_covariance"] = {p: [c.sperling[p] for c in cov] for p in points}
         doc["covariance_pade"] = {"order": cov[0].pade_order,
                                   "section_delay_s": cov[0].pade_section_delay_s}
     doc["vehicle"] = vehicle.name

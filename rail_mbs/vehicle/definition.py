@@ -19,6 +19,8 @@ from ..errors import VehicleFileError, closest
 
 __all__ = [
     "GRAVITY",
+    "MAX_BENDING_MODES",
+    "DEFAULT_BENDING_DAMPING_RATIO",
     "SCHEMA",
     "Vehicle",
     "CarBody",
@@ -30,6 +32,10 @@ __all__ = [
 ]
 
 GRAVITY = 9.81  # m/s^2, standard value used for all static loads
+#: Most free-free bending modes a vehicle file may ask for: beyond ~10 the Euler-Bernoulli beam
+#: (no shear, no rotary inertia) is no model of a car body, and the modes lie far above the
+#: ride-comfort band.
+MAX_BENDING_MODES = 10
 
 # Rules: "positive" (> 0, finite), "nonnegative" (>= 0, finite), "text", "isolator", "mounts".
 # (section, key) -> (rule, unit, meaning). Section "absorber" is optional.
@@ -43,6 +49,13 @@ SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
         "mass": ("positive", "kg", "car body mass m_b"),
         "pitch_inertia": ("positive", "kg m^2", "car body pitch inertia J_b"),
         "bogie_half_spacing": ("positive", "m", "half the bogie-centre distance l_b"),
+        "length": ("positive", "m", "car body length L of the free-free beam (flexible body)"),
+        "bending_stiffness": ("positive", "N m^2", "vertical bending stiffness EI of the "
+                                                   "uniform beam (flexible body)"),
+        "bending_damping_ratio": ("ratio", "", "modal damping ratio of each bending mode, "
+                                               "0 <= zeta < 1 (default 0.02)"),
+        "bending_modes": ("bending_modes", "", "number of free-free bending modes, 0 (rigid "
+                                               f"body, the default) ... {MAX_BENDING_MODES}"),
     },
     "bogie": {
         "mass": ("positive", "kg", "bogie frame mass m_t (each)"),
@@ -71,18 +84,51 @@ SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
 }
 _OPTIONAL_SECTIONS = {"meta", "absorber"}
 _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
-    ("absorber", "isolator"), ("absorber", "mounts"), ("absorber", "working_range")}
+    ("absorber", "isolator"), ("absorber", "mounts"), ("absorber", "working_range"),
+    ("car_body", "length"), ("car_body", "bending_stiffness"),
+    ("car_body", "bending_damping_ratio"), ("car_body", "bending_modes")}
+#: Default modal damping ratio of the car body's bending modes (welded aluminium/steel car
+#: bodies measure 1-3 %).
+DEFAULT_BENDING_DAMPING_RATIO = 0.02
 ISOLATOR_KINDS = ("linear", "hslds")
 
 
 @dataclass(frozen=True)
 class CarBody:
     """Car body: ``mass`` m_b (kg), ``pitch_inertia`` J_b (kg m^2), ``bogie_half_spacing``
-    l_b (m)."""
+    l_b (m).
+
+    Flexible body (``bending_modes`` > 0): a uniform free-free Euler-Bernoulli beam of
+    ``length`` L (m) and ``bending_stiffness`` EI (N m^2) adds that many bending modes, each
+    with modal damping ratio ``bending_damping_ratio``; the rigid bounce and pitch keep m_b and
+    J_b as given. ``bending_modes = 0`` (default) is the rigid body.
+    """
 
     mass: float
     pitch_inertia: float
     bogie_half_spacing: float
+    length: float | None = None
+    bending_stiffness: float | None = None
+    bending_damping_ratio: float = DEFAULT_BENDING_DAMPING_RATIO
+    bending_modes: int = 0
+
+    @property
+    def is_flexible(self) -> bool:
+        """True when the car body has bending modes."""
+        return self.bending_modes > 0
+
+    def to_dict(self) -> dict:
+        """The ``[car_body]`` table; the flexible-body keys only where they were given."""
+        out = {"mass": self.mass, "pitch_inertia": self.pitch_inertia,
+               "bogie_half_spacing": self.bogie_half_spacing}
+        for key in ("length", "bending_stiffness"):
+            if getattr(self, key) is not None:
+                out[key] = getattr(self, key)
+        if self.bending_damping_ratio != DEFAULT_BENDING_DAMPING_RATIO or self.bending_modes:
+            out["bending_damping_ratio"] = self.bending_damping_ratio
+        if self.bending_modes:
+            out["bending_modes"] = self.bending_modes
+        return out
 
 
 @dataclass(frozen=True)
@@ -155,8 +201,12 @@ class Vehicle:
         meta = data.get("meta", {})
         return cls(
             name=meta.get("name", Path(origin).stem),
-            car_body=CarBody(float(cb["mass"]), float(cb["pitch_inertia"]),
-                             float(cb["bogie_half_spacing"])),
+            car_body=CarBody(
+                float(cb["mass"]), float(cb["pitch_inertia"]), float(cb["bogie_half_spacing"]),
+                None if "length" not in cb else float(cb["length"]),
+                None if "bending_stiffness" not in cb else float(cb["bending_stiffness"]),
+                float(cb.get("bending_damping_ratio", DEFAULT_BENDING_DAMPING_RATIO)),
+                int(cb.get("bending_modes", 0))),
             bogie=Bogie(float(bg["mass"]), float(bg["pitch_inertia"]), float(bg["half_wheelbase"])),
             primary=Suspension(float(pr["stiffness_per_axle_box"]), float(pr["damping_per_axle_box"])),
             secondary=Suspension(float(se["stiffness_per_side"]), float(se["damping_per_side"])),
@@ -174,7 +224,7 @@ class Vehicle:
         """The vehicle as a TOML-shaped mapping (round-trips through :meth:`from_dict`)."""
         out = {
             "meta": {"name": self.name, "description": self.description, "source": self.source},
-            "car_body": dataclasses.asdict(self.car_body),
+            "car_body": self.car_body.to_dict(),
             "bogie": dataclasses.asdict(self.bogie),
             "primary": {"stiffness_per_axle_box": self.primary.stiffness,
                         "damping_per_axle_box": self.primary.damping},
@@ -282,6 +332,31 @@ def _validate(data: dict, origin: str) -> list[str]:
             message = _check_value(rule, value, unit)
             if message:
                 errors.append(f"{where} = {value!r}: {message}")
+    if not errors:
+        errors += _check_flexible_body(data, origin)
+    return errors
+
+
+def _check_flexible_body(data: dict, origin: str) -> list[str]:
+    """A flexible car body needs its length and EI, and every attachment on the beam."""
+    cb = data["car_body"]
+    if not cb.get("bending_modes", 0):
+        return []
+    errors = [f"{origin}: car_body.{key} is missing ({SCHEMA['car_body'][key][2]}, "
+              f"{SCHEMA['car_body'][key][1]}): car_body.bending_modes = {cb['bending_modes']} "
+              "makes the car body a beam" for key in ("length", "bending_stiffness")
+              if key not in cb]
+    if errors:
+        return errors
+    half = 0.5 * cb["length"]
+    spans = [("car_body.bogie_half_spacing", cb["bogie_half_spacing"])]
+    if isinstance(data.get("absorber"), dict):
+        spans.append(("absorber.half_support_span", data["absorber"]["half_support_span"]))
+    for key, value in spans:
+        if value > half:
+            errors.append(f"{origin}: {key} = {value!r} lies beyond the car body's end "
+                          f"(car_body.length / 2 = {half:g} m): every attachment must be on "
+                          "the beam")
     return errors
 
 
@@ -291,6 +366,16 @@ def _check_value(rule: str, value, unit: str) -> str | None:
     if rule == "isolator":
         if value not in ISOLATOR_KINDS:
             return f"must be one of {', '.join(ISOLATOR_KINDS)}{closest(str(value), ISOLATOR_KINDS)}"
+        return None
+    if rule == "bending_modes":
+        if isinstance(value, bool) or not isinstance(value, int) or not \
+                0 <= value <= MAX_BENDING_MODES:
+            return f"must be an integer from 0 (rigid body) to {MAX_BENDING_MODES}"
+        return None
+    if rule == "ratio":
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not (0.0 <= value < 1.0):
+            return "must be a damping ratio, 0 <= zeta < 1 (fraction of critical)"
         return None
     if rule == "mounts":
         if isinstance(value, bool) or not isinstance(value, int) or value < 2 or value % 2:

@@ -1,22 +1,114 @@
 """The one list of bodies and force elements that drives both engines.
 
-The linear model assembles M, C, K, K_w, C_w from it; the Exudyn model creates one rigid body per
+The linear model assembles M, C, K, K_w, C_w from it; the Exudyn model creates one body per
 :class:`Body` and one spring-damper (or HSLDS isolator set) per :class:`SpringDamper`.
 
 Conventions (SPEC §1): x forward, z up; a point at body-local x has vertical displacement
-``z - x*theta``. Body DOF order: ``[z_b, th_b, z_t1, th_t1, z_t2, th_t2, z_e, th_e]``.
+``z - x*theta``. Body DOF order: ``[z_b, th_b, z_t1, th_t1, z_t2, th_t2, z_e, th_e]``, then
+the bending coordinates ``q_b1, q_b2, ...`` of a flexible car body.
+
+Flexible body (:class:`BeamBending`): a uniform free-free Euler-Bernoulli beam of length L,
+mass m and bending stiffness EI. Its bending modes have ``cos(beta_k L) cosh(beta_k L) = 1``,
+natural frequencies ``f_k = (beta_k L)^2 / (2 pi L^2) sqrt(EI L / m)`` and shapes (xi = x + L/2)
+``phi_k = cosh(beta_k xi) + cos(beta_k xi) - sigma_k (sinh(beta_k xi) + sin(beta_k xi))``,
+``sigma_k = (cosh beta_k L - cos beta_k L)/(sinh beta_k L - sin beta_k L)``, for which
+``int_0^L phi_k^2 dxi = L``: each modal mass is m (Blevins, *Formulas for natural frequency and
+mode shape*, table 8-1). The modes are orthogonal to the rigid bounce and
+pitch of a uniform beam, so the body's mass matrix stays diagonal; the rigid pitch keeps the
+vehicle's J_b. A point at x moves ``z - x theta + sum_k phi_k(x) q_k``; a force F there acts on
+q_k with ``phi_k(x) F``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import brentq
 
 from .definition import Vehicle
 
-__all__ = ["Body", "Attachment", "SpringDamper", "bodies", "force_elements", "dof_names",
-           "BODY_NAMES"]
+__all__ = ["Body", "BeamBending", "Attachment", "SpringDamper", "bodies", "force_elements",
+           "dof_names", "dof_slices", "point_gradient", "free_free_beta_l", "BODY_NAMES",
+           "BENDING_ORDINALS"]
 
 BODY_NAMES = ("car_body", "bogie_1", "bogie_2", "absorber")
+#: Names of the bending modes in mode names ("car body first bending", ...).
+BENDING_ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh",
+                    "eighth", "ninth", "tenth")
+
+
+@lru_cache(maxsize=None)
+def free_free_beta_l(k: int) -> float:
+    """k-th root (k = 1, 2, ...) of ``cos(x) cosh(x) = 1``: beta_k L of the free-free beam.
+
+    4.73004, 7.85320, 10.99561, ... (near (k + 1/2) pi).
+    """
+    if k < 1:
+        raise ValueError(f"bending mode number {k}: must be >= 1")
+    guess = (k + 0.5) * math.pi
+    # cos x - 1/cosh x, with 1/cosh x = 2 e^-x / (1 + e^-2x): no overflow for large x
+    return brentq(lambda x: math.cos(x) - 2.0 * math.exp(-x) / (1.0 + math.exp(-2.0 * x)),
+                  guess - 0.4, guess + 0.4, xtol=1e-14)
+
+
+@dataclass(frozen=True)
+class BeamBending:
+    """The bending of a uniform free-free Euler-Bernoulli beam body (modal representation).
+
+    ``length_m`` L (m), ``mass`` m (kg, the body mass: each modal mass), ``bending_stiffness``
+    EI (N m^2), ``damping_ratio`` zeta of every bending mode, ``n_modes`` how many.
+    """
+
+    length_m: float
+    mass: float
+    bending_stiffness: float
+    damping_ratio: float
+    n_modes: int
+
+    def beta_l(self) -> np.ndarray:
+        """beta_k L of the modes k = 1 ... n_modes."""
+        return np.array([free_free_beta_l(k) for k in range(1, self.n_modes + 1)])
+
+    def natural_frequencies_hz(self) -> np.ndarray:
+        """Free-free natural frequencies f_k (Hz): ``(beta_k L)^2/(2 pi L^2) sqrt(EI L/m)``."""
+        L = self.length_m
+        return self.beta_l() ** 2 / (2 * math.pi * L ** 2) * math.sqrt(
+            self.bending_stiffness * L / self.mass)
+
+    def modal_mass(self) -> np.ndarray:
+        """Modal masses (kg): the body mass for every mode (shapes with int phi^2 = L)."""
+        return np.full(self.n_modes, self.mass)
+
+    def modal_stiffness(self) -> np.ndarray:
+        """Modal stiffnesses m omega_k^2 (N/m)."""
+        return self.mass * (2 * math.pi * self.natural_frequencies_hz()) ** 2
+
+    def modal_damping(self) -> np.ndarray:
+        """Modal damping 2 zeta m omega_k (N s/m)."""
+        return 2 * self.damping_ratio * self.mass * 2 * math.pi * self.natural_frequencies_hz()
+
+    def shapes(self, x_m) -> np.ndarray:
+        """phi_k(x) at body-local x (m, centre 0), shape (n_modes, len(x)); 2 at the ends.
+
+        Written so that nothing overflows or cancels for the higher modes:
+        ``cosh a - sigma sinh a = ((1 - sigma) e^a + (1 + sigma) e^-a)/2`` with ``1 - sigma``
+        from its own exact expression.
+        """
+        x = np.atleast_1d(np.asarray(x_m, dtype=float))
+        L = self.length_m
+        xi = (x + 0.5 * L) / L                       # 0 ... 1
+        out = np.empty((self.n_modes, x.size))
+        for i, bl in enumerate(self.beta_l()):
+            denominator = math.sinh(bl) - math.sin(bl)
+            sigma = (math.cosh(bl) - math.cos(bl)) / denominator
+            one_minus_sigma = (-math.exp(-bl) - math.sin(bl) + math.cos(bl)) / denominator
+            a = bl * xi
+            hyperbolic = 0.5 * (one_minus_sigma * np.exp(a) + (1.0 + sigma) * np.exp(-a))
+            out[i] = hyperbolic + np.cos(a) - sigma * np.sin(a)
+        return out
 
 
 @dataclass(frozen=True)
@@ -34,6 +126,12 @@ class Body:
     pitch_inertia: float
     x_m: float
     height_m: float
+    bending: BeamBending | None = None   # a flexible body's bending modes
+
+    @property
+    def n_bending(self) -> int:
+        """Number of bending coordinates (0 for a rigid body)."""
+        return 0 if self.bending is None else self.bending.n_modes
 
 
 @dataclass(frozen=True)
@@ -72,8 +170,12 @@ def bodies(vehicle: Vehicle) -> list[Body]:
     """The rigid bodies, in DOF order (absorber last, if present)."""
     cb, bg = vehicle.car_body, vehicle.bogie
     lb = cb.bogie_half_spacing
+    bending = None
+    if cb.is_flexible:
+        bending = BeamBending(cb.length, cb.mass, cb.bending_stiffness,
+                              cb.bending_damping_ratio, cb.bending_modes)
     out = [
-        Body("car_body", cb.mass, cb.pitch_inertia, 0.0, 2.0),
+        Body("car_body", cb.mass, cb.pitch_inertia, 0.0, 2.0, bending),
         Body("bogie_1", bg.mass, bg.pitch_inertia, +lb, 0.7),
         Body("bogie_2", bg.mass, bg.pitch_inertia, -lb, 0.7),
     ]
@@ -115,8 +217,39 @@ def force_elements(vehicle: Vehicle) -> list[SpringDamper]:
 
 
 def dof_names(vehicle: Vehicle) -> list[str]:
-    """Generalised coordinate names in the public DOF order."""
+    """Generalised coordinate names in the public DOF order (bending coordinates last)."""
     names = ["z_b", "theta_b", "z_t1", "theta_t1", "z_t2", "theta_t2"]
     if vehicle.absorber is not None:
         names += ["z_e", "theta_e"]
+    names += [f"q_b{k}" for k in range(1, vehicle.car_body.bending_modes + 1)]
     return names
+
+
+def dof_slices(body_list) -> dict:
+    """Body name -> (index of z, index of theta, indices of its bending coordinates).
+
+    Rigid coordinates two per body in body order, then the bending coordinates of each
+    flexible body in body order (the public DOF order).
+    """
+    out, next_bending = {}, 2 * len(body_list)
+    for i, body in enumerate(body_list):
+        out[body.name] = (2 * i, 2 * i + 1, list(range(next_bending,
+                                                       next_bending + body.n_bending)))
+        next_bending += body.n_bending
+    return out
+
+
+def point_gradient(body_list, body: str, x_m: float) -> np.ndarray:
+    """Row v with ``v . Z`` the vertical displacement of the point at body-local x (m).
+
+    ``z - x theta`` for a rigid body, plus ``sum_k phi_k(x) q_k`` for a flexible one.
+    """
+    slices = dof_slices(body_list)
+    n = sum(2 + b.n_bending for b in body_list)
+    v = np.zeros(n)
+    iz, ith, iq = slices[body]
+    v[iz], v[ith] = 1.0, -float(x_m)
+    if iq:
+        flexible = next(b for b in body_list if b.name == body).bending
+        v[iq] = flexible.shapes(x_m)[:, 0]
+    return v

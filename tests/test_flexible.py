@@ -1,0 +1,208 @@
+"""Flexible car body: free-free beam modes against closed forms and a finite-element beam, the
+rigid limit, the coupled modes, PEM / covariance / extra floor points on the flexible model."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy import linalg
+
+from rail_mbs.linear.covariance import sperling_covariance
+from rail_mbs.vehicle.elements import BeamBending, bodies, free_free_beta_l
+from rail_mbs.errors import InputError, VehicleFileError
+from rail_mbs.linear.model import LinearModel
+from rail_mbs.studies.linear import linear_modes, ride_vs_speed
+from rail_mbs.linear.pem import pem_psd
+from rail_mbs.ride.psd import read_psd_csv
+from rail_mbs.track.spectra import load_spectrum
+from rail_mbs.vehicle.definition import Vehicle
+
+L, EI, M_B = 25.0, 4.8e9, 39000.0
+
+
+@pytest.fixture(scope="module")
+def flexible():
+    return Vehicle.load("crh-trailer-flexible")
+
+
+@pytest.fixture(scope="module")
+def spectrum():
+    return load_spectrum("german-high")
+
+
+def _fe_beam_frequencies(n_elements=40):
+    """Free-free Euler-Bernoulli beam by Hermite cubic finite elements (consistent mass)."""
+    h, mu = L / n_elements, M_B / L
+    k = EI / h ** 3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                                [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
+    m = mu * h / 420 * np.array([[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+                                 [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
+    n = 2 * (n_elements + 1)
+    K, M = np.zeros((n, n)), np.zeros((n, n))
+    for e in range(n_elements):
+        K[2 * e:2 * e + 4, 2 * e:2 * e + 4] += k
+        M[2 * e:2 * e + 4, 2 * e:2 * e + 4] += m
+    w2 = linalg.eigh(K, M, eigvals_only=True)
+    return np.sqrt(np.clip(w2[2:5], 0, None)) / (2 * np.pi)   # skip the two rigid modes
+
+
+def test_free_free_roots_and_frequencies_match_the_closed_form():
+    assert [free_free_beta_l(k) for k in (1, 2, 3)] == pytest.approx(
+        [4.73004, 7.85320, 10.99561], abs=1e-5)
+    for k in (1, 2, 3, 8):
+        x = free_free_beta_l(k)
+        assert math.cos(x) * math.cosh(x) == pytest.approx(1.0, abs=1e-9 * math.cosh(x))
+    beam = BeamBending(L, M_B, EI, 0.02, 3)
+    f = beam.natural_frequencies_hz()
+    closed = [b ** 2 / (2 * np.pi * L ** 2) * np.sqrt(EI * L / M_B)
+              for b in (4.73004, 7.85320, 10.99561)]
+    assert f == pytest.approx(closed, rel=1e-5)
+    assert f[0] == pytest.approx(10.0, abs=0.01)          # the shipped body: 10.0 Hz
+    assert f == pytest.approx(_fe_beam_frequencies(), rel=2e-4)   # an independent route
+
+
+def test_mode_shapes_are_normalised_orthogonal_and_shaped_as_stated():
+    beam = BeamBending(L, M_B, EI, 0.02, 6)
+    x = np.linspace(-L / 2, L / 2, 100001)
+    phi = beam.shapes(x)
+    gram = np.trapezoid(phi[:, None, :] * phi[None, :, :], x, axis=-1)
+    assert gram == pytest.approx(L * np.eye(6), abs=1e-6 * L)     # int phi^2 = L, orthogonal
+    assert np.trapezoid(phi, x) == pytest.approx(np.zeros(6), abs=1e-6)        # to bounce
+    assert np.trapezoid(phi * x, x) == pytest.approx(np.zeros(6), abs=1e-5)    # to pitch
+    assert phi[:, 0] == pytest.approx(2.0) and np.abs(phi[:, -1]) == pytest.approx(2.0)
+    first = phi[0]
+    assert first[50000] == pytest.approx(-1.216, abs=1e-3)
+    nodes = x[:-1][np.sign(first[:-1]) != np.sign(first[1:])] / L + 0.5
+    assert nodes == pytest.approx([0.224, 0.776], abs=1e-3)
+
+
+def test_vehicle_keys_are_validated_with_file_and_key(tmp_path, flexible):
+    from pathlib import Path
+
+    text = Path(flexible.path).read_text()
+    cases = [
+        ("length = 25.0 ", "length = -1.0 ", "car_body.length = -1.0: must be positive"),
+        ("bending_modes = 3 ", "bending_modes = 11 ", "car_body.bending_modes = 11: must be an "
+                                                      "integer from 0"),
+        ("bending_modes = 3 ", "bending_modes = 1.5 ", "must be an integer"),
+        ("bending_damping_ratio = 0.02 ", "bending_damping_ratio = 1.5 ", "0 <= zeta < 1"),
+        ("bending_stiffness = 4.8e9 ", "", "car_body.bending_stiffness is missing"),
+        ("length = 25.0 ", "length = 12.0 ", "car_body.bogie_half_spacing = 8.9 lies beyond"),
+        ("bending_stifness", "bending_stifness", "did you mean 'bending_stiffness'"),
+    ]
+    for old, new, message in cases:
+        if old == "bending_stifness":
+            bad = text.replace("bending_stiffness =", "bending_stifness =")
+        else:
+            assert old in text
+            bad = text.replace(old, new)
+        path = tmp_path / "v.toml"
+        path.write_text(bad)
+        with pytest.raises(VehicleFileError) as err:
+            Vehicle.load(path)
+        assert str(path) in str(err.value) and message in str(err.value)
+
+
+def test_rigid_vehicle_is_unchanged_bit_for_bit(vehicle, flexible):
+    """bending_modes = 0 (default or explicit, with length and EI given) is the rigid body."""
+    rigid = LinearModel.from_vehicle(vehicle)
+    zero = LinearModel.from_vehicle(flexible.with_overrides({"car_body.bending_modes": 0}))
+    assert zero.dofs == rigid.dofs and len(rigid.dofs) == 8
+    for name in ("M", "C", "K", "K_w", "C_w"):
+        assert np.array_equal(getattr(zero, name), getattr(rigid, name))
+    assert np.array_equal(zero.output_rows(), rigid.output_rows())
+    assert "bending_modes" not in vehicle.to_dict()["car_body"]
+    assert Vehicle.from_dict(flexible.to_dict()).car_body == flexible.car_body
+
+
+def test_infinitely_stiff_body_reproduces_the_rigid_sperling_index(vehicle, flexible, spectrum):
+    stiff = flexible.with_overrides({"car_body.bending_stiffness": 1e17})
+    rigid = ride_vs_speed(vehicle, spectrum, [250.0, 350.0])
+    limit = ride_vs_speed(stiff, spectrum, [250.0, 350.0])
+    soft = ride_vs_speed(flexible, spectrum, [350.0])
+    for point in ("centre", "leading", "trailing"):
+        assert limit.sperling[point] == pytest.approx(rigid.sperling[point], abs=1e-6)
+    assert soft.sperling["centre"][0] > rigid.sperling["centre"][1] + 0.1  # bending matters
+
+
+def test_coupled_modes_are_named_and_the_bending_mode_is_near_free_free(flexible):
+    modes = linear_modes(flexible)
+    names = [m.name for m in modes]
+    for ordinal in ("first", "second", "third"):
+        assert sum(n == f"car body {ordinal} bending" for n in names) == 1
+    assert len(modes) == 11
+    first = next(m for m in modes if m.name == "car body first bending")
+    # the suspensions stiffen the free-free mode only slightly; modal damping 0.02 plus the
+    # secondary and absorber dampers acting through the shapes
+    assert 9.9 < first.frequency_hz < 10.3 and 0.02 < first.damping_ratio < 0.05
+    rigid_names = {m.name for m in linear_modes(Vehicle.load())}
+    assert rigid_names <= set(names)
+
+
+def test_pem_equals_h_s_in_h_hermitian_on_the_flexible_body(flexible, spectrum):
+    model = LinearModel.from_vehicle(flexible, points=(3.5, -12.5))
+    f = np.array([0.7, 4.0, 9.9, 10.2, 27.5])
+    V = 350 / 3.6
+    result = pem_psd(model, spectrum, 350.0, f)
+    lags = np.asarray(flexible.wheel_lags_m) / V
+    rows = model.output_rows()
+    for i, fi in enumerate(f):
+        w = 2 * np.pi * fi
+        S_in = (2 * np.pi / V) * spectrum.S_omega(w / V) * np.exp(
+            -1j * w * (lags[:, None] - lags[None, :]))
+        H = np.linalg.solve(model.K - w ** 2 * model.M + 1j * w * model.C,
+                            model.K_w + 1j * w * model.C_w)
+        Ha = -w ** 2 * rows @ H
+        S_out = np.real(np.diag(Ha @ S_in @ Ha.conj().T))
+        for j, name in enumerate(model.outputs):
+            assert result[name][i] == pytest.approx(S_out[j], rel=1e-9)
+    assert model.outputs[5:] == ("floor_x+3.5", "floor_x-12.5")
+
+
+def test_floor_points_carry_the_bending(flexible, spectrum):
+    lb = flexible.car_body.bogie_half_spacing
+    model = LinearModel.from_vehicle(flexible, points=(0.0, lb, -lb))
+    r = pem_psd(model, spectrum, 300.0)
+    assert np.array_equal(r["floor_x+0"], r["centre"])
+    assert np.array_equal(r["floor_x+8.9"], r["leading"])
+    assert np.array_equal(r["floor_x-8.9"], r["trailing"])
+    # on the flexible body the centre is not the rigid bounce: near 10 Hz bending dominates
+    band = (r.f_hz > 9) & (r.f_hz < 11)
+    assert r["centre"][band].max() > 3 * r["bounce"][band].max()
+    with pytest.raises(InputError, match="beyond the car body's end"):
+        LinearModel.from_vehicle(flexible, points=(13.0,))
+
+
+def test_covariance_route_agrees_with_the_spectral_route(flexible, spectrum):
+    model = LinearModel.from_vehicle(flexible, points=(4.0,))
+    spectral = ride_vs_speed(flexible, spectrum, [300.0], floor_points=(4.0,))
+    cov = sperling_covariance(model, spectrum, 300 / 3.6,
+                              outputs=("centre", "leading", "trailing", "floor_x+4"))
+    for point, value in cov.sperling.items():
+        assert value == pytest.approx(spectral.sperling[point][0], abs=1e-3)
+
+
+def test_cli_modes_psd_and_ride_accept_the_flexible_model(run_cli, tmp_path):
+    status, out, _ = run_cli("modes", "--model", "crh-trailer-flexible", "--json")
+    assert status == 0
+    assert any("bending" in m["name"] for m in json.loads(out)["modes"])
+    status, _, _ = run_cli("psd", "--model", "crh-trailer-flexible", "--speed", "300",
+                           "--points=-3.5,6", "--out", tmp_path)
+    assert status == 0
+    psd = read_psd_csv(tmp_path / "psd.csv")
+    assert list(psd.psd) == ["bounce", "pitch", "centre", "leading", "trailing",
+                             "floor_x-3.5", "floor_x+6"]
+    status, out, _ = run_cli("ride", "--model", "crh-trailer-flexible", "--speeds", "300",
+                             "--points", "6", "--json")
+    doc = json.loads(out)
+    assert status == 0 and set(doc["sperling"]) == {"centre", "leading", "trailing", "floor_x+6"}
+    assert set(doc["sperling_covariance"]) == set(doc["sperling"])
+    status, _, err = run_cli("ride", "--model", "crh-trailer-flexible", "--points", "20")
+    assert status == 2 and "floor point x = 20 m" in err and len(err.strip().splitlines()) == 1
+
+
+def test_bending_body_in_the_element_list(flexible):
+    car = bodies(flexible)[0]
+    assert car.n_bending == 3 and car.bending.length_m == 25.0
+    assert bodies(Vehicle.load())[0].bending is None

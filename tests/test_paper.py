@@ -215,3 +215,13 @@ def test_reproduce_bad_model_is_an_input_error(tmp_path, run_cli):
     status, _, err = run_cli("reproduce", "--model", tmp_path / "nope.toml", "--out", out)
     assert status == 2 and "nope.toml: vehicle file not found" in err
     assert len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_reproduce_needs_a_vehicle_with_an_absorber(tmp_path, run_cli):
+    src = Path(Vehicle.load().path).read_text()
+    model = tmp_path / "bare.toml"
+    model.write_text(src[:src.index("[absorber]")])
+    out = tmp_path / "report"
+    status, _, err = run_cli("reproduce", "--model", model, "--out", out)
+    assert status == 2 and "bare.toml: the vehicle has no [absorber] section" in err
+    assert not out.exists()

@@ -44,6 +44,7 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..errors import InputError
 from ..studies.linear import linear_modes
 from ..sweep.studies import _md_table
 from ..vehicle.definition import Vehicle
@@ -151,6 +152,9 @@ class _Context:
         # ``model`` as the sweeps take it (a shipped name or a path); the vehicle loaded once.
         self.model = str(model) if model is not None else paper.PAPER_VEHICLE
         self.vehicle = Vehicle.load(self.model)
+        if self.vehicle.absorber is None:
+            raise InputError(f"{self.vehicle.path}: the vehicle has no [absorber] section; the "
+                             f"study (absorber tuning, HSLDS mounts, Fig. 8, 12, 13, 16) needs one")
         # The paper's numbers stand beside ours only for the paper's vehicle (by content).
         self.is_paper = paper.is_paper_vehicle(self.vehicle)
         self.reference = paper.load_reference() if self.is_paper else None

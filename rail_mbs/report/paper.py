@@ -86,8 +86,8 @@ class Tolerance:
 
 
 TOLERANCES = {
-    "frequency": Tolerance("relative", 1e-3, "the paper prints 4 decimals (≤ 0.015 % at 0.68 Hz); "
-                           "two eigen-solvers of one model agree to 1e-9"),
+    "frequency": Tolerance("relative", 1e-3, "the paper prints 4 decimals (≤ 0.015 % at "
+                           "0.68 Hz); two eigen-solvers of one model agree to 1e-9"),
     "damping": Tolerance("absolute", 0.1, "percentage points; the paper prints 0.01 %"),
     "peak_frequency": Tolerance("absolute", 0.005, "the PEM grid step below 5 Hz"),
     "sperling_reduction": Tolerance("absolute", 0.02, "W_z printed to 3 decimals; route "

@@ -4,12 +4,14 @@ so an interrupted run never leaves a half-written result."""
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
 import tempfile
 from pathlib import Path
 
 import numpy as np
+from PIL import Image  # installed with matplotlib, which writes its PNGs through it
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -62,12 +64,23 @@ def write_csv(path, header, columns, fmt: str = "%.10g") -> Path:
     return Path(path)
 
 
-def save_figure(fig, path, dpi: int = 120) -> Path:
-    """Save a matplotlib figure atomically (PNG) and close it."""
+def save_figure(fig, path, dpi: int = 120, palette: bool = False) -> Path:
+    """Save a matplotlib figure atomically (PNG) and close it.
+
+    ``palette=True`` stores it with a 256-colour palette: line plots look the same and take
+    about a third of the bytes (for pages that embed many figures).
+    """
     import matplotlib.pyplot as plt
 
     with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format="png")
+        if palette:
+            buffer = io.BytesIO()
+            fig.savefig(buffer, dpi=dpi, bbox_inches="tight", format="png")
+            buffer.seek(0)
+            with Image.open(buffer) as image:
+                image.convert("RGB").quantize(256).save(tmp, format="png", optimize=True)
+        else:
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format="png")
     plt.close(fig)
     return Path(path)
 

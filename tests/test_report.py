@@ -6,11 +6,16 @@ import base64
 import json
 import re
 import shlex
+import shutil
+import subprocess
+from html.parser import HTMLParser
 
 import pytest
 
 from rail_mbs.report import build as report_module
 from rail_mbs.report.build import ITEMS, SPEC_ITEMS, Item, reproduce
+from rail_mbs.report.page import markdown_to_html
+from rail_mbs.report.labels import readable_label, readable_pair, readable_value
 
 # The figure each SPEC §8 item must produce (named as the scripts name them).
 EXPECTED_FIGURES = {
@@ -160,10 +165,151 @@ def test_unknown_item_is_an_input_error(tmp_path, run_cli):
     assert status == 2 and "unknown report item 'monte-carlo' (did you mean 'monte_carlo'?)" in err
 
 
+class _Tables(HTMLParser):
+    """Every <table> of a page as {"head": [[cells]], "body": [[cells]]}; ids and links."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables, self.ids, self.links = [], [], []
+        self._section = self._row = self._cell = None
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if "id" in attrs:
+            self.ids.append(attrs["id"])
+        if tag == "a" and attrs.get("href", "").startswith("#"):
+            self.links.append(attrs["href"][1:])
+        if tag == "table":
+            self.tables.append({"head": [], "body": []})
+        elif tag in ("thead", "tbody"):
+            self._section = tag[1:]
+        elif tag == "tr":
+            self._row = []
+            self.tables[-1][self._section or "body"].append(self._row)
+        elif tag in ("th", "td"):
+            self._cell = []
+
+    def handle_endtag(self, tag):
+        if tag in ("th", "td") and self._cell is not None:
+            self._row.append("".join(self._cell).strip())
+            self._cell = None
+        elif tag in ("thead", "tbody"):
+            self._section = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell.append(data)
+
+
+def parse_tables(text: str) -> _Tables:
+    parser = _Tables()
+    parser.feed(text)
+    return parser
+
+
+def assert_tables_well_formed(text: str) -> list:
+    """Each table: one header row, body rows of its width, no Markdown rule or header rows."""
+    parsed = parse_tables(text)
+    for n, table in enumerate(parsed.tables):
+        assert len(table["head"]) == 1, (n, table["head"])
+        head = table["head"][0]
+        assert head and table["body"], (n, table)
+        for row in table["body"]:
+            assert len(row) == len(head), (n, head, row)
+            assert not all(re.fullmatch(r":?-{3,}:?", c) for c in row), (n, row)
+            assert row != head, (n, row)
+    return parsed.tables
+
+
 def test_markdown_tables_render_to_html():
-    html = report_module._table_html("| a | `b` |\n|---|---|\n| 1 < 2 | **x** |")
-    assert "<th>a</th><th><code>b</code></th>" in html
-    assert "<td>1 &lt; 2</td><td><strong>x</strong></td>" in html
+    html = markdown_to_html("| a | `b` |\n|---|---|\n| 1 < 2 | **x** |")
+    assert "<th>a</th>\n<th><code>b</code></th>" in html
+    assert "<td>1 &lt; 2</td>\n<td><strong>x</strong></td>" in html
+    # two tables one after the other stay two tables (the old renderer merged them)
+    two = markdown_to_html("| a | b |\n|---|---|\n| 1 | 2 |\n\n"
+                                    "| c | d | e |\n|---|---|---|\n| 3 | 4 | 5 |")
+    tables = assert_tables_well_formed(two)
+    assert [t["head"][0] for t in tables] == [["a", "b"], ["c", "d", "e"]]
+    assert [t["body"] for t in tables] == [[["1", "2"]], [["3", "4", "5"]]]
+    # a '|' inside a cell (|A/θ_st|) stays inside it
+    piped = assert_tables_well_formed(markdown_to_html(
+        report_module._md_table(["peak |A/θ_st|", "λ"], [["4.32", "|x|"]])))
+    assert piped[0]["head"] == [["peak |A/θ_st|", "λ"]]
+    assert piped[0]["body"] == [["4.32", "|x|"]]
+
+
+def test_report_html_tables_contents_and_labels(tmp_path, monkeypatch):
+    def labelled(ctx, out):
+        out.table(report_module._md_table(
+            ["Exudyn check", "value"],
+            [[readable_label(k)[0], readable_value(k, v)]
+             for k, v in {"mount_stiffness_n_per_m": 2.638e4, "sperling": {"centre": 2.1},
+                          "hslds_static_deflection_m": 0.0123}.items()]))
+        out.provenance.update({"duration_s": 40.0, "seeds": [1, 2]})
+
+    _items_with(monkeypatch, "fig04", labelled)
+    # Table 2/3 puts two tables (with and without absorber) in one block
+    reproduce(tmp_path, quick=True, only="table2,fig04", progress=False)
+    text = (tmp_path / "report.html").read_text()
+    tables = assert_tables_well_formed(text)
+    heads = [t["head"][0] for t in tables]
+    assert heads.count(["mode", "f_d (Hz)", "f_n (Hz)", "ζ (%)"]) == 2
+    modal = [t for t in tables if t["head"][0][0] == "mode"]
+    assert [len(t["body"]) for t in modal] == [6, 8]  # 6-DOF without, 8-DOF with absorber
+    check = next(t for t in tables if t["head"][0] == ["Exudyn check", "value"])
+    assert check["body"] == [["mount stiffness", "26.38 kN/m"],
+                             ["Sperling index W_z", "centre 2.1"],
+                             ["hslds static deflection", "12.3 mm"]]
+    assert "duration 40 s; seeds 1, 2" in text
+    # a contents list whose every link lands on a heading of the page
+    parsed = parse_tables(text)
+    assert '<nav class="contents">' in text
+    assert {"summary", "items", "provenance"} <= set(parsed.links)
+    assert set(parsed.links) <= set(parsed.ids) and len(parsed.ids) == len(set(parsed.ids))
+    assert len(parsed.links) == text.count("<h2 id=") + text.count("<h3 id=")
+
+
+def test_readable_labels():
+    assert readable_pair("mount_stiffness_n_per_m", 2.638e4) == \
+        "mount stiffness 26.38 kN/m"
+    assert readable_label("bounce_ratio_0.3_3") == ("bounce ratio 0.3–3 Hz", "", 1.0)
+    assert readable_pair("speed_kmh", 350.0) == "speed 350 km/h"
+    assert readable_pair("damping_n_s_per_m", 1500.0) == "damping 1.5 kN s/m"
+    assert readable_pair("isolator", "hslds") == "isolator hslds"
+
+
+@pytest.mark.slow
+def test_report_html_every_table_parses(quick_report):
+    out, _ = quick_report
+    text = (out / "report.html").read_text()
+    tables = assert_tables_well_formed(text)
+    md = (out / "report.md").read_text()
+    # one HTML table per Markdown table (a header line followed by a rule line)
+    rules = re.findall(r"^\|.*\|\n\|(?:\s*:?-{3,}:?\s*\|)+$", md, flags=re.MULTILINE)
+    assert len(tables) == len(rules)
+    assert "_n_per_m" not in re.sub(r"<code>.*?</code>", "", text)
+
+
+def _browser():
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(_browser() is None, reason="no headless browser installed")
+def test_report_html_renders_in_a_headless_browser(quick_report, tmp_path):
+    out, _ = quick_report
+    dom = subprocess.run([_browser(), "--headless", "--disable-gpu", "--no-sandbox",
+                          "--dump-dom", (out / "report.html").as_uri()],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    # the browser's DOM keeps every table and figure of the page
+    page = (out / "report.html").read_text()
+    assert dom.count("<table>") == page.count("<table>") > 0
+    assert dom.count("<img ") == page.count("<img ") > 0
+    assert_tables_well_formed(dom)
 
 
 @pytest.mark.slow

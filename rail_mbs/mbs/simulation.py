@@ -737,8 +737,8 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
     isolator_model : object, optional
         A mount to use instead of the designed one (see :func:`build_exudyn_vehicle`).
     quiet : bool
-        No progress bar (it is shown on stderr only when stderr is a terminal and the run
-        has at least 1e5 steps).
+        No progress (shown on stderr for runs of at least 1e5 steps: a bar on a terminal or
+        in a notebook, a line every few seconds in a log).
     label : str
         Progress-bar label.
 

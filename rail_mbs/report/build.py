@@ -27,15 +27,12 @@ a consistent report of what finished.
 
 from __future__ import annotations
 
-import base64
 import contextlib
 import dataclasses
-import html
 import json
 import math
 import os
 import platform
-import re
 import socket
 import subprocess
 import sys
@@ -49,6 +46,8 @@ from ..studies.linear import linear_modes
 from ..sweep.studies import _md_table
 from ..vehicle.definition import Vehicle
 from . import paper
+from .page import render_html
+from .labels import readable_label, readable_pair, readable_value
 
 __all__ = ["Settings", "QUICK", "FULL", "Item", "ITEMS", "ItemOutcome", "Report", "reproduce",
            "SPEC_ITEMS"]
@@ -92,6 +91,10 @@ QUICK = Settings("quick", fig15_duration_s=60.0, fig15_seed=1, fig16_check_durat
                  speed_step_kmh=25.0)
 
 
+#: Resolution of the report's figures (PNG, dots per inch).
+REPORT_DPI = 100
+
+
 # ------------------------------------------------------------------------------ items
 @dataclass
 class _Out:
@@ -106,7 +109,9 @@ class _Out:
     def figure(self, fig, name: str, caption: str = "") -> None:
         from ..io import save_figure
 
-        save_figure(fig, self.ctx.out_dir / name)
+        # 100 dpi and a 256-colour palette: sharp on screen, and the page embedding all the
+        # figures stays small (about 0.6 MB instead of 2.7 MB)
+        save_figure(fig, self.ctx.out_dir / name, dpi=REPORT_DPI, palette=True)
         self.figures.append(name)
         self.blocks.append(("figure", name, caption))
 
@@ -587,8 +592,7 @@ def _fig16(ctx, out):
     check = study.exudyn_check or {}
     if check and "error" not in check:
         out.table(_md_table(["Exudyn check at the optimum", "value"],
-                            [[k2, _fmt(v2) if not isinstance(v2, dict) else
-                              ", ".join(f"{a} {_fmt(b)}" for a, b in v2.items())]
+                            [[readable_label(k2)[0], readable_value(k2, v2)]
                              for k2, v2 in check.items()]))
     ctx.shared["equipment_optimum"] = k
     if ctx.is_paper:
@@ -937,7 +941,7 @@ def _blocks(report: Report) -> list:
         b += o.blocks
         if o.provenance:
             b.append(("text", "**Provenance:** " + "; ".join(
-                f"{k} = {json.dumps(_clean(v))}" for k, v in o.provenance.items())))
+                readable_pair(k, _clean(v)) for k, v in o.provenance.items())))
     b += [("h2", "Provenance"),
           ("table", _md_table(["", ""], [
               ["command", f"`{prov.get('command', '')}`"],
@@ -973,69 +977,9 @@ def _render_markdown(report: Report) -> str:
     return "\n\n".join(out) + "\n"
 
 
-_INLINE = [(re.compile(r"`([^`]+)`"), r"<code>\1</code>"),
-           (re.compile(r"\*\*([^*]+)\*\*"), r"<strong>\1</strong>"),
-           (re.compile(r"(?<![*\w])\*([^*]+)\*(?![*\w])"), r"<em>\1</em>")]
-
-
-def _inline(text: str) -> str:
-    text = html.escape(text, quote=False)
-    for pattern, repl in _INLINE:
-        text = pattern.sub(repl, text)
-    return text
-
-
-def _table_html(markdown: str) -> str:
-    rows = [r.strip() for r in markdown.strip().splitlines() if r.strip()]
-    cells = [[c.strip() for c in r.strip("|").split("|")] for r in rows]
-    head, body = cells[0], cells[2:]
-    out = ["<table><thead><tr>" + "".join(f"<th>{_inline(c)}</th>" for c in head)
-           + "</tr></thead><tbody>"]
-    out += ["<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in body]
-    out.append("</tbody></table>")
-    return "\n".join(out)
-
-
-def _text_html(text: str) -> str:
-    if text.startswith("```"):
-        inner = text.strip("`").split("\n", 1)[-1]  # without the fences and the info line
-        return f"<pre>{html.escape(inner.rstrip())}</pre>"
-    return f"<p>{_inline(text)}</p>"
-
-
-_CSS = """body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:1100px;
-margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
-table{border-collapse:collapse;margin:0.6em 0;font-size:0.9em}
-th,td{border:1px solid #ccc;padding:3px 7px;text-align:left}th{background:#f0f0f0}
-img{max-width:100%;border:1px solid #ddd}figure{margin:1em 0}figcaption{font-size:0.9em;color:#555}
-code{background:#f4f4f4;padding:0 3px}pre{background:#f6f6f6;padding:8px;overflow-x:auto}
-h3{border-top:1px solid #ddd;padding-top:0.8em;margin-top:1.6em}"""
-
-
 def _render_html(report: Report) -> str:
-    parts = ["<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\">",
-             "<title>rail_mbs reproduction report</title>", f"<style>{_CSS}</style>",
-             "</head><body>"]
-    for block in _blocks(report):
-        kind = block[0]
-        if kind in ("h1", "h2", "h3"):
-            parts.append(f"<{kind}>{_inline(block[1])}</{kind}>")
-        elif kind == "table":
-            parts.append(_table_html(block[1]))
-        elif kind == "figure":
-            path = report.out_dir / block[1]
-            try:
-                data = base64.b64encode(path.read_bytes()).decode("ascii")
-            except OSError:
-                parts.append(f"<p><em>figure {html.escape(block[1])} missing</em></p>")
-                continue
-            parts.append(f"<figure><img alt=\"{html.escape(block[2] or block[1])}\" "
-                         f"src=\"data:image/png;base64,{data}\"><figcaption>"
-                         f"{_inline(block[2])} ({html.escape(block[1])})</figcaption></figure>")
-        else:
-            parts.append(_text_html(block[1]))
-    parts.append("</body></html>")
-    return "\n".join(parts) + "\n"
+    """report.md as one self-contained page (markdown-it-py; contents, embedded figures)."""
+    return render_html(_render_markdown(report), report.out_dir)
 
 
 # ------------------------------------------------------------------------------ run

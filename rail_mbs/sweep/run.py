@@ -60,7 +60,6 @@ import json
 import math
 import os
 import socket
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -739,7 +738,7 @@ def run_sweep(sweep: Sweep, out_dir=None, *, workers: int | None = None,
     retry_failed : run again cases recorded as failed (default) or keep their failure.
     fresh : ignore finished cases under ``out_dir`` and run everything again (their files are
         replaced as the new results arrive).
-    progress : progress bar on stderr (shown only on a terminal).
+    progress : progress on stderr (a bar on a terminal, a line every few seconds in a log).
 
     Raises
     ------
@@ -838,8 +837,7 @@ def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> 
                 break
     except KeyboardInterrupt:
         _stop_executor(info)
-        if bar.enabled:
-            sys.stderr.write("\n")
+        bar.close(complete=False)
         result.interrupted = True
         if result.out_dir is not None:
             _write_outputs(result, plot=False)

@@ -66,9 +66,13 @@ def _run(sweep, out_dir, executor, progress, workers=None, fresh=False) -> Sweep
 
 
 def _md_table(header, rows) -> str:
-    """A Markdown table (cells converted with ``str``); also the report's."""
-    lines = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(map(str, row)) + " |" for row in rows]
+    """A Markdown table (cells converted with ``str``, a ``|`` in a cell escaped so that it
+    does not split the cell, as in ``|A/θ_st|``); also the report's."""
+    def cell(value) -> str:
+        return str(value).replace("|", "\\|")
+
+    lines = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(map(cell, row)) + " |" for row in rows]
     return "\n".join(lines)
 
 

@@ -20,12 +20,18 @@ import time
 from tqdm import tqdm as _tqdm_terminal
 from tqdm.auto import tqdm as _tqdm_auto
 
-__all__ = ["Progress", "LOG_INTERVAL_S"]
+__all__ = ["Progress", "LOG_INTERVAL_S", "nested_progress_wanted"]
 
 #: Seconds between two plain progress lines when stderr is not a terminal.
 LOG_INTERVAL_S = 5.0
 
 _open = []   # the Progress objects shown now, outermost first (for nesting)
+
+
+def nested_progress_wanted() -> bool:
+    """True while the innermost shown :class:`Progress` was opened with ``nested=True``: work
+    run inside it (a sweep's case in this process) shows its own progress below it."""
+    return bool(_open) and _open[-1].nested
 
 
 def _in_notebook() -> bool:
@@ -60,15 +66,19 @@ class Progress:
         :data:`LOG_INTERVAL_S`).
     clock : callable, optional
         Wall clock in s (default :func:`time.monotonic`); a test passes its own.
+    nested : bool
+        Work started inside this one shows its progress below it (see
+        :func:`nested_progress_wanted`).
     """
 
     def __init__(self, total: float, label: str = "", quiet: bool = False, stream=None,
                  min_interval_s: float = 0.2, log_interval_s: float | None = None,
-                 clock=None):
+                 clock=None, nested: bool = False):
         self.total = float(total) if total else 1.0
         self.label = label
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = not quiet
+        self.nested = bool(nested)
         self.log_interval_s = float(LOG_INTERVAL_S if log_interval_s is None else log_interval_s)
         self._clock = clock or time.monotonic
         self._start = self._clock()

@@ -122,3 +122,27 @@ def test_a_sweep_reports_its_cases_in_a_log(tmp_path, monkeypatch):
     log.seek(0)
     run_sweep(load_sweep(path), tmp_path / "quiet", workers=1, progress=False)
     assert log.getvalue() == ""
+
+
+def test_a_quiet_run_shows_its_progress_under_a_sweep_that_asks_for_it():
+    from rail_mbs.mbs import simulation
+
+    clock, log = Clock(), io.StringIO()
+    steps = simulation._PROGRESS_MIN_STEPS
+
+    def monitor_shows(quiet):
+        monitor = simulation._Monitor(None, [0.0], 1e-3, steps, quiet, "case")
+        shown = monitor.bar.enabled
+        monitor.bar.close()
+        return shown
+
+    assert not progress.nested_progress_wanted()
+    assert not monitor_shows(quiet=True) and monitor_shows(quiet=False)
+    with Progress(3, "sweep", stream=log, clock=clock, nested=True):
+        assert progress.nested_progress_wanted()
+        assert monitor_shows(quiet=True)            # a sweep case in this process
+    with Progress(3, "sweep", stream=log, clock=clock):  # a pool: the cases are elsewhere
+        assert not progress.nested_progress_wanted()
+        assert not monitor_shows(quiet=True)
+    with Progress(3, "sweep", quiet=True, nested=True):  # --quiet wins
+        assert not monitor_shows(quiet=True)

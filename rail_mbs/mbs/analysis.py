@@ -690,8 +690,9 @@ def amplitude_study(scales=(0.5, 1.0, 2.0, 4.0), *, model=None, speed_kmh: float
 
 
 # ------------------------------------------------------------------------------ sweep engine
-METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "wb_rms", "nmv_z",
-                                               "rms_acceleration") for point in POINTS) + tuple(
+METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sperling_gbt5599",
+                                               "wb_rms", "nmv_z", "rms_acceleration")
+                for point in POINTS) + tuple(
     f"band_rms.{o}_{band}" for o in OUTPUTS for band in ("0.3_3", "3_20")) + (
     "isolator.amplitude_m", "isolator.working_range_used")
 CASE_KEYS = {"model", "absorber", "spectrum", "speed_kmh", "seed", "isolator", "duration", "dt",
@@ -727,6 +728,7 @@ def evaluate_case(params: dict) -> dict:
     out = {
         "sperling": {p: float(ride[p].sperling) for p in POINTS},
         "sperling_cubic": {p: float(ride[p].sperling_cubic) for p in POINTS},
+        "sperling_gbt5599": {p: float(ride[p].sperling_gbt5599) for p in POINTS},
         "wb_rms": {p: float(ride[p].wb_rms) for p in POINTS},
         "nmv_z": {p: float(ride[p].nmv_z) for p in POINTS},
         "rms_acceleration": {p: rms[p] for p in POINTS},

@@ -34,7 +34,7 @@ from ..errors import InputError, ProfileError, SimulationDivergedError, closest
 from .build import build_exudyn_vehicle, quiet_console, solver_settings
 from ..linear.model import OUTPUTS
 from ..linear.pem import kmh
-from ..progress import Progress
+from ..progress import Progress, nested_progress_wanted
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms
 from ..track.events import events_from_list
 from ..track.profile import (X_UNITS, Z_UNITS, WheelInputs, level_profile, load_profile_csv,
@@ -917,7 +917,8 @@ class _Monitor:
         self.every = max(1, int(round(_CHECK_INTERVAL_S / dt)))
         self.failure = ""
         self.failure_time = None
-        show = not quiet and n_steps >= _PROGRESS_MIN_STEPS
+        # a quiet run inside a sweep that asks for nested progress shows it all the same
+        show = (not quiet or nested_progress_wanted()) and n_steps >= _PROGRESS_MIN_STEPS
         self.bar = Progress(n_steps * dt, label or f"simulate {n_steps * dt:g} s",
                             quiet=not show)
 

@@ -596,20 +596,8 @@ def sperling_gbt5599_from_psd(f_hz, psd, window_s=5.0, f_min=0.5, f_max=40.0):
 
     Lines and amplitudes as :func:`sperling_cubic_from_psd` (``f_i = i/T_w`` in [f_min,
     f_max], ``A_i² = 2 ∫ G df`` over the line's bin of width 1/T_w), summed by
-    :func:`sperling_gbt5599_from_lines`.
-
-    Parameters
-    ----------
-    f_hz, psd : array_like
-        Frequency grid in Hz and one-sided acceleration PSD in (m/s²)²/Hz.
-    window_s : float, optional
-        Window length T_w in s (default 5 s, GB/T 5599-2019). The result depends on it.
-    f_min, f_max : float, optional
-        Band of the lines in Hz (default 0.5–40 Hz; lines on the limits are included).
-
-    Returns
-    -------
-    float
+    :func:`sperling_gbt5599_from_lines`. Parameters as :func:`sperling_cubic_from_psd`
+    (T_w default 5 s, lines 0.5–40 Hz); returns a float.
     """
     return float(_gbt5599_sum(*_psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max)))
 

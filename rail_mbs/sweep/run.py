@@ -787,7 +787,8 @@ def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> 
     queue = deque(todo)
     isolate = deque()          # cases in flight when a worker died: run alone
     suspected = set()
-    bar = Progress(len(todo), label, quiet=not progress)
+    # cases run in this process (serial) show their own progress under the sweep's
+    bar = Progress(len(todo), label, quiet=not progress, nested=info.kind == "serial")
 
     def record(case, record_):
         # The file first: a Ctrl-C during the write leaves the case unfinished everywhere.

@@ -3,6 +3,8 @@
 Input problems subclass :class:`InputError` (a ``ValueError``); the CLI prints them as one line
 and exits with status 2. A run that fails after it started (solver divergence, snap-through found
 during a run) raises :class:`RunError` (a ``RuntimeError``); the CLI exits with status 1.
+Ctrl-C during a run raises :class:`RunInterrupted` (a ``KeyboardInterrupt``, never a
+failure); the CLI exits with status 130.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ __all__ = [
     "SnapThroughError",
     "RunError",
     "SimulationDivergedError",
+    "RunInterrupted",
     "closest",
 ]
 
@@ -56,6 +59,22 @@ class SimulationDivergedError(RunError):
     def __init__(self, message: str, time_s: float | None = None):
         super().__init__(message)
         self.time_s = time_s
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) stopped a time integration: an interrupt, not a failure of the run.
+
+    Exudyn swallows a ``KeyboardInterrupt`` raised inside a user function, so the run loop
+    notices the interrupt itself, stops the solver and raises this. ``time_s`` is the simulated
+    time reached (s); ``partial_result``, when set, holds the history computed so far.
+    """
+
+    def __init__(self, time_s: float | None = None, message: str | None = None):
+        if message is None:
+            message = "interrupted" if time_s is None else f"interrupted at t = {time_s:.4g} s"
+        super().__init__(message)
+        self.time_s = time_s
+        self.partial_result = None
 
 
 def closest(word: str, candidates) -> str:

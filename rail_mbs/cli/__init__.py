@@ -5,7 +5,9 @@ function and writes the output. Each module defines ``register(subparsers)`` tha
 sub-parser(s) and sets ``func`` (called with the parsed namespace, returns an exit status).
 
 Errors: :class:`rail_mbs.errors.InputError` -> one line on stderr, exit 2;
-:class:`rail_mbs.errors.RunError` -> one line on stderr, exit 1. argparse errors exit 2 too.
+:class:`rail_mbs.errors.RunError` -> one line on stderr, exit 1; Ctrl-C
+(:class:`rail_mbs.errors.RunInterrupted` or any ``KeyboardInterrupt``) -> one line, exit 130.
+argparse errors exit 2 too.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import argparse
 import importlib
 import sys
 
-from ..errors import InputError, RunError
+from ..errors import InputError, RunError, RunInterrupted
 
 # Command modules, in the order they appear in --help. Each is rail_mbs/cli/<name>.py.
 COMMAND_MODULES = [
@@ -64,7 +66,8 @@ def main(argv=None) -> int:
         print(f"rail-mbs {args.command}: error: cannot write{where}: {exc.strerror or exc}",
               file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"rail-mbs {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:   # RunInterrupted says where the run stopped
+        text = str(exc) if isinstance(exc, RunInterrupted) else "interrupted"
+        print(f"rail-mbs {args.command}: {text}", file=sys.stderr)
         return 130
     return int(status or 0)

@@ -12,7 +12,8 @@ A scenario TOML (``--scenario FILE``) holds the same keys as the flags — ``mod
 ``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``fade_in`` (m), ``profile`` (a measured
 profile CSV), ``profile_columns``, ``profile_z_unit``, ``profile_x_unit``, and
 ``[[track.events]]`` tables (discrete events, like ``--event``); flags given on the command line
-override it. A run that diverges saves what it computed and exits with status 1.
+override it. A run that diverges saves what it computed and exits with status 1; Ctrl-C
+saves what it computed, prints "interrupted at t = ... s" and exits with status 130.
 """
 
 from __future__ import annotations
@@ -125,12 +126,17 @@ def resolve(args):
 
 
 def _run(args, vehicle, scenario, isolator):
-    from ..errors import SimulationDivergedError
+    from ..errors import RunInterrupted, SimulationDivergedError
     from ..mbs.simulation import simulate
 
     try:
         return simulate(vehicle, scenario, isolator=isolator, user_function=args.user_function,
                         quiet=args.quiet, label=f"simulate {scenario.duration_s:g} s")
+    except RunInterrupted as exc:   # Ctrl-C: keep what was computed, exit 130 (not a failure)
+        if exc.partial_result is not None:
+            exc.partial_result.save(args.out)
+            raise RunInterrupted(exc.time_s, f"{exc}; partial results in {args.out}") from None
+        raise
     except SimulationDivergedError as exc:
         partial = getattr(exc, "partial_result", None)
         if partial is not None:

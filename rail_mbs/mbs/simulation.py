@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import array
 import math
+import signal
+import threading
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -30,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ..checks import check_choice
-from ..errors import InputError, ProfileError, SimulationDivergedError, closest
+from ..errors import InputError, ProfileError, RunInterrupted, SimulationDivergedError, closest
 from .build import build_exudyn_vehicle, quiet_console, solver_settings
 from ..linear.model import OUTPUTS
 from ..linear.pem import kmh
@@ -330,9 +332,12 @@ class SimulationResult:
     design : dict or None
         The HSLDS mount design (:meth:`IsolatorDesign.to_json`).
     completed : bool
-        False for the partial history of a run that failed.
+        False for the partial history of a run that failed or was interrupted.
     failure : str
-        Why it failed ("" if it did not).
+        Why it failed or stopped ("" if it did not).
+    interrupted : bool
+        True if Ctrl-C stopped the run (``failure`` then says "interrupted at t = ... s"; the
+        run did not diverge).
     track_source : str
         What the wheels ran over (:attr:`rail_mbs.track.profile.TrackProfile.source`).
     profile : dict or None
@@ -362,6 +367,7 @@ class SimulationResult:
     track_source: str = ""
     profile: dict | None = None
     events: list = field(default_factory=list)
+    interrupted: bool = False
 
     # ---------------------------------------------------------------- basics
     @property
@@ -600,6 +606,7 @@ class SimulationResult:
             "user_function": self.user_function,
             "completed": self.completed,
             "failure": self.failure,
+            "interrupted": self.interrupted,
             "discard_s": discard,
         }
         rms = self.rms(discard)
@@ -753,6 +760,9 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
     SimulationDivergedError
         The solver failed or the state became non-finite or absurd; ``exc.time_s`` is the
         simulated time, ``exc.partial_result`` the history up to there.
+    RunInterrupted
+        Ctrl-C during the integration (a ``KeyboardInterrupt``); ``exc.time_s`` and
+        ``exc.partial_result`` as above, the partial result's ``failure`` says "interrupted".
     """
     vehicle = Vehicle.load() if vehicle is None else vehicle
     scenario = Scenario() if scenario is None else scenario
@@ -760,10 +770,15 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
     inputs = track_inputs(vehicle, scenario)
     model = build_exudyn_vehicle(vehicle, isolator, user_function=user_function,
                                  isolator_model=isolator_model)
+    interrupted = None
     try:
         model.solve_static()
         run = integrate_model(model, inputs, scenario.duration_s, scenario.dt_s, quiet=quiet,
                               label=label or f"simulate {scenario.duration_s:g} s")
+    except RunInterrupted as exc:
+        if getattr(exc, "record", None) is None:
+            raise
+        interrupted, run = exc, exc.record
     finally:
         model.close()
     result = SimulationResult(
@@ -775,9 +790,12 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         newton_iterations=run.newton_iterations, jacobian_updates=run.jacobian_updates,
         supports=[s.to_json() for s in model.supports],
         design=model.design.to_json() if model.design is not None else None,
-        completed=not run.failure, failure=run.failure,
+        completed=not run.failure, failure=run.failure, interrupted=interrupted is not None,
         track_source=inputs.profile.source, profile=inputs.profile.info,
         events=inputs.event_schedule())
+    if interrupted is not None:
+        interrupted.partial_result = result
+        raise interrupted
     if run.failure:
         exc = SimulationDivergedError(f"diverged at t = {run.failure_time_s:.4g} s: "
                                       f"{run.failure}", run.failure_time_s)
@@ -841,6 +859,12 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
     RunRecord
         Failures do not raise here: they are reported in ``failure`` with the record cut at
         the first bad sample.
+
+    Raises
+    ------
+    RunInterrupted
+        Ctrl-C during the integration: the solver is stopped at the next step and the record
+        so far is attached as ``exc.record`` (its ``failure`` says "interrupted at t = ...").
     """
     exu = __import__("exudyn")
     if model.static_coordinates is None:
@@ -861,13 +885,14 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
     forces[:, :n_wheels] = z * k + zdot * c
     table = array.array("d", np.ascontiguousarray(forces).ravel().tobytes())
     monitor = _Monitor(model, model.static_coordinates, dt, n_steps, quiet, label)
+    interrupt = _InterruptWatch()
     model.mbs.SetPreStepUserFunction(_pre_step_function(inputs, table, dt, n_steps, k, c,
-                                                        monitor))
+                                                        monitor, interrupt))
     settings = solver_settings(dt, n_steps * dt)
     failure = ""
     solve_start = time.perf_counter()
     try:
-        with monitor.bar:
+        with interrupt, monitor.bar:
             try:
                 with quiet_console():
                     model.mbs.SolveDynamic(settings)
@@ -875,6 +900,8 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
                 failure = f"solver failed: {' '.join(str(exc).split())}"
             except Exception as exc:   # an error raised inside the pre-step function
                 failure = f"{type(exc).__name__}: {exc}"
+                if "KeyboardInterrupt" in failure:   # raised in a user function, e.g. by a
+                    interrupt.requested = True       # signal handler other than ours
     finally:   # the input stops with the run: no pre-step function outside it
         model.mbs.SetPreStepUserFunction(0)
     wall = time.perf_counter() - solve_start
@@ -890,6 +917,19 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
     if monitor.failure:
         failure, failure_time = monitor.failure, monitor.failure_time
     time_s, signals = _read_sensors(model)
+    if interrupt.requested:   # an interrupt, not a divergence: keep the steps done
+        bad_index, _ = _first_bad_sample(signals)
+        n_good = bad_index if bad_index is not None else time_s.size
+        time_s = time_s[:n_good]
+        signals = {name: values[:n_good] for name, values in signals.items()}
+        reached = round(float(time_s[-1]), 9) if time_s.size else 0.0
+        exc = RunInterrupted(reached)
+        exc.record = RunRecord(
+            time_s=time_s, signals=signals, steps=max(time_s.size - 1, 0), wall_time_s=wall,
+            newton_iterations=int(it.newtonStepsCount) if it is not None else 0,
+            jacobian_updates=int(it.newtonJacobiCount) if it is not None else 0,
+            failure=str(exc), failure_time_s=reached)
+        raise exc
     bad_index, bad_reason = _first_bad_sample(signals)
     if bad_index is not None and not failure:
         failure = bad_reason
@@ -906,6 +946,32 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
                      newton_iterations=int(it.newtonStepsCount) if it is not None else 0,
                      jacobian_updates=int(it.newtonJacobiCount) if it is not None else 0,
                      failure=failure, failure_time_s=failure_time)
+
+
+class _InterruptWatch:
+    """Ctrl-C during ``SolveDynamic``: Exudyn swallows a KeyboardInterrupt raised inside a user
+    function, so SIGINT only sets ``requested`` here and the pre-step function stops the
+    solver at the next step. Installed in the main thread over Python's default handler only
+    (a process that ignores SIGINT or handles it itself keeps its handler)."""
+
+    def __init__(self):
+        self.requested = False
+        self._previous = None
+
+    def _handler(self, signum, frame):
+        self.requested = True
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread() \
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+        return False
 
 
 class _Monitor:
@@ -941,12 +1007,13 @@ class _Monitor:
         return True
 
 
-def _pre_step_function(inputs, table, dt, n_steps, k, c, monitor):
+def _pre_step_function(inputs, table, dt, n_steps, k, c, monitor, interrupt):
     """The per-step input: look the wheel forces up (t = end of step), set four variables.
 
     ``table`` holds four forces per step (unused wheels zero); ``k``, ``c`` are the primary
     stiffness and damping of each wheel the model has, for the off-grid fallback. Installed
     only for the time integration (:func:`integrate_model`), so the static solve never sees it.
+    Returns False (the solver stops) on a failed check or once ``interrupt.requested``.
     """
     from .build import WHEEL_FORCE_VARIABLES
 
@@ -960,22 +1027,28 @@ def _pre_step_function(inputs, table, dt, n_steps, k, c, monitor):
 
     def wheel_input_pre_step(mbs, t):
         nonlocal next_check
-        u = t * inv_dt
-        n = int(u + 0.5)
-        if abs(u - n) < tolerance and n <= n_steps:
-            j = 4 * n
-            set_variable(v0, table[j])
-            set_variable(v1, table[j + 1])
-            set_variable(v2, table[j + 2])
-            set_variable(v3, table[j + 3])
-        else:   # a reduced step: evaluate the track directly
-            z, zd = inputs.evaluate_scalar(t)
-            for (name, kw, cw), zi, zdi in zip(gains, z, zd):
-                set_variable(name, kw * zi + cw * zdi)
-        if n >= next_check:
-            next_check = n + every
-            return monitor.check(t)
-        return True
+        if interrupt.requested:
+            return False
+        try:
+            u = t * inv_dt
+            n = int(u + 0.5)
+            if abs(u - n) < tolerance and n <= n_steps:
+                j = 4 * n
+                set_variable(v0, table[j])
+                set_variable(v1, table[j + 1])
+                set_variable(v2, table[j + 2])
+                set_variable(v3, table[j + 3])
+            else:   # a reduced step: evaluate the track directly
+                z, zd = inputs.evaluate_scalar(t)
+                for (name, kw, cw), zi, zdi in zip(gains, z, zd):
+                    set_variable(name, kw * zi + cw * zdi)
+            if n >= next_check:
+                next_check = n + every
+                return monitor.check(t) and not interrupt.requested
+            return True
+        except KeyboardInterrupt:   # a handler that raises (not ours): stop, do not fail
+            interrupt.requested = True
+            return False
 
     return wheel_input_pre_step
 

@@ -15,7 +15,7 @@ import pytest
 from rail_mbs.report import build as report_module
 from rail_mbs.report.build import ITEMS, SPEC_ITEMS, Item, reproduce
 from rail_mbs.report.page import markdown_to_html
-from rail_mbs.report.labels import readable_label, readable_pair, readable_value
+from rail_mbs.report.labels import readable_label, readable_pair, readable_range, readable_value
 
 # The figure each SPEC §8 item must produce (named as the scripts name them).
 EXPECTED_FIGURES = {
@@ -276,6 +276,8 @@ def test_readable_labels():
     assert readable_pair("speed_kmh", 350.0) == "speed 350 km/h"
     assert readable_pair("damping_n_s_per_m", 1500.0) == "damping 1.5 kN s/m"
     assert readable_pair("isolator", "hslds") == "isolator hslds"
+    assert readable_range("stiffness_per_side", 9400.0, 2.35e5) == "k_e per side 9.4–235 kN/m"
+    assert readable_range("half_support_span", 0.5, 4.0) == "l_e 0.5–4 m"
 
 
 @pytest.mark.slow

@@ -47,7 +47,7 @@ from ..sweep.studies import _md_table
 from ..vehicle.definition import Vehicle
 from . import paper
 from .page import render_html
-from .labels import readable_label, readable_pair, readable_value
+from .labels import readable_label, readable_pair, readable_range, readable_value
 
 __all__ = ["Settings", "QUICK", "FULL", "Item", "ITEMS", "ItemOutcome", "Report", "reproduce",
            "SPEC_ITEMS"]
@@ -682,7 +682,7 @@ def _optimise(ctx, out):
             f"over the three car-body points and {len(opt.speeds_kmh)} speeds in "
             f"{opt.speeds_kmh[0]:g}–{opt.speeds_kmh[-1]:g} km/h; {opt.nfev} evaluations "
             f"from the vehicle file's design and from the fixed-point re-tune ({opt.message}). "
-            f"Bounds: " + ", ".join(f"{n} {a:.4g}–{b:.4g}" for n, (a, b) in opt.bounds.items())
+            f"Bounds: " + ", ".join(readable_range(n, a, b) for n, (a, b) in opt.bounds.items())
             + ".")
 
 

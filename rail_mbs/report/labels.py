@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import re
 
-__all__ = ["readable_label", "readable_value", "readable_pair"]
+__all__ = ["readable_label", "readable_value", "readable_pair", "readable_range"]
 
 # Unit suffixes of result keys (SI in the key) -> (unit shown, factor to that unit).
 _UNIT_SUFFIXES = (
@@ -21,6 +21,10 @@ _UNIT_SUFFIXES = (
 # Keys whose plain reading is not their words.
 _KEY_WORDS = {"sperling": "Sperling index W_z", "seed": "track seed", "nmv_z": "N_MV,z",
               "wb_rms": "W_b-weighted RMS"}
+# Absorber parameters (vehicle file keys, SI without a suffix): words, unit, factor.
+_PARAMETERS = {"stiffness_per_side": ("k_e per side", "kN/m", 1e-3),
+               "damping_per_side": ("c_e per side", "kN s/m", 1e-3),
+               "half_support_span": ("l_e", "m", 1.0)}
 _BAND = re.compile(r"_(\d+(?:\.\d+)?)_(\d+(?:\.\d+)?)$")
 
 
@@ -30,6 +34,8 @@ def readable_label(key: str) -> tuple[str, str, float]:
     ``"mount_stiffness_n_per_m"`` → ``("mount stiffness", "kN/m", 1e-3)``;
     ``"bounce_ratio_0.3_3"`` → ``("bounce ratio 0.3–3 Hz", "", 1.0)``.
     """
+    if key in _PARAMETERS:
+        return _PARAMETERS[key]
     name, unit, factor = str(key), "", 1.0
     for suffix, shown, scale in _UNIT_SUFFIXES:
         if name.endswith(suffix) and len(name) > len(suffix):
@@ -72,3 +78,10 @@ def readable_value(key: str, value) -> str:
 def readable_pair(key: str, value) -> str:
     """``"mount stiffness 26.38 kN/m"`` for ``("mount_stiffness_n_per_m", 26380.0)``."""
     return f"{readable_label(key)[0]} {readable_value(key, value)}"
+
+
+def readable_range(key: str, low, high) -> str:
+    """``"k_e per side 9.4–235 kN/m"`` for ``("stiffness_per_side", 9400.0, 235000.0)``."""
+    label, unit, factor = readable_label(key)
+    return (f"{label} {_number_text(low, '', factor)}–{_number_text(high, '', factor)} "
+            f"{unit}").strip()

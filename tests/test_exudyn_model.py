@@ -231,23 +231,29 @@ def test_hslds_run_matches_pem_and_stays_near_linear_isolators(vehicle):
 
 
 def test_hslds_run_equals_solve_ivp_of_the_same_equations(vehicle):
-    """Exudyn (compiled force law, generalized-alpha) vs scipy RK45 on the small-angle ODEs
-    (rail_mbs.mbs.ode_reference): the same to integration error, far closer than the
-    linear-isolator vehicle is."""
+    """Exudyn (compiled full-travel force law, generalized-alpha) vs scipy RK45 on the
+    small-angle ODEs (rail_mbs.mbs.ode_reference) at x4, where both mounts strike both stops:
+    the same to integration error, far closer than the linear-isolator vehicle is."""
+    from rail_mbs.isolator.design import design_hslds_mounts
     from rail_mbs.mbs.ode_reference import solve_ivp_reference
 
-    scenario = Scenario(speed_kmh=350.0, duration_s=2.0, seed=1, fade_in_m=20.0, scale=2.0)
+    scenario = Scenario(speed_kmh=350.0, duration_s=2.0, seed=1, fade_in_m=20.0, scale=4.0)
     exudyn = simulate(vehicle, scenario, isolator="hslds")
     reference = solve_ivp_reference(vehicle, scenario, isolator="hslds")
     linear = simulate(vehicle, scenario, isolator="linear")
     assert reference.time_s.size == exudyn.time_s.size
+    stops = design_hslds_mounts(vehicle).isolator.stops
+    for side in ("front", "rear"):     # the run tests the stop law: both stops are struck
+        u = reference.signals[f"isolator_{side}_deflection"]
+        assert u.min() < stops.rebound_deflection_m and u.max() > stops.bump_deflection_m
     for name in ("car_body_acc_centre", "car_body_acc_pitch", "car_body_acc_leading",
                  "car_body_acc_trailing", "isolator_front_deflection",
                  "isolator_rear_deflection"):
         want = reference.signals[name]
         scale = np.std(want)
         error = np.sqrt(np.mean((exudyn.signals[name] - want) ** 2)) / scale
-        assert error < 1e-3, (name, error)
+        # stop strikes are short, stiff events: 1 ms steps resolve them to a few 1e-3
+        assert error < (5e-3 if name.startswith("car_body") else 1e-3), (name, error)
         if name.startswith("car_body") and "pitch" not in name:   # the force law matters here
             assert np.sqrt(np.mean((linear.signals[name] - want) ** 2)) / scale > 4 * error
 
@@ -441,12 +447,23 @@ def test_amplitude_study_linear_scales_exactly_and_hslds_departs(vehicle, tmp_pa
     assert ratio[0] == pytest.approx(1.0, abs=0.01)
     assert abs(ratio[1] - 1.0) > abs(ratio[0] - 1.0)
     amplitude = study.isolator_amplitude()
-    # the mount's tangent rises away from equilibrium: the travel grows less than the input
-    assert 3.0 * amplitude[0] < amplitude[1] < 0.9 * 8.0 * amplitude[0]
+    # the tangent rises away from equilibrium and the stops hold the travel: it grows less
+    # than the input
+    assert 2.0 * amplitude[0] < amplitude[1] < 0.9 * 8.0 * amplitude[0]
     assert study.working_range_used()[1] > 1.0
-    # where the smooth force law is extrapolated: x0.5 stays well inside the static sag,
-    # x4 swings the mount below its installed state
+    # x0.5 stays well inside the stops; x4 strikes them, and the stiff stops (1000x the
+    # tangent at equilibrium) hold every mount within 5 mm past a stop's clearance
     u_eq = study.hslds[0]["isolators"][0]["static_deflection_m"]
-    assert amplitude[0] < 0.8 * u_eq and amplitude[1] > 1.5 * u_eq
-    assert study.left_loaded_branch() == [False, True]
+    assert amplitude[0] < 0.8 * u_eq
+    assert study.left_loaded_branch() == [False, False]     # the law holds everywhere
+    contact, force = study.stop_contact_fraction(), study.stop_force_max_n()
+    assert contact[0] == 0.0 and 0.0 < contact[1] < 0.2
+    assert force[1] > 10 * force[0]
+    stops = study.hslds[1]["isolators"][0]
+    for support in study.hslds[1]["isolators"]:
+        u_r = 0.0
+        u_b = support["static_deflection_m"] + 0.035        # working range 30 mm + 5 mm margin
+        assert u_r - 0.005 <= support["min_deflection_m"] < u_r
+        assert u_b < support["max_deflection_m"] <= u_b + 0.005
+    assert stops["travel_max_m"] == stops["amplitude_m"]
     assert save_figure(study.plot(), tmp_path / "amplitude.png").stat().st_size > 10_000

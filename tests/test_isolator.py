@@ -10,7 +10,9 @@ import pytest
 from rail_mbs.cli import main
 from rail_mbs.isolator.disc_spring import QUASI_ZERO_ALPHA, DiscSpring, DiscStack
 from rail_mbs.errors import InputError, IsolatorDesignError, SnapThroughError
-from rail_mbs.isolator.model import HSLDSIsolator, IsolatorDesign, design_isolator
+from rail_mbs.isolator.design import STOP_MARGIN_M
+from rail_mbs.isolator.model import (HSLDSIsolator, IsolatorDesign, MountStops, design_isolator,
+                                     logistic, softplus)
 
 MM = 1e-3
 MASS_KG, MOUNTS, TARGET = 6000.0, 4, 23.5e3
@@ -76,16 +78,22 @@ def test_working_range_is_what_the_tangent_says(design):
     stack, disc = iso.stack, iso.stack.disc
     v_max = math.sqrt(0.2 * TARGET * (stack.series * disc.thickness_m) ** 3
                       / (1.5 * stack.parallel * disc.kappa))
-    assert (lo, hi) == pytest.approx((max(u_eq - v_max, 0.0), min(u_eq + v_max, iso.travel_m)),
-                                     rel=1e-9)
+    plain = iso.with_stops(None).working_range(LOAD_N, 0.2, reference_stiffness_n_per_m=TARGET)
+    assert plain == pytest.approx((max(u_eq - v_max, 0.0), min(u_eq + v_max, iso.travel_m)),
+                                  rel=1e-9)
+    # the stops' smooth onsets move the edges by less than 0.1 mm
+    assert (lo, hi) == pytest.approx(plain, abs=1e-4)
 
 
 def test_force_law_is_rubber_plus_stack(design):
     iso = design.isolator
     u = np.linspace(0.0, 0.05, 11)
     expected = iso.rubber_stiffness_n_per_m * u + iso.stack.force(iso.preload_deflection_m + u)
-    np.testing.assert_allclose(iso.force(u), expected, rtol=1e-12)
-    np.testing.assert_allclose([iso.force_law(float(v)) for v in u], expected, rtol=1e-12)
+    np.testing.assert_allclose(iso.loaded_force(u), expected, rtol=1e-12)
+    plain = iso.with_stops(None)     # the loaded-branch law alone
+    np.testing.assert_allclose(plain.force(u), expected, rtol=1e-12)
+    np.testing.assert_allclose([plain.force_law(float(v)) for v in u], expected, rtol=1e-12)
+    iso = plain
     assert iso.preload_force_n == pytest.approx(float(iso.stack.force(iso.preload_deflection_m)))
     step = 1e-7
     numeric = (iso.force(u + step) - iso.force(u - step)) / (2 * step)
@@ -124,6 +132,122 @@ def test_force_law_builds_an_exudyn_symbolic_expression(design):
         value = compiled.Evaluate(mbs, 0.0, 0, -compression, 0.0, 0.0, 0.0, 0.0)
         assert value == pytest.approx(-iso.force(compression), rel=1e-13)
     system.Reset()
+
+
+def test_numpy_law_equals_compiled_symbolic_law_over_the_whole_travel(design):
+    """The full-travel law (stops included, a damped variant too) compiled by Exudyn gives the
+    numpy law's numbers, beyond both stops and through their smooth onsets."""
+    exu = pytest.importorskip("exudyn")
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+    from exudyn.itemInterface import (CoordinateSpringDamper, Mass1D, MarkerNodeCoordinate,
+                                      Node1D, NodePointGround)
+
+    stops = design.isolator.stops
+    damped = design.isolator.with_stops(MountStops(
+        bump_deflection_m=stops.bump_deflection_m,
+        rebound_stiffness_n_per_m=stops.rebound_stiffness_n_per_m,
+        bump_stiffness_n_per_m=2.0 * stops.bump_stiffness_n_per_m,
+        rebound_damping_n_s_per_m=3e4, bump_damping_n_s_per_m=5e4))
+    u = np.concatenate([np.linspace(stops.rebound_deflection_m - 0.01,
+                                    stops.bump_deflection_m + 0.01, 37),
+                        stops.rebound_deflection_m + np.array([-4e-4, 0.0, 3e-4]),
+                        stops.bump_deflection_m + np.array([-3e-4, 0.0, 4e-4])])
+    rate = 0.3
+    for iso in (design.isolator, damped):
+        system = exu.SystemContainer()
+        mbs = system.AddSystem()
+        nodes = (mbs.AddNode(NodePointGround()), mbs.AddNode(Node1D(referenceCoordinates=[0.0])))
+        mbs.AddObject(Mass1D(nodeNumber=nodes[1], mass=1.0))
+        markers = [mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=0)) for n in nodes]
+        spring = mbs.AddObject(CoordinateSpringDamper(markerNumbers=markers))
+
+        def mount_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+            return iso.force_law(displacement) + iso.stop_damping_force(displacement, velocity)
+
+        compiled = CreateSymbolicUserFunction(mbs, mount_force, "springForceUserFunction",
+                                              spring)
+        symbolic = np.array([compiled.Evaluate(mbs, 0.0, 0, float(v), rate, 0.0, 0.0, 0.0)
+                             for v in u])
+        system.Reset()
+        expected = iso.force(u) + iso.stop_force(u, rate) - iso.stops.elastic_force(u)
+        scale = np.max(np.abs(expected))
+        np.testing.assert_allclose(symbolic, expected, rtol=1e-12, atol=1e-12 * scale)
+        assert np.ptp(iso.stop_force(u, rate) - iso.stop_force(u)) > 0 or not iso.stops.damped
+
+
+def test_full_travel_law_is_monotone_and_the_stops_stiffen_it_at_both_ends(design):
+    iso, stops = design.isolator, design.isolator.stops
+    curve = iso.curve(LOAD_N)
+    u, force, k = curve.deflection_m, curve.force_n, curve.tangent_stiffness_n_per_m
+    assert u[0] <= stops.rebound_deflection_m - 0.010 and u[-1] >= stops.bump_deflection_m + 0.010
+    assert np.all(np.diff(force) > 0.0) and np.all(k > 0.0)
+    k_eq = float(iso.tangent_stiffness(design.static_deflection_m))
+    assert k_eq == pytest.approx(TARGET, rel=1e-6)
+    eps = stops.smoothing_m
+    for inside, beyond in ((stops.rebound_deflection_m + 10 * eps,
+                            stops.rebound_deflection_m - 10 * eps),
+                           (stops.bump_deflection_m - 10 * eps, stops.bump_deflection_m + 10 * eps)):
+        k_in, k_out = (float(iso.tangent_stiffness(v)) for v in (inside, beyond))
+        assert k_out >= 10.0 * k_in and k_out >= 10.0 * k_eq
+    # beyond a stop by x >> eps the stop is a linear spring: F = F_loaded + k_stop x (closed form)
+    x = 10 * eps
+    for position, stiffness, sign in ((stops.bump_deflection_m, stops.bump_stiffness_n_per_m, 1),
+                                      (stops.rebound_deflection_m,
+                                       stops.rebound_stiffness_n_per_m, -1)):
+        v = position + sign * x
+        assert float(iso.force(v)) - float(iso.loaded_force(v)) == pytest.approx(
+            sign * stiffness * x, rel=1e-4)
+    # between the stops, far from them, the law is the rubber + stack cubic to round-off
+    middle = np.linspace(stops.rebound_deflection_m + 0.01, stops.bump_deflection_m - 0.01, 9)
+    np.testing.assert_allclose(iso.force(middle), iso.loaded_force(middle), rtol=1e-12)
+    # tangent analytic == numerical derivative, also across the stop onsets
+    step = 1e-7
+    numeric = (iso.force(u + step) - iso.force(u - step)) / (2 * step)
+    np.testing.assert_allclose(k, numeric, rtol=1e-4, atol=1e-3 * k_eq)
+
+
+def test_design_states_stops_and_construction(design):
+    iso, doc = design.isolator, design.to_json()
+    assert doc["bump_stop_clearance_m"] == pytest.approx(design.requested_working_range_m
+                                                         + STOP_MARGIN_M)
+    assert doc["rebound_stop_clearance_m"] == pytest.approx(design.static_deflection_m)
+    assert doc["stops"]["rebound_deflection_m"] == 0.0
+    # stops about 1000x the tangent at equilibrium; the bump stop before every disc's mirrored cone
+    assert doc["stops"]["bump_stiffness_n_per_m"] >= 100 * TARGET
+    assert iso.stops.bump_deflection_m < doc["construction_travel_m"] == pytest.approx(
+        iso.stack.series * 2 * design.disc.free_height_m - iso.preload_deflection_m)
+    assert "spacer rings" in doc["stack_construction"]
+    with pytest.raises(InputError, match="beyond the stack's own travel"):
+        iso.with_stops(MountStops(bump_deflection_m=iso.travel_m + 1e-3,
+                                  rebound_stiffness_n_per_m=1e6, bump_stiffness_n_per_m=1e6))
+    with pytest.raises(InputError, match="rebound_deflection_m"):
+        MountStops(bump_deflection_m=0.05, rebound_stiffness_n_per_m=1e6,
+                   bump_stiffness_n_per_m=1e6, rebound_deflection_m=0.01)
+
+
+def test_softplus_is_overflow_safe_and_tends_to_the_ramp():
+    eps = 2e-4
+    x = np.array([-1.0, -10 * eps, 0.0, 10 * eps, 1.0])     # x/eps up to 5000: exp would overflow
+    value = softplus(x, eps)
+    np.testing.assert_allclose(value, eps * np.logaddexp(0.0, x / eps), rtol=1e-12, atol=1e-300)
+    assert value[0] == 0.0 and value[-1] == 1.0 and value[2] == pytest.approx(eps * math.log(2))
+    np.testing.assert_allclose(logistic(x, eps), 0.5 * (1 + np.tanh(x / (2 * eps))), atol=1e-15)
+
+
+def test_cli_curve_json_spans_both_stops(capsys, tmp_path):
+    png = tmp_path / "curve.png"
+    assert main(["isolator", "curve", "--json", "--png", str(png)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert {"deflection_m", "force_n", "tangent_stiffness_n_per_m", "static_deflection_m",
+            "stops"} <= set(doc)
+    u = np.array(doc["deflection_m"])
+    assert u[0] <= doc["stops"]["rebound"]["deflection_m"] - 0.010
+    assert u[-1] >= doc["stops"]["bump"]["deflection_m"] + 0.010
+    u_eq = doc["static_deflection_m"]
+    assert np.interp(u_eq, u, doc["force_n"]) == pytest.approx(LOAD_N, rel=1e-3)
+    assert png.stat().st_size > 10_000
+    assert main(["isolator", "curve"]) == 0
+    assert "bump stop" in capsys.readouterr().out
 
 
 SNAPPING_DISC = dict(outer_diameter_m=100 * MM, inner_diameter_m=50 * MM, thickness_m=2 * MM,

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from ._common import integer, number, print_json
+import numpy as np
+
+from ._common import add_model_args, integer, number, print_json
 
 __all__ = ["register"]
 
@@ -40,6 +42,20 @@ def register(subparsers) -> None:
     design.add_argument("--json", action="store_true",
                         help="print the design as JSON (SI units) instead of a table")
     design.set_defaults(func=_design)
+    curve = sub.add_parser(
+        "curve", help="force and tangent stiffness of the vehicle's HSLDS mount over its travel",
+        description="The vehicle's HSLDS mount (designed for its absorber, or as the vehicle "
+                    "file gives it), whatever absorber.isolator selects: force (rubber, disc "
+                    "stack and stops) and tangent stiffness of one mount against its "
+                    "compression from the installed state, from 10 mm beyond the rebound stop "
+                    "to 10 mm beyond the bump stop. SI units with --json.")
+    add_model_args(curve)
+    curve.add_argument("--json", action="store_true",
+                       help="print the curve as JSON (deflection_m, force_n, "
+                            "tangent_stiffness_n_per_m, static_deflection_m, stops)")
+    curve.add_argument("--png", default=None, metavar="FILE.png",
+                       help="also write the figure to this file")
+    curve.set_defaults(func=_curve)
 
 
 def _design(args) -> int:
@@ -52,4 +68,39 @@ def _design(args) -> int:
         print_json(result.to_json())
     else:
         print(result.format_table())
+    return 0
+
+
+def _curve(args) -> int:
+    from ..io import save_figure
+    from ..isolator.design import design_hslds_mounts
+    from ..vehicle.definition import Vehicle
+
+    vehicle = Vehicle.load(args.model)
+    if args.no_absorber:
+        vehicle = vehicle.without_absorber()
+    design = design_hslds_mounts(vehicle)
+    curve = design.isolator.curve(design.static_load_n)
+    if args.png:
+        save_figure(curve.plot(), args.png)
+    if args.json:
+        print_json(curve.to_json())
+        return 0
+    doc = curve.to_json()
+    k_eq = doc["tangent_stiffness_at_equilibrium_n_per_m"]
+    print(f"HSLDS mount of {vehicle.name}: load {curve.static_load_n:.6g} N, static deflection "
+          f"{curve.static_deflection_m * 1e3:.4g} mm, tangent {k_eq / 1e3:.5g} kN/m at "
+          "equilibrium")
+    stops = doc["stops"]
+    for name in ("rebound", "bump"):
+        stop = stops[name]
+        print(f"{name} stop: u = {stop['deflection_m'] * 1e3:.4g} mm ({stop['clearance_m'] * 1e3:.4g}"
+              f" mm from equilibrium), {stop['stiffness_n_per_m'] / 1e6:.4g} MN/m")
+    print(f"construction travel {curve.travel_m * 1e3:.4g} mm")
+    print(f"{'u (mm)':>9} {'force (N)':>12} {'tangent (kN/m)':>15}")
+    for i in np.linspace(0, curve.deflection_m.size - 1, 21).astype(int):
+        print(f"{curve.deflection_m[i] * 1e3:9.3f} {curve.force_n[i]:12.6g} "
+              f"{curve.tangent_stiffness_n_per_m[i] / 1e3:15.6g}")
+    if args.png:
+        print(f"wrote {args.png}")
     return 0

@@ -21,10 +21,20 @@ Search space
 
 Requirements (each candidate)
 -----------------------------
-1. k_z > 0, and δ_st ≥ the working amplitude A: over ±A the mount stays on its loaded branch
-   (rubber in compression, stack off its preload stop), and X_pre ≥ 0.
-2. Tangent within ±tolerance of k_a,opt over ±A, and each disc's stroke A/n_s ≤ h₀.
-3. |σ_OM| ≤ 1600 MPa at the largest disc deflection h₀ + A/n_s (DIN 2092 nominal stress).
+1. k_z > 0, and δ_st ≥ the working amplitude A: over ±A the mount stays off its rebound stop
+   (rubber in compression, stack off its preload bolt), and X_pre ≥ 0.
+2. Tangent within ±tolerance of k_a,opt over ±A, and each disc's stroke A/n_s ≤ h₀; the bump
+   stop, at the clearance c (default A + :data:`STOP_MARGIN_M`) beyond equilibrium, lies within
+   the construction's travel (every disc at most at its mirrored cone, 2h₀: n_s h₀ ≥ c).
+3. |σ_OM| ≤ 1600 MPa at the largest disc deflection between the stops, h₀ + c/n_s (DIN 2092
+   nominal stress).
+
+Stops
+-----
+Every design carries :class:`~rail_mbs.isolator.MountStops`: the rebound stop at the
+installed state (u = 0, the preload bolt) and the bump stop at u_eq + c, both elastic with
+stiffness :data:`STOP_STIFFNESS_FACTOR` × k_a,opt unless given; with them the mount's force law
+holds over the whole travel.
 
 Selection
 ---------
@@ -54,11 +64,12 @@ from .disc_spring import (
     diameter_ratio_factors,
 )
 from ..errors import InputError, IsolatorDesignError
-from .model import HSLDSIsolator
+from .model import HSLDSIsolator, MountStops
 from ..vehicle.definition import GRAVITY, Vehicle
 
 __all__ = ["IsolatorDesign", "design_isolator", "design_hslds_mounts", "target_stiffness", "GRAVITY",
-           "DIAMETERS_M", "THICKNESSES_M", "SERIES_ALPHAS", "SINGLE_ALPHAS"]
+           "DIAMETERS_M", "THICKNESSES_M", "SERIES_ALPHAS", "SINGLE_ALPHAS", "STOP_MARGIN_M",
+           "STOP_STIFFNESS_FACTOR", "STACK_CONSTRUCTION"]
 
 #: (outer, inner) diameters (m), DIN 2093-like.
 DIAMETERS_M = tuple((D / 1000.0, d / 1000.0) for D, d in (
@@ -79,6 +90,17 @@ _MAX_PARALLEL_SERIES = 4
 _MAX_PARALLEL_SINGLE = 8
 _DEFLECTION_BAND = 0.5  # keep candidates with δ_st within 50 % of the best
 _H0_STEPS_PER_M = 1e5   # free heights on a 0.01 mm grid
+#: Default bump-stop clearance beyond the working range (m): the stop is reached at
+#: u_eq + working range + this margin.
+STOP_MARGIN_M = 0.005
+#: Default contact stiffness of both stops as a multiple of the mount's tangent at equilibrium.
+#: Stiff enough that at four times the source paper's track irregularity the mounts run at most
+#: a few millimetres past a stop (10x would let them run tens of millimetres past).
+STOP_STIFFNESS_FACTOR = 1000.0
+#: How the stack lets its discs pass through flat (which the design's equilibrium is).
+STACK_CONSTRUCTION = ("discs separated by spacer rings at alternating inner and outer rims "
+                      "(a single disc: outer-rim seat, loaded at the inner rim), so each disc "
+                      "may deflect through flat towards its mirrored cone; limit 2 h0 per disc")
 
 
 def target_stiffness(mass_kg: float, mounts: int, frequency_hz: float) -> float:
@@ -112,7 +134,7 @@ class IsolatorDesign:
     requested_working_range_m, tolerance : float
         The request (m, relative).
     max_sigma_om_pa : float
-        |σ_OM| at the largest disc deflection in the requested working range (Pa).
+        |σ_OM| at the largest disc deflection between the stops, at the bump stop (Pa).
     candidates_checked, candidates_feasible : int
         Size of the search and of its feasible set.
     """
@@ -132,6 +154,21 @@ class IsolatorDesign:
     max_sigma_om_pa: float
     candidates_checked: int = 0
     candidates_feasible: int = 0
+
+    @property
+    def stops(self):
+        """The mount's :class:`~rail_mbs.isolator.MountStops`."""
+        return self.isolator.stops
+
+    @property
+    def bump_stop_clearance_m(self) -> float:
+        """Compression from equilibrium to the bump stop (m)."""
+        return self.isolator.upper_limit_m - self.static_deflection_m
+
+    @property
+    def rebound_stop_clearance_m(self) -> float:
+        """Extension from equilibrium to the rebound stop (m)."""
+        return self.static_deflection_m - self.isolator.lower_limit_m
 
     @property
     def stack(self) -> DiscStack:
@@ -194,6 +231,11 @@ class IsolatorDesign:
             "disc_stack_force_at_equilibrium_n": float(iso.stack_force(self.static_deflection_m)),
             "stack_free_length_m": stack.free_length_m,
             "max_sigma_om_pa": self.max_sigma_om_pa,
+            "stops": iso.stops.to_json() if iso.stops is not None else None,
+            "rebound_stop_clearance_m": self.rebound_stop_clearance_m,
+            "bump_stop_clearance_m": self.bump_stop_clearance_m,
+            "stack_construction": STACK_CONSTRUCTION,
+            "construction_travel_m": iso.travel_m,
             "sigma_om_limit_pa": SPRING_STEEL_SIGMA_OM_LIMIT_PA,
             "mass_kg": self.mass_kg,
             "mounts": int(self.mounts),
@@ -228,9 +270,21 @@ class IsolatorDesign:
             ("working range (±{:.0%})".format(self.tolerance),
              f"±{self.working_range_m * 1e3:.4g} mm (requested "
              f"±{self.requested_working_range_m * 1e3:.4g} mm)"),
-            ("max |sigma_OM|", f"{self.max_sigma_om_pa / 1e6:.0f} MPa "
+            ("max |sigma_OM| (at bump stop)", f"{self.max_sigma_om_pa / 1e6:.0f} MPa "
                                f"(limit {SPRING_STEEL_SIGMA_OM_LIMIT_PA / 1e6:.0f} MPa)"),
         ]
+        stops = iso.stops
+        if stops is not None:
+            rows += [
+                ("rebound stop", f"u = {stops.rebound_deflection_m * 1e3:.4g} mm "
+                                 f"({self.rebound_stop_clearance_m * 1e3:.4g} mm below "
+                                 f"equilibrium), {stops.rebound_stiffness_n_per_m / 1e6:.4g} MN/m"),
+                ("bump stop", f"u = {stops.bump_deflection_m * 1e3:.4g} mm "
+                              f"({self.bump_stop_clearance_m * 1e3:.4g} mm above equilibrium), "
+                              f"{stops.bump_stiffness_n_per_m / 1e6:.4g} MN/m"),
+                ("stack construction", STACK_CONSTRUCTION),
+                ("construction travel", f"{iso.travel_m * 1e3:.4g} mm of compression"),
+            ]
         width = max(len(name) for name, _ in rows)
         return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
 
@@ -296,7 +350,8 @@ _candidates.cache = None
 
 def design_isolator(mass_kg, mounts, frequency_hz=None, target_stiffness_n_per_m=None,
                     working_range_m=0.015, gravity=GRAVITY, tolerance=0.2,
-                    sigma_om_limit_pa=SPRING_STEEL_SIGMA_OM_LIMIT_PA) -> IsolatorDesign:
+                    sigma_om_limit_pa=SPRING_STEEL_SIGMA_OM_LIMIT_PA, bump_clearance_m=None,
+                    stop_stiffness_n_per_m=None) -> IsolatorDesign:
     """Design an HSLDS isolator (one of ``mounts`` identical mounts) for an absorber.
 
     Parameters
@@ -319,6 +374,11 @@ def design_isolator(mass_kg, mounts, frequency_hz=None, target_stiffness_n_per_m
         Relative stiffness band, default 0.2.
     sigma_om_limit_pa : float, optional
         Bound on |σ_OM| (Pa), default 1.6e9.
+    bump_clearance_m : float, optional
+        Compression from equilibrium to the bump stop (m), ≥ the working range; default
+        working range + :data:`STOP_MARGIN_M`.
+    stop_stiffness_n_per_m : float, optional
+        Contact stiffness of both stops (N/m); default :data:`STOP_STIFFNESS_FACTOR` × k_a,opt.
 
     Returns
     -------
@@ -340,6 +400,12 @@ def design_isolator(mass_kg, mounts, frequency_hz=None, target_stiffness_n_per_m
                              working_range_m, gravity, tolerance)
     g = float(gravity)
     amplitude = float(working_range_m)
+    clearance = amplitude + STOP_MARGIN_M if bump_clearance_m is None else \
+        positive("bump stop clearance", bump_clearance_m, "m", IsolatorDesignError)
+    if clearance < amplitude:
+        raise IsolatorDesignError(
+            f"bump stop clearance {clearance * 1e3:.4g} mm is inside the working range "
+            f"±{amplitude * 1e3:.4g} mm")
     tol = float(tolerance)
     if target_stiffness_n_per_m is None:
         k_t = target_stiffness(mass, n, float(frequency_hz))
@@ -366,10 +432,11 @@ def design_isolator(mass_kg, mounts, frequency_hz=None, target_stiffness_n_per_m
     # tangent k_t + (n_p/n_s)(κ/t)(3/2)(v/(n_s t))² reaches (1 + tol) k_t at v = amplitude_k
     amplitude_k = np.sqrt(tol * k_t * (ns * t) ** 3 / (1.5 * n_p * kappa))
     stroke = amplitude / ns
-    sigma_om = plate * t ** 2 / (k1 * D ** 2) * (h0 + stroke) / t * 3.0 / math.pi
+    sigma_om = plate * t ** 2 / (k1 * D ** 2) * (h0 + clearance / ns) / t * 3.0 / math.pi
 
     ok_branch = (k_z > 0.0) & (deflection >= amplitude) & (ns * h0 - deflection >= 0.0)
-    ok_range = (amplitude_k >= amplitude) & (stroke <= h0)
+    # stroke within one h0 per disc, and the bump stop before every disc's mirrored cone
+    ok_range = (amplitude_k >= amplitude) & (stroke <= h0) & (ns * h0 >= clearance)
     ok_stress = sigma_om <= sigma_om_limit_pa
     linear = load / k_t
     if not ok_branch.any():
@@ -409,7 +476,7 @@ def design_isolator(mass_kg, mounts, frequency_hz=None, target_stiffness_n_per_m
     for i in order[:20]:
         try:
             design = _build(c, int(i), k_z[i], load, amplitude, tol, k_t, mass, n, g, freq,
-                            sigma_om_limit_pa)
+                            sigma_om_limit_pa, clearance, stop_stiffness_n_per_m)
         except InputError as exc:  # numerical edge case: try the next candidate
             last_error = exc
             continue
@@ -418,11 +485,13 @@ def design_isolator(mass_kg, mounts, frequency_hz=None, target_stiffness_n_per_m
     raise IsolatorDesignError(f"{request}: candidates failed verification ({last_error})")
 
 
-def _build(c, i, rubber_stiffness, load, amplitude, tol, k_t, mass, n, g, freq, sigma_limit):
+def _build(c, i, rubber_stiffness, load, amplitude, tol, k_t, mass, n, g, freq, sigma_limit,
+           clearance, stop_stiffness):
     disc = DiscSpring(float(c["D"][i]), float(c["d"][i]), float(c["t"][i]), float(c["h0"][i]))
     stack = DiscStack(disc, series=int(c["ns"][i]), parallel=int(c["np"][i]))
     isolator = HSLDSIsolator.from_operating_point(float(rubber_stiffness), stack, load,
                                                   disc.free_height_m)
+    isolator = isolator.with_stops(default_stops(isolator, load, k_t, clearance, stop_stiffness))
     u_eq = isolator.check_stability(load, amplitude)
     k_eq = float(isolator.tangent_stiffness(u_eq))
     if abs(k_eq - k_t) > 1e-6 * k_t:
@@ -431,12 +500,25 @@ def _build(c, i, rubber_stiffness, load, amplitude, tol, k_t, mass, n, g, freq, 
     achieved = min(u_eq - interval[0], interval[1] - u_eq)
     if achieved < amplitude * (1.0 - 1e-9):
         raise IsolatorDesignError(f"working range ±{achieved * 1e3:.3g} mm below the request")
-    x_max = disc.free_height_m + amplitude / stack.series
+    x_max = float(isolator.disc_deflection(isolator.upper_limit_m))
     sigma = disc.check_static_stress(x_max, sigma_limit)
     return dict(isolator=isolator, mass_kg=mass, mounts=n, gravity=g, frequency_hz=freq,
                 target_stiffness_n_per_m=k_t, static_load_n=load, static_deflection_m=u_eq,
                 working_range_m=achieved, working_interval_m=tuple(interval),
                 requested_working_range_m=amplitude, tolerance=tol, max_sigma_om_pa=sigma)
+
+
+def default_stops(isolator: HSLDSIsolator, load_n, tangent_n_per_m, bump_clearance_m,
+                  stop_stiffness_n_per_m=None) -> MountStops:
+    """Stops for a mount under ``load_n`` (N): rebound at the installed state (u = 0), bump at
+    ``bump_clearance_m`` (m) beyond the static equilibrium, both of stiffness
+    ``stop_stiffness_n_per_m`` (N/m; default :data:`STOP_STIFFNESS_FACTOR` × ``tangent_n_per_m``),
+    elastic."""
+    u_eq = float(isolator.static_equilibrium(load_n))
+    k = STOP_STIFFNESS_FACTOR * float(tangent_n_per_m) if stop_stiffness_n_per_m is None \
+        else positive("stop stiffness", stop_stiffness_n_per_m, "N/m", IsolatorDesignError)
+    return MountStops(bump_deflection_m=u_eq + float(bump_clearance_m),
+                      rebound_stiffness_n_per_m=k, bump_stiffness_n_per_m=k)
 
 
 @functools.lru_cache(maxsize=64)

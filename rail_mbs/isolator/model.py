@@ -23,14 +23,30 @@ One isolator (mount) is a rubber element of stiffness k_z in parallel with a
   x_eq = (X_pre + u_eq)/n_s. :meth:`HSLDSIsolator.from_operating_point` chooses X_pre so that
   the discs sit exactly at a chosen x_eq (the design puts them flat, x_eq = h₀, where the disc
   tangent is smallest) under the load.
-* **Validity.** The law above is the loaded branch: it holds while u ≥ 0. For u < 0 the
-  stack would be back on its preload stop (and the rubber in tension), which the smooth law does
-  not model; :meth:`HSLDSIsolator.check_stability` refuses working ranges that reach u < 0, and
-  :meth:`HSLDSIsolator.working_range` clips there. The travel ends where each disc reaches its
-  mirrored cone, x = 2h₀ (or x = t for a flat disc), unless ``max_disc_deflection_m`` says else.
-* :meth:`HSLDSIsolator.force_law` is the single force law shared with the Exudyn model: a cubic
-  in u written in Horner form with Python-float coefficients, using only ``+`` and ``*``, so it
-  evaluates floats, numpy arrays and ``exudyn.symbolic.Real`` expressions alike.
+* **Full travel.** Between its stops the mount follows the law above. With
+  :class:`MountStops` it carries one law over the whole travel:
+
+      F(u) = k_z u + n_p F_d((X_pre + u)/n_s) + k_b s(u − u_b) − k_r s(u_r − u)
+
+  with the smooth ramp s(x) = ε ln(1 + e^{x/ε}) (the softplus, C^∞, written overflow-safe as
+  max(x, 0) + ε ln(1 + e^{−|x|/ε})). The **rebound stop** at u_r (default 0: the preload bolt
+  or seat that holds the stack at X_pre, i.e. where the preloaded stack would unload) and the
+  **bump stop** at u_b (a rubber pad at a clearance beyond equilibrium) are elastic springs
+  k_r, k_b; a stop damping (N s/m) acts only while in contact (:meth:`HSLDSIsolator.stop_damping_force`).
+  Beyond the rebound stop the stack and rubber law is continued: its tangent there is below
+  1 % of the stop's. The stack's **construction** lets every disc pass through flat: in a
+  series stack the discs are separated by spacer rings at alternating inner and outer rims (a
+  single disc sits on an outer-rim seat and is loaded at its inner rim), so each disc may
+  deflect on towards its mirrored cone, x ≤ 2h₀; that is the construction's own limit
+  (``travel_m``), and the bump stop must lie before it. A plain face-to-face series stack
+  would go solid at flat, which is exactly the design's equilibrium.
+* Without stops the law is only the loaded branch (valid for 0 ≤ u ≤ ``travel_m``):
+  :meth:`HSLDSIsolator.check_stability` refuses working ranges that leave it.
+* :meth:`HSLDSIsolator.force_law` is the single force law shared with the Exudyn model and the
+  :func:`scipy.integrate.solve_ivp` reference: the cubic in Horner form with Python-float
+  coefficients, plus the stop terms written with ``max``, ``abs``, ``exp`` and ``log``, taken
+  from numpy for numbers and arrays and from ``exudyn.symbolic`` for symbolic values, so the
+  same code evaluates floats, numpy arrays and compiled Exudyn expressions.
 
 The design routine (:func:`design_isolator`, in :mod:`rail_mbs.isolator.design`) is re-exported
 here.
@@ -38,7 +54,9 @@ here.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
@@ -49,6 +67,10 @@ from ..errors import InputError, IsolatorDesignError, SnapThroughError
 
 __all__ = [
     "HSLDSIsolator",
+    "MountStops",
+    "softplus",
+    "logistic",
+    "MountCurve",
     "design_isolator",
     "IsolatorDesign",
 ]
@@ -60,6 +82,211 @@ def __getattr__(name):  # lazy re-export, avoids a circular import with isolator
 
         return getattr(isolator_design, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: Default smoothing length ε of the stop contact ramp (m): the stop's force rises from
+#: k ε ln 2 at the clearance to k·x a few ε beyond it; 0.2 mm keeps generalized-α's Newton
+#: iteration at one or two iterations per step at stop contact with a 1 ms step.
+STOP_SMOOTHING_M = 2e-4
+
+
+class _NumpyMath:
+    """max/abs/exp/log on floats and arrays (the numpy side of :meth:`HSLDSIsolator.force_law`)."""
+
+    @staticmethod
+    def max(x, y):
+        return np.maximum(x, y)
+
+    abs = staticmethod(np.abs)
+    exp = staticmethod(np.exp)
+    log = staticmethod(np.log)
+
+
+def _math_for(value):
+    """numpy for numbers and arrays, ``exudyn.symbolic`` for symbolic values (same names)."""
+    if isinstance(value, (int, float, np.ndarray, np.generic)):
+        return _NumpyMath
+    import exudyn
+
+    return exudyn.symbolic
+
+
+def softplus(x, smoothing_m, math_=None):
+    """Smooth ramp ε ln(1 + e^{x/ε}) (m) of a penetration ``x`` (m), overflow-safe.
+
+    Written ``max(x, 0) + ε ln(1 + e^{−|x|/ε})``: no exponential of a large positive number,
+    so it holds for any x. It tends to max(x, 0) away from 0 (error below ε e^{−|x|/ε}), is
+    ε ln 2 at x = 0 and has the logistic :func:`logistic` as its slope (C^∞).
+    ``math_`` supplies ``max``, ``abs``, ``exp``, ``log`` (default: chosen from ``x``).
+    """
+    m = _math_for(x) if math_ is None else math_
+    eps = float(smoothing_m)
+    return m.max(x, 0.0) + eps * m.log(1.0 + m.exp(m.abs(x) * (-1.0 / eps)))
+
+
+def logistic(x, smoothing_m, math_=None):
+    """Slope of :func:`softplus`, 1/(1 + e^{−x/ε}), overflow-safe (dimensionless, 0 … 1)."""
+    m = _math_for(x) if math_ is None else math_
+    eps = float(smoothing_m)
+    return m.exp(m.max(-x, 0.0) * (-1.0 / eps)) / (1.0 + m.exp(m.abs(x) * (-1.0 / eps)))
+
+
+@dataclass(frozen=True)
+class MountStops:
+    """The rebound and bump stops of one HSLDS mount (elastic, optionally damped, smooth).
+
+    Positions are compressions u of the mount from its installed state (m), as everywhere in
+    this module; the stops act outside [``rebound_deflection_m``, ``bump_deflection_m``].
+
+    Attributes
+    ----------
+    bump_deflection_m : float
+        u_b (m): where the bump (compression) stop's rubber pad is reached.
+    rebound_stiffness_n_per_m, bump_stiffness_n_per_m : float
+        Contact stiffness of each stop (N/m), > 0.
+    rebound_deflection_m : float
+        u_r (m), ≤ 0: where the rebound stop is reached; 0 (default) is the installed state,
+        where the preload bolt takes the stack's force back (the preloaded stack would unload).
+        A negative value is free play of the bolt.
+    rebound_damping_n_s_per_m, bump_damping_n_s_per_m : float
+        Viscous damping of each stop while in contact (N s/m), default 0 (elastic stops).
+    smoothing_m : float
+        ε (m) of the contact ramp :func:`softplus`, default :data:`STOP_SMOOTHING_M`.
+    """
+
+    bump_deflection_m: float
+    rebound_stiffness_n_per_m: float
+    bump_stiffness_n_per_m: float
+    rebound_deflection_m: float = 0.0
+    rebound_damping_n_s_per_m: float = 0.0
+    bump_damping_n_s_per_m: float = 0.0
+    smoothing_m: float = STOP_SMOOTHING_M
+
+    def __post_init__(self):
+        for name in ("rebound_stiffness_n_per_m", "bump_stiffness_n_per_m", "smoothing_m"):
+            positive(name, getattr(self, name), "m" if name == "smoothing_m" else "N/m")
+        for name in ("rebound_damping_n_s_per_m", "bump_damping_n_s_per_m"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
+                raise InputError(f"{name} must be a finite number >= 0 N s/m, got {value!r}")
+        u_r, u_b = float(self.rebound_deflection_m), float(self.bump_deflection_m)
+        if not (math.isfinite(u_r) and u_r <= 0.0):
+            raise InputError(f"rebound_deflection_m must be <= 0 m (at or below the installed "
+                             f"state), got {self.rebound_deflection_m!r}")
+        if not (math.isfinite(u_b) and u_b > u_r):
+            raise InputError(f"bump_deflection_m must lie above the rebound stop "
+                             f"({u_r:.6g} m), got {self.bump_deflection_m!r}")
+
+    @property
+    def damped(self) -> bool:
+        """True when either stop has a damping."""
+        return self.rebound_damping_n_s_per_m > 0.0 or self.bump_damping_n_s_per_m > 0.0
+
+    def elastic_force(self, u, math_=None):
+        """Stop force (N) at compression ``u`` (m): k_b s(u − u_b) − k_r s(u_r − u)."""
+        m = _math_for(u) if math_ is None else math_
+        eps = self.smoothing_m
+        return (self.bump_stiffness_n_per_m * softplus(u - self.bump_deflection_m, eps, m)
+                - self.rebound_stiffness_n_per_m
+                * softplus(self.rebound_deflection_m - u, eps, m))
+
+    def damping_force(self, u, velocity, math_=None):
+        """Stop damping force (N) at compression ``u`` (m) and rate ``velocity`` (m/s).
+
+        c_b σ(u − u_b) u̇ + c_r σ(u_r − u) u̇, σ the :func:`logistic` (contact share, C^∞)."""
+        m = _math_for(u) if math_ is None else math_
+        eps = self.smoothing_m
+        return velocity * (self.bump_damping_n_s_per_m
+                           * logistic(u - self.bump_deflection_m, eps, m)
+                           + self.rebound_damping_n_s_per_m
+                           * logistic(self.rebound_deflection_m - u, eps, m))
+
+    def tangent_stiffness(self, u):
+        """d(elastic_force)/du (N/m) at ``u`` (m), numpy."""
+        eps = self.smoothing_m
+        return (self.bump_stiffness_n_per_m * logistic(u - self.bump_deflection_m, eps)
+                + self.rebound_stiffness_n_per_m * logistic(self.rebound_deflection_m - u, eps))
+
+    def in_contact(self, u):
+        """True where ``u`` (m) lies beyond either stop's clearance."""
+        u = np.asarray(u, dtype=float)
+        return (u < self.rebound_deflection_m) | (u > self.bump_deflection_m)
+
+    def to_json(self) -> dict:
+        """The stop parameters (SI)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict) -> "MountStops":
+        """Inverse of :meth:`to_json`."""
+        return cls(**{f.name: float(data[f.name]) for f in dataclasses.fields(cls)
+                      if f.name in data})
+
+
+@dataclass
+class MountCurve:
+    """One mount's force and tangent over its whole travel (SI), from :meth:`HSLDSIsolator.curve`.
+
+    Attributes
+    ----------
+    deflection_m : ndarray
+        Compression u of the mount from its installed state (m).
+    force_n, tangent_stiffness_n_per_m : ndarray
+        The mount's whole force F(u) (rubber, stack and stops, N) and dF/du (N/m).
+    stop_force_n : ndarray
+        The stops' share of ``force_n`` (N).
+    static_load_n, static_deflection_m : float
+        The load W (N) and the equilibrium u_eq under it (m).
+    stops : MountStops or None
+    travel_m : float
+        The stack construction's own limit of compression (m).
+    """
+
+    deflection_m: np.ndarray
+    force_n: np.ndarray
+    tangent_stiffness_n_per_m: np.ndarray
+    stop_force_n: np.ndarray
+    static_load_n: float
+    static_deflection_m: float
+    stops: MountStops | None
+    travel_m: float
+
+    def stops_json(self) -> dict | None:
+        """``{"rebound": {...}, "bump": {...}, "smoothing_m"}``: each stop's position u (m),
+        its clearance from equilibrium (m), contact stiffness (N/m) and damping (N s/m)."""
+        st = self.stops
+        if st is None:
+            return None
+        u_eq = self.static_deflection_m
+        return {
+            "rebound": {"deflection_m": st.rebound_deflection_m,
+                        "clearance_m": u_eq - st.rebound_deflection_m,
+                        "stiffness_n_per_m": st.rebound_stiffness_n_per_m,
+                        "damping_n_s_per_m": st.rebound_damping_n_s_per_m},
+            "bump": {"deflection_m": st.bump_deflection_m,
+                     "clearance_m": st.bump_deflection_m - u_eq,
+                     "stiffness_n_per_m": st.bump_stiffness_n_per_m,
+                     "damping_n_s_per_m": st.bump_damping_n_s_per_m},
+            "smoothing_m": st.smoothing_m,
+        }
+
+    def to_json(self) -> dict:
+        """The ``rail-mbs isolator curve --json`` document."""
+        return {"deflection_m": self.deflection_m.tolist(), "force_n": self.force_n.tolist(),
+                "tangent_stiffness_n_per_m": self.tangent_stiffness_n_per_m.tolist(),
+                "stop_force_n": self.stop_force_n.tolist(),
+                "static_load_n": self.static_load_n,
+                "static_deflection_m": self.static_deflection_m,
+                "tangent_stiffness_at_equilibrium_n_per_m": float(
+                    np.interp(self.static_deflection_m, self.deflection_m,
+                              self.tangent_stiffness_n_per_m)),
+                "stops": self.stops_json(), "construction_travel_m": self.travel_m}
+
+    def plot(self):
+        """Force and tangent stiffness over the travel, stops marked (a matplotlib Figure)."""
+        from .plots import plot_mount_curve
+
+        return plot_mount_curve(self)
 
 
 class HSLDSIsolator:
@@ -77,6 +304,10 @@ class HSLDSIsolator:
     max_disc_deflection_m : float, optional
         Largest deflection of each disc from free (m) that the seats allow, which ends the
         travel; default 2h₀ (the mirrored cone), or t for a flat disc.
+    stops : MountStops, optional
+        Rebound and bump stops: with them :meth:`force_law` holds over the whole travel;
+        without (default) it is the loaded branch only. The bump stop must lie within the
+        construction's travel (``travel_m``).
 
     Notes
     -----
@@ -85,7 +316,7 @@ class HSLDSIsolator:
     """
 
     def __init__(self, rubber_stiffness_n_per_m, stack: DiscStack, preload_deflection_m,
-                 max_disc_deflection_m=None):
+                 max_disc_deflection_m=None, stops: MountStops | None = None):
         if not isinstance(stack, DiscStack):
             raise InputError(f"stack must be a DiscStack, got {type(stack).__name__}")
         k_z = positive("rubber_stiffness_n_per_m", rubber_stiffness_n_per_m, "N/m")
@@ -103,6 +334,19 @@ class HSLDSIsolator:
         self.stack = stack
         self.preload_deflection_m = x_pre
         self.max_disc_deflection_m = x_max
+        if stops is not None:
+            if not isinstance(stops, MountStops):
+                raise InputError(f"stops must be MountStops, got {type(stops).__name__}")
+            if stops.bump_deflection_m > self.travel_m:
+                raise InputError(
+                    f"the bump stop at u = {stops.bump_deflection_m * 1e3:.4g} mm lies beyond the "
+                    f"stack's own travel {self.travel_m * 1e3:.4g} mm (every disc at "
+                    f"{x_max * 1e3:.4g} mm from free): the construction would go solid first")
+            if stops.rebound_deflection_m < -x_pre:
+                raise InputError(
+                    f"the rebound stop at u = {stops.rebound_deflection_m * 1e3:.4g} mm lies below "
+                    f"the stack's free length (preload {x_pre * 1e3:.4g} mm)")
+        self.stops = stops
 
         # F(u) = a0 + a1 u + a2 u² + a3 u³ with w = u/s, s = n_s t, p = X_pre/s:
         # n_p κ [½(p+w)³ − (3/2)α(p+w)² + (α²+1)(p+w)] expanded in w, plus k_z u.
@@ -120,7 +364,8 @@ class HSLDSIsolator:
     # -- construction from the operating point ------------------------------------------------
     @classmethod
     def from_operating_point(cls, rubber_stiffness_n_per_m, stack: DiscStack, load_n,
-                             disc_deflection_at_equilibrium_m, max_disc_deflection_m=None):
+                             disc_deflection_at_equilibrium_m, max_disc_deflection_m=None,
+                             stops: MountStops | None = None):
         """The isolator whose discs sit at ``disc_deflection_at_equilibrium_m`` under ``load_n``.
 
         Parameters
@@ -133,7 +378,7 @@ class HSLDSIsolator:
             Static load W on the mount (N).
         disc_deflection_at_equilibrium_m : float
             x_eq, each disc's deflection from free at the static equilibrium (m).
-        max_disc_deflection_m : float, optional
+        max_disc_deflection_m, stops : optional
             See :class:`HSLDSIsolator`.
 
         Returns
@@ -161,7 +406,12 @@ class HSLDSIsolator:
             raise IsolatorDesignError(
                 f"the rubber's share of the sag ({u_eq * 1e3:.4g} mm) exceeds the stack deflection "
                 f"at equilibrium ({stack.series * x_eq * 1e3:.4g} mm): no preload reaches it")
-        return cls(k_z, stack, x_pre, max_disc_deflection_m=max_disc_deflection_m)
+        return cls(k_z, stack, x_pre, max_disc_deflection_m=max_disc_deflection_m, stops=stops)
+
+    def with_stops(self, stops: MountStops | None) -> "HSLDSIsolator":
+        """The same mount with other stops (None: the loaded-branch law alone)."""
+        return HSLDSIsolator(self.rubber_stiffness_n_per_m, self.stack, self.preload_deflection_m,
+                             max_disc_deflection_m=self.max_disc_deflection_m, stops=stops)
 
     # -- the force law ------------------------------------------------------------------------
     @property
@@ -169,26 +419,63 @@ class HSLDSIsolator:
         """(a0, a1, a2, a3) of F(u) = a0 + a1 u + a2 u² + a3 u³ (N, N/m, N/m², N/m³)."""
         return self._coefficients
 
-    def force_law(self, u):
-        """Total supporting force F(u) (N) at compression ``u`` (m) from the installed state.
-
-        Written as ``a0 + u*(a1 + u*(a2 + u*a3))`` with Python-float coefficients and nothing
-        else, so ``u`` may be a float, a numpy array or an ``exudyn.symbolic.Real`` (then the
-        result is a symbolic expression that Exudyn compiles into a user function). Valid on
-        the loaded branch, 0 ≤ u ≤ ``travel_m``.
-        """
+    def loaded_force(self, u):
+        """Rubber and stack force k_z u + n_p F_d((X_pre + u)/n_s) (N), the law between the
+        stops, as ``a0 + u*(a1 + u*(a2 + u*a3))`` (floats, arrays or symbolic values)."""
         a0, a1, a2, a3 = self._coefficients
         return a0 + u * (a1 + u * (a2 + u * a3))
+
+    def force_law(self, u):
+        """Total elastic supporting force F(u) (N) at compression ``u`` (m) from the installed
+        state: rubber, stack and (with :attr:`stops`) both stops.
+
+        ``u`` may be a float, a numpy array or an ``exudyn.symbolic.Real`` (then the result is
+        a symbolic expression that Exudyn compiles into a user function); the same arithmetic
+        runs in each. With stops it holds over the whole travel; without, on the loaded
+        branch 0 ≤ u ≤ ``travel_m``.
+        """
+        force = self.loaded_force(u)
+        if self.stops is not None:
+            force = force + self.stops.elastic_force(u)
+        return force
+
+    def stop_damping_force(self, u, velocity):
+        """Damping force of the stops (N) at ``u`` (m), ``velocity`` du/dt (m/s); 0 without
+        stop damping. Same arithmetic for numbers, arrays and symbolic values."""
+        if self.stops is None or not self.stops.damped:
+            return 0.0 * velocity
+        return self.stops.damping_force(u, velocity)
+
+    def stop_force(self, u, velocity=0.0):
+        """Force of the stops alone (N, elastic + damping) at ``u`` (m), numpy."""
+        u = np.asarray(u, dtype=float)
+        if self.stops is None:
+            return np.zeros_like(u)
+        return self.stops.elastic_force(u) + self.stops.damping_force(
+            u, np.asarray(velocity, dtype=float))
 
     def force(self, u):
         """Total supporting force (N) at compression ``u`` (m); same law as :meth:`force_law`."""
         return self.force_law(np.asarray(u, dtype=float) if not np.isscalar(u) else float(u))
 
     def tangent_stiffness(self, u):
-        """dF/du (N/m) at compression ``u`` (m)."""
+        """dF/du (N/m) at compression ``u`` (m), stops included."""
         _, a1, a2, a3 = self._coefficients
         u = np.asarray(u, dtype=float) if not np.isscalar(u) else float(u)
-        return a1 + u * (2.0 * a2 + u * 3.0 * a3)
+        k = a1 + u * (2.0 * a2 + u * 3.0 * a3)
+        if self.stops is not None:
+            k = k + self.stops.tangent_stiffness(u)
+        return k
+
+    @property
+    def lower_limit_m(self) -> float:
+        """Lower end of the range the mount works in (m): the rebound stop, else 0."""
+        return self.stops.rebound_deflection_m if self.stops is not None else 0.0
+
+    @property
+    def upper_limit_m(self) -> float:
+        """Upper end (m): the bump stop, else the construction's travel ``travel_m``."""
+        return self.stops.bump_deflection_m if self.stops is not None else self.travel_m
 
     def rubber_force(self, u):
         """Force carried by the rubber, k_z u (N)."""
@@ -209,8 +496,34 @@ class HSLDSIsolator:
 
     @property
     def travel_m(self) -> float:
-        """Largest compression u (m): every disc at ``max_disc_deflection_m``."""
+        """Largest compression u (m) the construction allows: every disc at
+        ``max_disc_deflection_m`` (its mirrored cone by default)."""
         return self.stack.series * self.max_disc_deflection_m - self.preload_deflection_m
+
+    def curve(self, load_n, beyond_m: float = 0.010, points: int = 1201) -> MountCurve:
+        """Force and tangent over the travel, from ``beyond_m`` (m) past the rebound stop to
+        ``beyond_m`` past the bump stop (without stops: the loaded branch 0 … ``travel_m``).
+
+        Parameters
+        ----------
+        load_n : float
+            Static load W on the mount (N), for the equilibrium u_eq.
+        beyond_m : float
+            How far past each stop the curve runs (m), default 10 mm.
+        points : int
+            Samples, uniform in u.
+        """
+        u_eq = self.static_equilibrium(load_n)
+        if self.stops is None:
+            lo, hi = 0.0, self.travel_m
+        else:
+            lo, hi = self.lower_limit_m - float(beyond_m), self.upper_limit_m + float(beyond_m)
+        u = np.linspace(lo, hi, int(points))
+        return MountCurve(deflection_m=u, force_n=np.asarray(self.force(u)),
+                          tangent_stiffness_n_per_m=np.asarray(self.tangent_stiffness(u)),
+                          stop_force_n=self.stop_force(u), static_load_n=float(load_n),
+                          static_deflection_m=float(u_eq), stops=self.stops,
+                          travel_m=self.travel_m)
 
     # -- statics ------------------------------------------------------------------------------
     def _stationary_points(self, lo: float, hi: float) -> list[float]:
@@ -224,7 +537,8 @@ class HSLDSIsolator:
         return [p for p in points if lo < p < hi]
 
     def equilibria(self, load_n) -> np.ndarray:
-        """Every compression u (m) in the travel [0, ``travel_m``] with F(u) = ``load_n`` (N).
+        """Every compression u (m) between the stops (without stops: in [0, ``travel_m``]) with
+        F(u) = ``load_n`` (N).
 
         Returns
         -------
@@ -232,7 +546,7 @@ class HSLDSIsolator:
             Sorted roots; more than one means the mount can jump between equilibria.
         """
         load = float(load_n)
-        lo, hi = 0.0, self.travel_m
+        lo, hi = self.lower_limit_m, self.upper_limit_m
         knots = [lo] + self._stationary_points(lo, hi) + [hi]
         roots: list[float] = []
         for left, right in zip(knots[:-1], knots[1:]):
@@ -268,13 +582,15 @@ class HSLDSIsolator:
         if roots.size:
             return float(roots[0])
         load = float(load_n)
-        if load < self.preload_force_n:
+        if load < float(self.force_law(self.lower_limit_m)):
             raise IsolatorDesignError(
                 f"load {load:.6g} N is below the isolator's preload {self.preload_force_n:.6g} N: "
                 "it stays on its preload stop")
+        hi = self.upper_limit_m
         raise IsolatorDesignError(
             f"load {load:.6g} N exceeds what the isolator carries within its travel "
-            f"({self.travel_m * 1e3:.4g} mm, {float(self.force_law(self.travel_m)):.6g} N)")
+            f"({hi * 1e3:.4g} mm{', the bump stop' if self.stops is not None else ''}, "
+            f"{float(self.force_law(hi)):.6g} N)")
 
     def linearised_stiffness(self, load_n) -> float:
         """Tangent stiffness (N/m) at the static equilibrium under ``load_n`` (N): the spring
@@ -285,8 +601,8 @@ class HSLDSIsolator:
         """Refuse snap-through under ``load_n`` (N) over ±``working_range_m`` (m).
 
         Rules, in this order: (1) one equilibrium only in the travel; (2) total tangent
-        stiffness positive over u_eq ± working range; (3) the working range stays on the loaded
-        branch (u ≥ 0) and within the travel.
+        stiffness positive over u_eq ± working range; (3) the working range stays between the
+        stops (without stops: on the loaded branch u ≥ 0 and within the travel).
 
         Returns
         -------
@@ -324,15 +640,16 @@ class HSLDSIsolator:
                 f"negative tangent stiffness {k_min:.4g} N/m at u = {u_min * 1e3:.4g} mm, "
                 f"{(u_min - u_eq) * 1e3:+.3g} mm from equilibrium, within the working range "
                 f"±{amplitude * 1e3:.3g} mm: snap-through")
-        if u_lo < 0.0:
+        if u_lo < self.lower_limit_m:
             raise IsolatorDesignError(
                 f"the working range ±{amplitude * 1e3:.3g} mm about u_eq = {u_eq * 1e3:.4g} mm "
                 "reaches below the installed state: the stack would return to its preload stop "
                 "and the rubber go into tension")
-        if u_hi > self.travel_m:
+        if u_hi > self.upper_limit_m:
+            where = "the bump stop at" if self.stops is not None else "the travel"
             raise IsolatorDesignError(
                 f"the working range ±{amplitude * 1e3:.3g} mm about u_eq = {u_eq * 1e3:.4g} mm "
-                f"exceeds the travel {self.travel_m * 1e3:.4g} mm")
+                f"exceeds {where} {self.upper_limit_m * 1e3:.4g} mm")
         return u_eq
 
     def working_range(self, load_n, tolerance=0.2, reference_stiffness_n_per_m=None,
@@ -349,7 +666,8 @@ class HSLDSIsolator:
             The stiffness the band is centred on (e.g. k_a,opt); default the tangent at
             equilibrium.
         clip_to_travel : bool, optional
-            Clip to the loaded branch [0, ``travel_m``] (default True).
+            Clip to the range between the stops (without stops the loaded branch
+            [0, ``travel_m``]) (default True).
 
         Returns
         -------
@@ -387,8 +705,22 @@ class HSLDSIsolator:
                 elif r < u_eq:
                     u_lo = max(u_lo, r)
         if clip_to_travel:
-            u_lo, u_hi = max(u_lo, 0.0), min(u_hi, self.travel_m)
+            u_lo, u_hi = max(u_lo, self.lower_limit_m), min(u_hi, self.upper_limit_m)
+        if self.stops is not None:   # the stops' smooth onsets leave the band a little earlier
+            u_lo, u_hi = (self._band_edge(u_eq, end, bounds) for end in (u_lo, u_hi))
         return (u_lo, u_hi)
+
+    def _band_edge(self, u_eq: float, end: float, bounds) -> float:
+        """``end`` if the full tangent is inside ``bounds`` there, else where it leaves them
+        between u_eq and ``end`` (the stops' contribution rises monotonically towards them)."""
+        if not math.isfinite(end):
+            return end
+        k_end = float(self.tangent_stiffness(end))
+        if bounds[0] <= k_end <= bounds[1]:
+            return end
+        bound = bounds[1] if k_end > bounds[1] else bounds[0]
+        return brentq(lambda u: float(self.tangent_stiffness(u)) - bound, u_eq, end,
+                      xtol=1e-12, maxiter=200)
 
     def working_amplitude(self, load_n, tolerance=0.2, reference_stiffness_n_per_m=None) -> float:
         """Symmetric amplitude (m) of :meth:`working_range`: min(u_eq − u_lo, u_hi − u_eq)."""
@@ -398,4 +730,5 @@ class HSLDSIsolator:
 
     def __repr__(self) -> str:
         return (f"HSLDSIsolator(rubber_stiffness_n_per_m={self.rubber_stiffness_n_per_m!r}, "
-                f"stack={self.stack!r}, preload_deflection_m={self.preload_deflection_m!r})")
+                f"stack={self.stack!r}, preload_deflection_m={self.preload_deflection_m!r}, "
+                f"stops={self.stops!r})")

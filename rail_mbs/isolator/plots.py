@@ -17,7 +17,7 @@ from .design import design_hslds_mounts, design_isolator
 from ..plotting import new_figure
 from ..vehicle.definition import GRAVITY
 
-__all__ = ["plot_fig9", "plot_fig12", "plot_fig13", "DEFAULT_ALPHAS",
+__all__ = ["plot_fig9", "plot_fig12", "plot_fig13", "plot_mount_curve", "DEFAULT_ALPHAS",
            "ABSORBER_MASS_KG", "ABSORBER_MOUNTS"]
 
 #: h₀/t values of Fig. 9.
@@ -203,5 +203,48 @@ def plot_fig13(mass_kg: float = ABSORBER_MASS_KG, mounts: int = ABSORBER_MOUNTS,
     ax_n.set_ylabel("discs per mount")
     ax_n.set_xlabel("suspension frequency f (Hz)")
     ax_n.set_ylim(bottom=0)
+    fig.tight_layout()
+    return fig
+
+
+def plot_mount_curve(curve):
+    """One mount's force and tangent stiffness over its whole travel, stops marked.
+
+    Parameters
+    ----------
+    curve : rail_mbs.isolator.MountCurve
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: force (kN) vs compression (mm); right: tangent stiffness (kN/m, log scale).
+    """
+    fig, axes = new_figure(1, 2, width=12.0, height=4.4)
+    ax_force, ax_stiff = axes.flat
+    u_mm = 1e3 * curve.deflection_m
+    ax_force.plot(u_mm, curve.force_n / 1e3, label="mount force (rubber + stack + stops)")
+    ax_force.plot(u_mm, (curve.force_n - curve.stop_force_n) / 1e3, "--", lw=0.9,
+                  label="rubber + stack alone")
+    ax_force.axhline(curve.static_load_n / 1e3, color="0.5", lw=0.8, ls=":",
+                     label=f"static load {curve.static_load_n / 1e3:.4g} kN")
+    ax_stiff.semilogy(u_mm, curve.tangent_stiffness_n_per_m / 1e3, label="tangent stiffness")
+    for ax in (ax_force, ax_stiff):
+        ax.axvline(1e3 * curve.static_deflection_m, color="k", lw=0.8,
+                   label=f"equilibrium u_eq = {1e3 * curve.static_deflection_m:.4g} mm")
+        if curve.stops is not None:
+            ax.axvline(1e3 * curve.stops.rebound_deflection_m, color="tab:red", ls="--", lw=0.8,
+                       label="rebound stop")
+            ax.axvline(1e3 * curve.stops.bump_deflection_m, color="tab:purple", ls="--", lw=0.8,
+                       label="bump stop")
+        ax.set_xlabel("compression from the installed state u (mm)")
+    ax_force.set_ylabel("force (kN)")
+    span = np.percentile(curve.force_n - curve.stop_force_n, [0, 100]) / 1e3
+    ax_force.set_ylim(min(span[0], 0.0) - 0.5 * (span[1] - span[0]),
+                      span[1] + 0.5 * (span[1] - span[0]))
+    ax_force.set_title("HSLDS mount over its whole travel")
+    ax_stiff.set_ylabel("tangent stiffness (kN/m)")
+    ax_stiff.set_title("stops stiffen the mount at both ends")
+    ax_force.legend(fontsize=7)
+    ax_stiff.legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -635,19 +635,30 @@ class AmplitudeStudy:
                          for h in self.hslds])
 
     def left_loaded_branch(self) -> list:
-        """Per scale: did any HSLDS mount pass below its installed state (u < 0)?
-
-        There the disc stack would rest on its preload stop and the rubber go into tension,
-        which the smooth force law does not model: results beyond that are out of its range.
+        """Per scale: did a mount without stops pass below its installed state (u < 0), where
+        its loaded-branch law is extrapolated? False throughout for mounts with stops (the
+        designed ones), whose law holds over the whole travel: see :meth:`stop_contact_fraction`.
         """
         return [any(s.get("left_loaded_branch", False) for s in h["isolators"])
                 for h in self.hslds]
+
+    def stop_contact_fraction(self) -> np.ndarray:
+        """Largest share of time any HSLDS support spends beyond a stop's clearance, per scale."""
+        return np.array([max(s.get("stop_contact_fraction", math.nan) for s in h["isolators"])
+                         for h in self.hslds])
+
+    def stop_force_max_n(self) -> np.ndarray:
+        """Largest stop force of any HSLDS support (N, all its mounts), per scale."""
+        return np.array([max(s.get("stop_force_max_n", math.nan) for s in h["isolators"])
+                         for h in self.hslds])
 
     def to_json(self) -> dict:
         out = {"speed_kmh": self.speed_kmh, "spectrum": self.spectrum, "seed": self.seed,
                "duration_s": self.duration_s, "scales": list(map(float, self.scales)),
                "isolator_amplitude_m": self.isolator_amplitude().tolist(),
                "left_loaded_branch": self.left_loaded_branch(),
+               "stop_contact_fraction": self.stop_contact_fraction().tolist(),
+               "stop_force_max_n": self.stop_force_max_n().tolist(),
                "working_range_used": self.working_range_used().tolist(),
                "working_range_m": [min(s.get("working_range_m", math.nan)
                                        for s in h["isolators"]) for h in self.hslds],
@@ -673,7 +684,8 @@ def amplitude_study(scales=(0.5, 1.0, 2.0, 4.0), *, model=None, speed_kmh: float
     The same vehicle with HSLDS and with linear isolators of the same (tangent) stiffness,
     the same seed, the irregularity scaled by each factor. A linear model scales its PSD
     by scale² exactly; the HSLDS/linear ratio leaves 1 where the isolators leave their
-    working range (tangent within ±20 %).
+    working range (tangent within ±20 %) and where they reach their stops (the mounts' law
+    holds over the whole travel, stops included, so every scale is inside it).
 
     Returns
     -------

@@ -203,6 +203,9 @@ class IsolatorSupport:
                "damping_n_s_per_m": self.damping_n_s_per_m}
         if self.working_interval_m is not None:
             out["working_interval_m"] = [float(v) for v in self.working_interval_m]
+        stops = getattr(self.isolator, "stops", None)
+        if stops is not None:
+            out["stops"] = stops.to_json()   # per mount; the support has ``mounts`` of them
         return out
 
 
@@ -616,13 +619,23 @@ def _attach_wheel_force(model: ExudynVehicle, load: int, variable: str) -> None:
 
 def _attach_force_law(model: ExudynVehicle, connector: int, mount, count: int,
                       damping: float) -> None:
-    """Spring force ``count F(u) + c u̇`` in y on a CartesianSpringDamper (u = displacement[1])."""
+    """Spring force ``count (F(u) + F_stop,damping(u, u̇)) + c u̇`` in y on a
+    CartesianSpringDamper (u = displacement[1]): the mount's full-travel law (rubber, stack,
+    stops) and the support's damper c in parallel."""
     count = float(count)
     damping = float(damping)
+    stop_damping = getattr(mount, "stop_damping_force", None)
+    stops = getattr(mount, "stops", None)
+    if stops is None or not stops.damped:
+        stop_damping = None
 
     def hslds_support_force(mbs, t, itemNumber, displacement, velocity, stiffness, damping_,
                             offset):
-        return [0.0, count * mount.force_law(displacement[1]) + damping * velocity[1], 0.0]
+        u, v = displacement[1], velocity[1]
+        force = count * mount.force_law(u) + damping * v
+        if stop_damping is not None:
+            force = force + count * stop_damping(u, v)
+        return [0.0, force, 0.0]
 
     if model.user_function == "symbolic":
         from exudyn.advancedUtilities import CreateSymbolicUserFunction

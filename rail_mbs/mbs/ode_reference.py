@@ -57,9 +57,18 @@ def _matrices(vehicle: Vehicle, hslds: bool):
     return body_list, M, K, C, Kw, Cw, np.array(supports).reshape(-1, n), gravity
 
 
+def _mount_force(mount, u, u_rate):
+    """One mount's force (N): the full-travel elastic law and, if any, its stops' damping."""
+    force = mount.force_law(u)
+    stops = getattr(mount, "stops", None)
+    if stops is not None and stops.damped:
+        force = force + mount.stop_damping_force(u, u_rate)
+    return force
+
+
 def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *,
                         isolator: str = "hslds", method: str = "RK45", rtol: float = 1e-6,
-                        atol: float = 1e-9) -> SimulationResult:
+                        atol: float = 1e-9, isolator_model=None) -> SimulationResult:
     """Integrate the vehicle's equations with ``scipy.integrate.solve_ivp``.
 
     Parameters
@@ -72,6 +81,9 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         HSLDS mounts (designed as in the Exudyn model) or linear supports.
     method, rtol, atol
         Passed to ``solve_ivp`` (atol in m and m/s).
+    isolator_model : object, optional
+        The mount to use instead of the designed one (as in
+        :func:`rail_mbs.simulation.simulate`); implies ``isolator="hslds"``.
 
     Returns
     -------
@@ -89,6 +101,8 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     from scipy.integrate import solve_ivp
 
     check_choice("isolator", isolator, ISOLATOR_KINDS)
+    if isolator_model is not None:
+        isolator = "hslds"
     vehicle = Vehicle.load() if vehicle is None else vehicle
     scenario = Scenario() if scenario is None else scenario
     started = time.perf_counter()
@@ -97,7 +111,8 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     n = M.shape[0]
     mount, count = None, 0.0
     if hslds:
-        mount = design_hslds_mounts(vehicle).isolator
+        mount = design_hslds_mounts(vehicle).isolator if isolator_model is None \
+            else isolator_model
         count = float(vehicle.absorber.mounts // 2)
     inputs = track_inputs(vehicle, scenario)
     q0 = small_angle_equilibrium(body_list, force_elements(vehicle), vehicle, mount)
@@ -108,8 +123,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         z, zd = evaluate(t)
         f = gravity - K @ q - C @ qd + Kw @ np.asarray(z) + Cw @ np.asarray(zd)
         if hslds:
-            u = V @ q
-            f = f - V.T @ (count * mount.force_law(u))
+            f = f - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
         return f
 
     def rhs(t, x):
@@ -128,7 +142,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     z, zd = inputs.evaluate(t_eval)
     force = (gravity[:, None] - K @ q - C @ qd + Kw @ z.T + Cw @ zd.T)
     if hslds:
-        force = force - V.T @ (count * mount.force_law(V @ q))
+        force = force - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
     qdd = m_inv[:, None] * force
     lb = vehicle.car_body.bogie_half_spacing
     signals = {"car_body_acc_centre": qdd[0], "car_body_acc_bounce": qdd[0],

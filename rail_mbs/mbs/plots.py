@@ -153,12 +153,16 @@ def plot_amplitude_study(study, output: str = "centre"):
                    label="working range (tangent within ±20 %)")
     u_static = min(s["static_deflection_m"] for s in study.hslds[0]["isolators"])
     ax_amp.axhline(1e3 * u_static, color="0.3", ls="-.",
-                   label="static deflection u_eq (beyond it u < 0: stack on its stop)")
+                   label="rebound stop (u = 0), u_eq below equilibrium")
+    contact = np.nan_to_num(study.stop_contact_fraction()) > 0.0
+    if contact.any():
+        ax_amp.plot(scales[contact], 1e3 * amplitude[contact], "x", color="tab:red", ms=10,
+                    label="a mount reached a stop")
     left = np.array([any(s.get("left_loaded_branch", False) for s in h["isolators"])
                      for h in study.hslds])
-    if left.any():
-        ax_amp.plot(scales[left], 1e3 * amplitude[left], "x", color="tab:red", ms=10,
-                    label="u < 0 reached: force law outside its validity")
+    if left.any():   # only mounts without stops
+        ax_amp.plot(scales[left], 1e3 * amplitude[left], "+", color="k", ms=10,
+                    label="u < 0 reached without a stop: law extrapolated")
     ax_amp.set_xlabel("irregularity scale")
     ax_amp.set_ylabel("isolator deflection about equilibrium (mm)")
     ax_amp.set_title("HSLDS isolator travel")

@@ -34,6 +34,7 @@ import numpy as np
 from ..checks import check_choice
 from ..errors import InputError, ProfileError, RunInterrupted, SimulationDivergedError, closest
 from .build import build_exudyn_vehicle, quiet_console, solver_settings
+from ..isolator.model import MountStops
 from ..linear.model import OUTPUTS
 from ..linear.pem import kmh
 from ..progress import Progress, nested_progress_wanted
@@ -56,6 +57,7 @@ __all__ = [
     "SCENARIO_FILE_KEYS",
     "OUTPUT_SIGNALS",
     "SIGNAL_UNITS",
+    "stop_force_signals",
     "DEFAULT_DISCARD_S",
     "ABSURD_ACCELERATION_M_S2",
     "ABSURD_DISPLACEMENT_M",
@@ -97,6 +99,7 @@ SIGNAL_UNITS = {
     "absorber_acc_z": "m/s^2", "absorber_acc_theta": "rad/s^2",
     "isolator_front_deflection": "m", "isolator_front_force": "N",
     "isolator_rear_deflection": "m", "isolator_rear_force": "N",
+    "isolator_front_stop_force": "N", "isolator_rear_stop_force": "N",
 }
 POINTS = ("centre", "leading", "trailing")
 
@@ -517,9 +520,10 @@ class SimulationResult:
             ``max_deflection_m``, ``amplitude_m`` (largest |u − u_static|), ``rms_m`` (of
             u − u_static), and for HSLDS ``working_interval_m``, ``working_range_used``
             (amplitude over the smaller half-width of the working interval),
-            ``fraction_outside_working_range`` and ``left_loaded_branch`` (u < 0 reached:
-            the force law is outside its validity there); for every support the transient
-            ``travel_max_m``, ``stop_contact_fraction`` and ``stop_force_max_n``
+            ``fraction_outside_working_range`` and ``left_loaded_branch`` (u < 0 reached
+            by a mount without stops, whose force law is outside its validity there; false
+            for mounts with stops, whose law holds over the whole travel); for every support
+            the transient ``travel_max_m``, ``stop_contact_fraction`` and ``stop_force_max_n``
             (:meth:`_stop_metrics`, from :meth:`transient_start_s`).
         """
         out = []
@@ -537,7 +541,7 @@ class SimulationResult:
                     "static_deflection_m": u0, "min_deflection_m": float(u.min()),
                     "max_deflection_m": float(u.max()),
                     "amplitude_m": float(np.max(np.abs(d))), "rms_m": float(np.std(d))}
-            item.update(self._stop_metrics(side, u0, discard_s))
+            item.update(self._stop_metrics(side, u0, discard_s, support.get("stops")))
             interval = support.get("working_interval_m")
             if interval is not None:
                 lo, hi = interval
@@ -547,18 +551,20 @@ class SimulationResult:
                 item["working_range_used"] = float(item["amplitude_m"] / half) if half > 0 \
                     else math.inf
                 item["fraction_outside_working_range"] = float(np.mean((u < lo) | (u > hi)))
-                item["left_loaded_branch"] = bool(u.min() < 0.0)
+                item["left_loaded_branch"] = bool(u.min() < 0.0) \
+                    if "stops" not in support else False
             out.append(item)
         return out
 
-    def _stop_metrics(self, side: str, u0: float, discard_s) -> dict:
+    def _stop_metrics(self, side: str, u0: float, discard_s, stops: dict | None = None) -> dict:
         """Transient travel and stop contact of one support after :meth:`transient_start_s`.
 
         ``travel_max_m``: largest |u − u_eq|, m. ``stop_contact_fraction``: time share with a
-        non-zero stop force; ``stop_force_max_n``: its largest magnitude, N - both from the
-        signal ``isolator_<side>_stop_force`` (the stops' share of the mount force, N, zero out
-        of contact) where the model has stops, else 0 (a mount without stops never touches
-        one).
+        non-zero stop force, or, for mounts with ``stops`` (:meth:`MountStops.to_json`, whose
+        smooth contact law is never exactly zero), with u beyond either stop's clearance;
+        ``stop_force_max_n``: the largest magnitude of the signal ``isolator_<side>_stop_force``
+        (the stops' share of the support force, N) where the model has stops, else 0 (a mount
+        without stops never touches one).
         """
         u = self._transient(f"isolator_{side}_deflection", discard_s)
         out = {"travel_max_m": float(np.max(np.abs(u - u0))) if u.size else math.nan,
@@ -567,7 +573,9 @@ class SimulationResult:
         if name in self.signals:
             f = self._transient(name, discard_s)
             if f.size:
-                out["stop_contact_fraction"] = float(np.mean(f != 0.0))
+                contact = MountStops.from_json(stops).in_contact(u) if stops is not None \
+                    else f != 0.0
+                out["stop_contact_fraction"] = float(np.mean(contact))
                 out["stop_force_max_n"] = float(np.max(np.abs(f)))
         return out
 
@@ -782,7 +790,9 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
     finally:
         model.close()
     result = SimulationResult(
-        time_s=run.time_s, signals=run.signals, fs_hz=1.0 / scenario.dt_s, scenario=scenario,
+        time_s=run.time_s, signals={**run.signals, **stop_force_signals(model, run.signals,
+                                                                        scenario.dt_s)},
+        fs_hz=1.0 / scenario.dt_s, scenario=scenario,
         vehicle_name=vehicle.name, isolator=model.isolator,
         user_function=user_function if model.isolator == "hslds" else "built-in",
         wall_time_s=time.perf_counter() - started,
@@ -802,6 +812,23 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         exc.partial_result = result
         raise exc
     return result
+
+
+def stop_force_signals(model, signals: dict, dt_s: float) -> dict:
+    """``isolator_<side>_stop_force`` (N): the stops' share of each HSLDS support's force,
+    from its deflection history and the mounts' full-travel law (the stop damping from the
+    deflection rate by central differences). Empty for supports without stops."""
+    out = {}
+    for support in model.supports:
+        stops = getattr(support.isolator, "stops", None)
+        side = support.name.split()[-1]
+        u = signals.get(f"isolator_{side}_deflection")
+        if stops is None or u is None:
+            continue
+        rate = np.gradient(u, dt_s) if stops.damped and u.size > 1 else np.zeros_like(u)
+        out[f"isolator_{side}_stop_force"] = support.mounts * (
+            stops.elastic_force(u) + stops.damping_force(u, rate))
+    return out
 
 
 @dataclass

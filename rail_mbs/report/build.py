@@ -623,12 +623,14 @@ def _amplitude(ctx, out):
     doc = study.to_json()
     ratio = doc["ratio_hslds_over_linear"]["centre"]
     band = next(iter(ratio))
-    rows = [[f"{s:g}", f"{r:.4f}", f"{1e3 * a:.2f}", _fmt(u, 3), "yes" if left else "no"]
-            for s, r, a, u, left in zip(doc["scales"], ratio[band], doc["isolator_amplitude_m"],
-                                        doc["working_range_used"], doc["left_loaded_branch"])]
+    rows = [[f"{s:g}", f"{r:.4f}", f"{1e3 * a:.2f}", _fmt(u, 3), _fmt(100 * c, 3),
+             _fmt(f / 1e3, 4)]
+            for s, r, a, u, c, f in zip(doc["scales"], ratio[band], doc["isolator_amplitude_m"],
+                                        doc["working_range_used"], doc["stop_contact_fraction"],
+                                        doc["stop_force_max_n"])]
     out.table(_md_table(["irregularity scale", f"centre RMS HSLDS/linear ({band})",
                          "isolator amplitude (mm)", "share of working range",
-                         "mount left its loaded branch (force law out of range)"], rows))
+                         "time on a stop (%)", "largest stop force per support (kN)"], rows))
     out.numbers.update(doc)
     out.provenance.update({"seed": 1, "duration_s": st.amplitude_duration_s})
     out.figure(study.plot(), "amplitude_study.png",
@@ -636,9 +638,10 @@ def _amplitude(ctx, out):
     out.how("`rail_mbs.mbs.analysis.amplitude_study`: the same track (seed 1) scaled ×"
             f"{', '.join(f'{s:g}' for s in st.amplitude_scales)}, HSLDS and linear isolators of "
             "the same tangent stiffness; where the ratio leaves 1 the nonlinearity acts. "
-            "Where a mount passes below its installed state (u < 0) its disc stack would rest "
-            "on the preload stop and the rubber go into tension, which the smooth force law "
-            "does not model: read those rows as the law extrapolated, not as the hardware.")
+            "The mounts' force law holds over the whole travel: the rebound stop at the "
+            "installed state (the preload bolt) and the bump stop beyond the working range are "
+            "stiff, smooth contact springs, so the rows with stop contact are the hardware on "
+            "its stops, not an extrapolation.")
 
 
 def _sweep16(ctx, out):

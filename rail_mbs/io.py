@@ -85,8 +85,8 @@ def save_figure(fig, path, dpi: int = 120, palette: bool = False) -> Path:
     return Path(path)
 
 
-def save_npz(path, **arrays) -> Path:
-    """Save named arrays to an ``.npz`` file atomically."""
+def save_npz(path, compressed: bool = False, **arrays) -> Path:
+    """Save named arrays to an ``.npz`` file atomically (zip-deflated if ``compressed``)."""
     with atomic_path(path, suffix=".npz") as tmp:
-        np.savez(tmp, **arrays)
+        (np.savez_compressed if compressed else np.savez)(tmp, **arrays)
     return Path(path)

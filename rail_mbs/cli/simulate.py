@@ -1,11 +1,13 @@
 """``rail-mbs simulate`` and ``rail-mbs compare``: the Exudyn multibody model in time domain.
 
 ``simulate`` runs the nonlinear model over a synthesised or measured track (``--profile``), with
-discrete events (``--event``) if asked, and writes ``DIR/summary.json``,
-``DIR/psd.csv`` (Welch, same header as ``rail-mbs psd``) and ``DIR/history.npz`` (time and
-every sensor). ``compare`` runs it and the linear PEM on the same vehicle, speed and spectrum
-and writes ``DIR/comparison.json`` (band-RMS ratios Welch/PEM per output) and
-``DIR/comparison.png`` (Fig. 15).
+discrete events (``--event``) if asked, and writes ``DIR/summary.json``, ``DIR/psd.csv``
+(Welch, same header as ``rail-mbs psd``), ``DIR/history.npz`` (compressed: time, every sensor,
+the force-element, bogie and wheel-input channels, with the channel list, units and the run's
+description in the file; :func:`rail_mbs.mbs.simulation.load_simulation` reads it back) and
+``DIR/simulation.png`` (the run at a glance). ``compare`` runs it and the linear PEM on the same
+vehicle, speed and spectrum and writes ``DIR/comparison.json`` (band-RMS ratios Welch/PEM per
+output) and ``DIR/comparison.png`` (Fig. 15).
 
 A scenario TOML (``--scenario FILE``) holds the same keys as the flags — ``model``,
 ``absorber`` (bool), ``isolator``, ``speed`` (km/h; ``speed_kmh`` also accepted), ``spectrum``,
@@ -72,14 +74,18 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
                    help="HSLDS force law as compiled symbolic (default) or Python user function")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
+    p.add_argument("--json", action="store_true",
+                   help="print the result document (simulate: summary.json; compare: "
+                        "comparison.json) on stdout")
 
 
 def register(sub) -> None:
     commands = (
         ("simulate", "time-domain run of the nonlinear Exudyn multibody model",
          ("Run the planar multibody vehicle (Exudyn, generalized-alpha) over a synthesised "
-          "or measured track with optional discrete events; write DIR/summary.json, DIR/psd.csv (Welch) and DIR/history.npz. SI units; "
-          "speed in km/h."), run_simulate),
+          "or measured track with optional discrete events; write DIR/summary.json, "
+          "DIR/psd.csv (Welch), DIR/history.npz and DIR/simulation.png. SI units; speed in "
+          "km/h. `rail-mbs plot DIR ...` overlays saved runs."), run_simulate),
         ("compare", "Exudyn run vs linear PEM (Fig. 15): band-RMS ratios and plot",
          ("Run the Exudyn model and the linear PEM for the same vehicle, speed and spectrum; "
           "write DIR/comparison.json (Welch/PEM band-RMS ratios in 0.3-3 and 3-20 Hz per "
@@ -140,16 +146,33 @@ def _run(args, vehicle, scenario, isolator):
     except SimulationDivergedError as exc:
         partial = getattr(exc, "partial_result", None)
         if partial is not None:
-            partial.save(args.out)
+            _save_run(partial, args.out)
             raise SimulationDivergedError(f"{exc}; partial results in {args.out}",
                                           exc.time_s) from None
         raise
 
 
+def _save_run(result, out) -> None:
+    """summary.json, psd.csv, history.npz, and simulation.png (the run at a glance)."""
+    from pathlib import Path
+
+    from ..io import save_figure
+
+    result.save(out)
+    save_figure(result.plot(), Path(out) / "simulation.png")
+
+
 def run_simulate(args) -> int:
+    import json
+    from pathlib import Path
+
+    from ._common import print_json
+
     vehicle, scenario, isolator = resolve(args)
     result = _run(args, vehicle, scenario, isolator)
-    result.save(args.out)
+    _save_run(result, args.out)
+    if args.json:   # the document just written, not a second computation
+        print_json(json.loads((Path(args.out) / "summary.json").read_text()))
     if not args.quiet:
         from ..errors import InputError
 
@@ -189,6 +212,10 @@ def run_compare(args) -> int:
         document["profile"] = result.profile
     write_json(out / "comparison.json", document)
     save_figure(comparison.plot(), out / "comparison.png")
+    if args.json:
+        from ._common import print_json
+
+        print_json(document)
     if not args.quiet:
         r = comparison.ratios
         text = ", ".join(f"{o} {r[o]['0.3-3 Hz']:.3f}" for o in ("bounce", "centre", "leading",

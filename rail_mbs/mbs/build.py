@@ -215,6 +215,7 @@ class _Sensor:
     column: int        # column of GetSensorStoredData (0 = time)
     sign: float = 1.0
     subtract: float = 0.0   # static value removed (displacements from equilibrium)
+    static_of: tuple | None = None   # (body, 1 | 2): node coordinate removed at equilibrium
 
 
 @dataclass(eq=False)
@@ -258,6 +259,8 @@ class ExudynVehicle:
     wheel_loads: list
     design: object = None
     sensors: dict = field(default_factory=dict)
+    connectors: dict = field(default_factory=dict)
+    element_force_sensors: dict = field(default_factory=dict)
     static_coordinates: np.ndarray | None = None
     _symbolic: list = field(default_factory=list, repr=False)
     _python_functions: list = field(default_factory=list, repr=False)
@@ -350,10 +353,10 @@ class ExudynVehicle:
 
     def _set_static_offsets(self):
         q = self.static_coordinates
-        for name, sensor in self.sensors.items():
-            if name in ("absorber_z", "absorber_theta"):
-                node = self.nodes["absorber"]
-                i = self.mbs.GetNodeODE2Index(node) + (1 if name == "absorber_z" else 2)
+        for sensor in self.sensors.values():
+            if sensor.static_of is not None:
+                body, coordinate = sensor.static_of
+                i = self.mbs.GetNodeODE2Index(self.nodes[body]) + coordinate
                 sensor.subtract = float(q[i]) * sensor.sign
 
     # ------------------------------------------------------------------ linearisation
@@ -414,6 +417,19 @@ class ExudynVehicle:
             return np.zeros(0), np.zeros(0)
         data = np.atleast_2d(data)
         return data[:, 0].copy(), sensor.sign * data[:, sensor.column] - sensor.subtract
+
+    def read_element_force(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(time s, k e + c ė in N) of force element ``name``'s Exudyn spring-damper.
+
+        e is the connector's elongation from the assembled configuration (upper minus lower
+        point); for a wheel end the lower point is the ground under the axle, so the track
+        input (applied as a separate load) is not in it.
+        """
+        data = np.asarray(self.mbs.GetSensorStoredData(self.element_force_sensors[name]))
+        if data.size == 0:
+            return np.zeros(0), np.zeros(0)
+        data = np.atleast_2d(data)
+        return data[:, 0].copy(), data[:, 2].copy()
 
 
 def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
@@ -567,6 +583,7 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
             markerNumbers=[lower_marker, upper_marker],
             stiffness=[0.0, 0.0 if hslds else element.stiffness, 0.0],
             damping=[0.0, element.damping, 0.0], offset=offset))
+        model.connectors[element.name] = connector
         if element.stage == "absorber" and ab is not None:
             load_n = ab.mass * GRAVITY / 2.0
             support = IsolatorSupport(name=element.name, x_m=up.x_m, connector=connector,
@@ -710,12 +727,27 @@ def _add_sensors(model: ExudynVehicle, ii, exu) -> None:
         node = model.nodes["absorber"]
         s = mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True,
                                         outputVariableType=exu.OutputVariableType.Coordinates))
-        model.sensors["absorber_z"] = _Sensor(s, 2)
-        model.sensors["absorber_theta"] = _Sensor(s, 3, sign=-1.0)
+        model.sensors["absorber_z"] = _Sensor(s, 2, static_of=("absorber", 1))
+        model.sensors["absorber_theta"] = _Sensor(s, 3, sign=-1.0, static_of=("absorber", 2))
         s = mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True,
                                         outputVariableType=exu.OutputVariableType.Coordinates_tt))
         model.sensors["absorber_acc_z"] = _Sensor(s, 2)
         model.sensors["absorber_acc_theta"] = _Sensor(s, 3, sign=-1.0)
+    # bogie bounce and pitch (from the equilibrium), for the history and the plots
+    for body, position in (("bogie_1", "leading"), ("bogie_2", "trailing")):
+        if body in model.nodes:
+            s = mbs.AddSensor(ii.SensorNode(nodeNumber=model.nodes[body], storeInternal=True,
+                                            outputVariableType=exu.OutputVariableType.Coordinates))
+            model.sensors[f"bogie_{position}_z"] = _Sensor(s, 2, static_of=(body, 1))
+            model.sensors[f"bogie_{position}_theta"] = _Sensor(s, 3, sign=-1.0,
+                                                               static_of=(body, 2))
+    # the force of every primary and secondary element (absorber supports: below)
+    for element in model.element_list:
+        if element.stage != "absorber":
+            s = mbs.AddSensor(ii.SensorObject(objectNumber=model.connectors[element.name],
+                                              storeInternal=True,
+                                              outputVariableType=exu.OutputVariableType.Force))
+            model.element_force_sensors[element.name] = s
     for support in model.supports:
         side = support.name.split()[-1]   # "front" / "rear"
         for what, var in (("deflection", exu.OutputVariableType.Displacement),

@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..linear.model import OUTPUT_UNITS, OUTPUTS
 from ..plotting import new_figure
 
 __all__ = ["plot_pem_comparison", "plot_equipment_stiffness", "plot_amplitude_study",
-           "plot_time_history"]
+           "plot_time_history", "plot_simulation", "plot_runs"]
 
 _ISOLATOR_LABELS = {"hslds": "HSLDS isolators", "linear": "linear isolators",
                     "none": "no absorber"}
@@ -199,3 +200,243 @@ def plot_time_history(result, signals=("car_body_acc_centre", "isolator_front_de
     axes[-1].set_xlabel("time (s)")
     fig.tight_layout()
     return fig
+
+
+_POINT_COLOURS = {"centre": "tab:blue", "leading": "tab:orange", "trailing": "tab:green"}
+_POINT_SIGNALS = {"centre": "car_body_acc_centre", "leading": "car_body_acc_leading",
+                  "trailing": "car_body_acc_trailing"}
+
+
+def _run_welch(result):
+    """Welch PSD of a run as its summary uses it, or None for a record under a second."""
+    discard = result.default_discard_s()
+    segment = min(20.0, result.simulated_time_s - discard)
+    return result.welch(discard, segment) if segment > 1.0 else None
+
+
+def _psd_limits(ax, curves, f_lo=0.2, f_hi=40.0, decades=6.0):
+    """Log y-range from the band that carries the energy: the highest value in f_lo–f_hi down
+    ``decades`` decades (the wheelbase notches would otherwise pull the axis to 1e-14)."""
+    tops = [float(np.nanmax(np.where((f >= f_lo) & (f <= f_hi) & (p > 0), p, np.nan)))
+            for f, p in curves if np.any((f >= f_lo) & (f <= f_hi) & (p > 0))]
+    if tops:
+        top = max(tops)
+        ax.set_ylim(top * 10.0 ** -decades, top * 3.0)
+    ax.set_xlim(f_lo, f_hi)
+
+
+def _no_data(ax, text):
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.4")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def plot_simulation(result, t_max: float | None = None):
+    """One run at a glance (``simulation.png``): 3 x 2 panels.
+
+    Left, against time: car-body vertical acceleration at the centre and above the bogies
+    (m/s²); the isolator travel about the static equilibrium (mm) with the working interval;
+    bogie bounce (mm). Right: the Welch PSD of the three car-body points; the force of one
+    isolator mount (kN); the car-body bounce and pitch PSD. The run-in discarded from PSDs and
+    ride indices is shaded.
+
+    Parameters
+    ----------
+    result : rail_mbs.simulation.SimulationResult
+    t_max : float, optional
+        Last time shown in the time histories, s (default: the whole record).
+    """
+    fig, axes = new_figure(3, 2, width=13.0, height=10.0)
+    t = result.time_s
+    keep = slice(None) if t_max is None else t <= t_max
+    discard = result.default_discard_s()
+    sig = result.signals
+    # car-body accelerations
+    ax = axes[0, 0]
+    for point, name in _POINT_SIGNALS.items():
+        if name in sig:
+            ax.plot(t[keep], sig[name][keep], lw=0.5, color=_POINT_COLOURS[point], label=point)
+    ax.set_ylabel("car body vertical\nacceleration (m/s$^2$)")
+    ax.set_title("car body: centre and above the bogies")
+    ax.legend(fontsize=8, loc="upper right", ncol=3)
+    # isolator travel
+    ax = axes[1, 0]
+    drawn = False
+    for support in result.supports:
+        side = support["name"].split()[-1]
+        name = f"isolator_{side}_deflection"
+        if name not in sig:
+            continue
+        u0 = support["static_deflection_m"]
+        ax.plot(t[keep], 1e3 * (sig[name][keep] - u0), lw=0.6, label=f"{side} support")
+        interval = support.get("working_interval_m")
+        if interval is not None and not drawn:
+            for edge in interval:
+                ax.axhline(1e3 * (edge - u0), color="tab:red", ls=":", lw=1.0)
+            ax.plot([], [], color="tab:red", ls=":", label="working interval (±20 % tangent)")
+        drawn = True
+    if drawn:
+        ax.set_ylabel("isolator travel about\nequilibrium (mm)")
+        ax.set_title("absorber isolators: travel")
+        ax.legend(fontsize=8, loc="upper right")
+    else:
+        _no_data(ax, "no absorber")
+    # bogie bounce
+    ax = axes[2, 0]
+    for position in ("leading", "trailing"):
+        name = f"bogie_{position}_z"
+        if name in sig:
+            ax.plot(t[keep], 1e3 * sig[name][keep], lw=0.6, label=f"{position} bogie")
+    ax.set_ylabel("bogie bounce (mm)")
+    ax.set_title("bogie frames: bounce from equilibrium")
+    if any(f"bogie_{p}_z" in sig for p in ("leading", "trailing")):
+        ax.legend(fontsize=8, loc="upper right")
+    for ax in axes[:, 0]:
+        ax.set_xlabel("time (s)")
+        if discard > 0:
+            ax.axvspan(t[0] if t.size else 0.0, discard, color="0.92", zorder=0)
+    # isolator force per mount
+    ax = axes[1, 1]
+    forces = [(name.split("_")[1], sig[name]) for name in
+              ("isolator_front_mount_force", "isolator_rear_mount_force") if name in sig]
+    for side, force in forces:
+        ax.plot(t[keep], force[keep] / 1e3, lw=0.6, label=f"{side}, one mount")
+    if forces:
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("isolator mount force (kN)")
+        ax.set_title("absorber isolators: force of one mount")
+        ax.legend(fontsize=8, loc="upper right")
+        if discard > 0:
+            ax.axvspan(t[0], discard, color="0.92", zorder=0)
+    else:
+        _no_data(ax, "no absorber")
+    # PSDs
+    psd = _run_welch(result)
+    ax_points, ax_body = axes[0, 1], axes[2, 1]
+    if psd is None:
+        _no_data(ax_points, "record too short for a PSD")
+        _no_data(ax_body, "record too short for a PSD")
+    else:
+        curves = []
+        for point in _POINT_SIGNALS:
+            values = np.where(psd[point] > 0, psd[point], np.nan)
+            ax_points.loglog(psd.f_hz, values, lw=0.8, color=_POINT_COLOURS[point], label=point)
+            curves.append((psd.f_hz, psd[point]))
+        _psd_limits(ax_points, curves)
+        ax_points.set_ylabel("PSD ((m/s$^2$)$^2$/Hz)")
+        ax_points.set_title(f"car body acceleration PSD (Welch, "
+                            f"{psd.meta['segment_s']:g} s segments)")
+        ax_points.legend(fontsize=8, loc="upper right", ncol=3)
+        ax_body.loglog(psd.f_hz, np.where(psd["bounce"] > 0, psd["bounce"], np.nan), lw=0.8,
+                       label="bounce ((m/s$^2$)$^2$/Hz)")
+        ax_body.loglog(psd.f_hz, np.where(psd["pitch"] > 0, psd["pitch"], np.nan), lw=0.8,
+                       label="pitch ((rad/s$^2$)$^2$/Hz)")
+        _psd_limits(ax_body, [(psd.f_hz, psd["bounce"]), (psd.f_hz, psd["pitch"])],
+                    decades=8.0)
+        ax_body.set_ylabel("PSD")
+        ax_body.set_title("car body bounce and pitch acceleration PSD")
+        ax_body.legend(fontsize=8, loc="upper right")
+        for ax in (ax_points, ax_body):
+            ax.set_xlabel("frequency (Hz)")
+    state = "" if result.completed else f" - FAILED: {result.failure[:80]}"
+    fig.suptitle(f"{result.label}; {result.simulated_time_s:g} s simulated, run-in "
+                 f"{discard:g} s shaded{state}")
+    fig.tight_layout()
+    return fig
+
+
+def plot_runs(results, labels=None, t_max: float | None = 10.0):
+    """Several saved runs over each other: PSDs, time histories and ride indices.
+
+    Parameters
+    ----------
+    results : list of rail_mbs.simulation.SimulationResult
+    labels : list of str, optional
+        Legend entries (default: each run's vehicle and scenario, :attr:`SimulationResult.label`).
+    t_max : float, optional
+        Time histories are drawn from the end of the run-in over this many seconds
+        (None: the whole record).
+
+    Returns
+    -------
+    dict of name -> Figure
+        ``"psd"`` (grid of the five car-body outputs), ``"time_history"`` (car-body centre
+        acceleration, isolator travel), ``"ride"`` (Sperling W_z and N_MV,z per point).
+    """
+    labels = list(labels) if labels is not None else _distinct_labels(results)
+    figures = {}
+    # PSD grid
+    fig, axes = new_figure(2, 3, width=15.0, height=8.5)
+    outputs = ("centre", "leading", "trailing", "bounce", "pitch")
+    psds = [_run_welch(r) for r in results]
+    for ax, output in zip(axes.flat, outputs):
+        curves = []
+        for psd, label in zip(psds, labels):
+            if psd is None:
+                continue
+            ax.loglog(psd.f_hz, np.where(psd[output] > 0, psd[output], np.nan), lw=0.9,
+                      label=label)
+            curves.append((psd.f_hz, psd[output]))
+        _psd_axis(ax, output)
+        _psd_limits(ax, curves)
+    handles, names = axes.flat[0].get_legend_handles_labels()
+    legend_ax = axes.flat[5]
+    legend_ax.axis("off")
+    legend_ax.legend(handles, names, loc="center", fontsize=9, title="runs")
+    fig.suptitle("car-body acceleration PSDs (Welch)")
+    fig.tight_layout()
+    figures["psd"] = fig
+    # time histories
+    fig, axes = new_figure(2, 1, width=12.0, height=6.5)
+    axes = axes.ravel()
+    for result, label in zip(results, labels):
+        start = result.default_discard_s()
+        t = result.time_s
+        keep = (t >= start) & ((t <= start + t_max) if t_max is not None else True)
+        axes[0].plot(t[keep], result.signals["car_body_acc_centre"][keep], lw=0.6, label=label)
+        if result.supports and "isolator_front_deflection" in result.signals:
+            u0 = result.supports[0]["static_deflection_m"]
+            axes[1].plot(t[keep], 1e3 * (result.signals["isolator_front_deflection"][keep] - u0),
+                         lw=0.6, label=label)
+    axes[0].set_ylabel("car body centre\nacceleration (m/s$^2$)")
+    axes[1].set_ylabel("front isolator travel\nabout equilibrium (mm)")
+    for ax in axes:
+        ax.set_xlabel("time (s)")
+    axes[0].legend(fontsize=8, loc="upper right")
+    if axes[1].lines:
+        axes[1].legend(fontsize=8, loc="upper right")
+    else:
+        _no_data(axes[1], "no absorber in these runs")
+    fig.suptitle("time histories after the run-in")
+    fig.tight_layout()
+    figures["time_history"] = fig
+    # ride indices
+    fig, axes = new_figure(1, 2, width=12.0, height=4.5)
+    axes = axes.ravel()
+    points = ("centre", "leading", "trailing")
+    x = np.arange(len(points))
+    width = 0.8 / max(len(results), 1)
+    for j, (result, label) in enumerate(zip(results, labels)):
+        try:
+            ride = result.ride()
+        except InputError:   # too short a record: no bars for this run
+            continue
+        offset = (j - (len(results) - 1) / 2) * width
+        axes[0].bar(x + offset, [ride[p].sperling for p in points], width=width, label=label)
+        axes[1].bar(x + offset, [ride[p].nmv_z for p in points], width=width, label=label)
+    for ax, ylabel in zip(axes, ("Sperling W_z (RMS route)", "N_MV,z = 6 a_ZP95")):
+        ax.set_xticks(x, points)
+        ax.set_ylabel(ylabel)
+    axes[0].set_ylim(bottom=1.0)
+    axes[0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=1)
+    fig.suptitle("ride indices")
+    fig.tight_layout()
+    figures["ride"] = fig
+    return figures
+
+
+def _distinct_labels(results):
+    """Each run's label; a repeated label gets its index so every curve can be told apart."""
+    labels = [r.label for r in results]
+    return [f"{label} (#{i + 1})" if labels.count(label) > 1 else label
+            for i, label in enumerate(labels)]

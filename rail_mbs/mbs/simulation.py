@@ -22,11 +22,12 @@ not leak.
 from __future__ import annotations
 
 import array
+import json
 import math
 import signal
 import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +50,8 @@ __all__ = [
     "Scenario",
     "SimulationResult",
     "simulate",
+    "load_simulation",
+    "HISTORY_CHANNEL_UNITS",
     "track_inputs",
     "integrate_model",
     "RunRecord",
@@ -101,6 +104,24 @@ SIGNAL_UNITS = {
     "isolator_rear_deflection": "m", "isolator_rear_force": "N",
     "isolator_front_stop_force": "N", "isolator_rear_stop_force": "N",
 }
+#: Channels of the force elements, bogies and wheel inputs (written to history.npz beside the
+#: sensors above). Forces are the load an element carries, N, positive in the sense of its
+#: static load: a primary or secondary spring-damper pushing its ends apart, an absorber mount
+#: carrying the equipment (so at rest the primary axle-box forces sum to the vehicle's weight).
+#: ``isolator_{front,rear}_force`` above is the whole support (all its mounts);
+#: ``isolator_{front,rear}_mount_force`` is one mount. Bogie displacements are from the static
+#: equilibrium (pitch nose-down positive); wheel inputs are the track under each wheelset.
+HISTORY_CHANNEL_UNITS = {
+    "isolator_front_mount_force": "N", "isolator_rear_mount_force": "N",
+    "secondary_leading_side_force": "N", "secondary_trailing_side_force": "N",
+    **{f"primary_w{i}_axle_box_force": "N" for i in range(1, 5)},
+    "bogie_leading_z": "m", "bogie_leading_theta": "rad",
+    "bogie_trailing_z": "m", "bogie_trailing_theta": "rad",
+    **{f"wheel_{i}_z": "m" for i in range(1, 5)},
+}
+SIGNAL_UNITS.update(HISTORY_CHANNEL_UNITS)
+#: Version of the history.npz layout written by :meth:`SimulationResult.save`.
+HISTORY_FORMAT = 1
 POINTS = ("centre", "leading", "trailing")
 
 
@@ -670,7 +691,7 @@ class SimulationResult:
 
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
-        save_npz(directory / "history.npz", time_s=self.time_s, **self.signals)
+        save_npz(directory / "history.npz", compressed=True, **self.history_arrays())
         discard = self._discard(discard_s)
         psd = self._output_welch(discard, segment_s)
         if psd is not None:
@@ -680,11 +701,148 @@ class SimulationResult:
         write_json(directory / "summary.json", self.summary(discard, segment_s))
         return directory
 
+    def history_arrays(self) -> dict:
+        """The arrays of ``history.npz``: ``time_s`` and every signal, plus the file's own
+        description — ``channels`` (names, ``time_s`` first), ``units`` (one per channel) and
+        ``result_json`` (everything else of the result, so :func:`load_simulation` returns it
+        exactly)."""
+        names = ["time_s"] + list(self.signals)
+        units = ["s"] + [SIGNAL_UNITS.get(name, "") for name in self.signals]
+        return {"time_s": self.time_s, **self.signals,
+                "channels": np.array(names), "units": np.array(units),
+                "result_json": np.array(json.dumps(self._metadata()))}
+
+    def _metadata(self) -> dict:
+        out = {"format": HISTORY_FORMAT}
+        for f in fields(self):
+            if f.name in ("time_s", "signals"):
+                continue
+            value = getattr(self, f.name)
+            out[f.name] = value.to_dict() if f.name == "scenario" else value
+        return out
+
+    @property
+    def label(self) -> str:
+        """Vehicle and scenario in a few words, for legends: vehicle, isolator, km/h, track."""
+        sc = self.scenario
+        parts = [self.vehicle_name or "vehicle", _ISOLATOR_WORDS.get(self.isolator,
+                                                                     self.isolator),
+                 f"{sc.speed_kmh:g} km/h", sc.spectrum]
+        if sc.scale != 1.0:
+            parts.append(f"x{sc.scale:g}")
+        parts.append(f"seed {sc.seed}")
+        return ", ".join(p for p in parts if p)
+
+    def plot(self, t_max: float | None = None):
+        """Time histories and PSDs of the car-body points, isolator travel and force, bogies.
+
+        Returns a matplotlib Figure (:func:`rail_mbs.exudyn_plots.plot_simulation`).
+        """
+        from .plots import plot_simulation
+
+        return plot_simulation(self, t_max=t_max)
+
+    def to_json(self, discard_s: float | None = None, segment_s: float = 20.0) -> dict:
+        """The summary document (:meth:`summary`, as in ``summary.json``)."""
+        return self.summary(discard_s, segment_s)
+
+    def ride_table(self, discard_s: float | None = None) -> list[dict]:
+        """Ride indices per car-body point, one row each (what ``.to_csv`` writes)."""
+        ride = self.ride(discard_s)
+        return [{"point": p, **{k: v for k, v in ride[p].to_dict().items()
+                               if isinstance(v, (int, float)) and not isinstance(v, bool)}}
+                for p in POINTS]
+
+    def to_csv(self, path, discard_s: float | None = None) -> Path:
+        """Write the history as CSV: ``time_s`` and every signal, one column each (atomic)."""
+        from .io import write_csv
+
+        return write_csv(path, ["time_s"] + list(self.signals),
+                         [self.time_s] + list(self.signals.values()), fmt="%.17g")
+
+    def table_markdown(self, discard_s: float | None = None) -> str:
+        """The ride indices per point as a Markdown table."""
+        rows = self.ride_table(discard_s)
+        keys = [k for k in rows[0] if k != "point"]
+        lines = ["| point | " + " | ".join(keys) + " |",
+                 "|---|" + "---|" * len(keys)]
+        for row in rows:
+            lines.append(f"| {row['point']} | " + " | ".join(f"{row[k]:.4g}" for k in keys)
+                         + " |")
+        return "\n".join(lines) + "\n"
+
     def band_rms(self, output: str, f_lo: float, f_hi: float, discard_s=None,
                  segment_s: float = 20.0) -> float:
         """Band RMS of one output from its Welch PSD (units of the signal)."""
         psd = self.welch(discard_s, segment_s)
         return band_rms(psd.f_hz, psd.psd[output], f_lo, f_hi)
+
+
+_ISOLATOR_WORDS = {"hslds": "HSLDS mounts", "linear": "linear mounts", "none": "no absorber"}
+
+
+def load_simulation(directory) -> SimulationResult:
+    """The :class:`SimulationResult` of a run folder written by ``rail-mbs simulate``.
+
+    Reads ``DIR/history.npz`` (channels, units and the result's description in the file)
+    and returns the result :func:`simulate` returned, array for array and field for field.
+
+    Raises
+    ------
+    InputError
+        No such folder, no ``history.npz`` in it, or a file not written by
+        :meth:`SimulationResult.save` (one line naming the file and what is missing).
+    """
+    directory = Path(directory)
+    path = directory / "history.npz"
+    if not directory.is_dir():
+        raise InputError(f"{directory}: no such run folder (give a folder written by "
+                         "rail-mbs simulate)")
+    if not path.is_file():
+        raise InputError(f"{path}: missing; a run folder of rail-mbs simulate holds "
+                         "history.npz, summary.json and psd.csv")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: data[name] for name in data.files}
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: not a readable .npz file ({exc})") from None
+    for key in ("channels", "result_json", "time_s"):
+        if key not in arrays:
+            raise InputError(f"{path}: no '{key}' entry; written by an older rail-mbs "
+                             "(re-run rail-mbs simulate to get a loadable folder)")
+    try:
+        meta = json.loads(str(arrays["result_json"]))
+    except ValueError as exc:
+        raise InputError(f"{path}: result_json is not JSON ({exc})") from None
+    if meta.pop("format", None) != HISTORY_FORMAT:
+        raise InputError(f"{path}: history format is not {HISTORY_FORMAT} (written by another "
+                         "rail-mbs version)")
+    names = [str(n) for n in arrays["channels"]]
+    missing = [n for n in names if n not in arrays]
+    if missing:
+        raise InputError(f"{path}: channels listed but absent: {', '.join(missing)}")
+    scenario = _scenario_from_json(meta.pop("scenario"), path)
+    known = {f.name for f in fields(SimulationResult)}
+    unknown = sorted(set(meta) - known)
+    if unknown:
+        raise InputError(f"{path}: result fields this version does not know: "
+                         f"{', '.join(unknown)}")
+    return SimulationResult(time_s=arrays["time_s"],
+                            signals={n: arrays[n] for n in names if n != "time_s"},
+                            scenario=scenario, **meta)
+
+
+def _scenario_from_json(data: dict, origin) -> Scenario:
+    defaults = Scenario()
+    values = {}
+    for key, value in data.items():
+        if isinstance(getattr(defaults, key, None), tuple) and isinstance(value, list):
+            value = tuple(tuple(v) if isinstance(v, list) else v for v in value)
+        values[key] = value
+    try:
+        return Scenario(**values)
+    except TypeError as exc:
+        raise InputError(f"{origin}: scenario does not match this version ({exc})") from None
 
 
 # ------------------------------------------------------------------------------ the run
@@ -944,6 +1102,7 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
     if monitor.failure:
         failure, failure_time = monitor.failure, monitor.failure_time
     time_s, signals = _read_sensors(model)
+    signals.update(_derived_channels(model, time_s.size, z, forces))
     if interrupt.requested:   # an interrupt, not a divergence: keep the steps done
         bad_index, _ = _first_bad_sample(signals)
         n_good = bad_index if bad_index is not None else time_s.size
@@ -1093,6 +1252,47 @@ def _read_sensors(model):
     n = time_s.size
     return (np.ascontiguousarray(time_s),
             {k: np.ascontiguousarray(v[:n]) for k, v in signals.items()})
+
+
+def _derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
+    """Force-element, per-mount and wheel-input channels of :data:`HISTORY_CHANNEL_UNITS`.
+
+    A primary element's Exudyn spring-damper runs from the ground under its axle, and the
+    track enters as the load ``k_p z_w + c_p ż_w`` (the tabulated ``wheel_forces``), so the
+    element's own force ``k_p (z − z_w) + c_p (ż − ż_w)`` is the connector's minus that load.
+    The planar elements lump both sides of the vehicle: one side (secondary) or one axle box
+    (primary) carries half; a support's mounts share its force equally (same compression).
+    """
+    out = {}
+    wheel_z = np.asarray(wheel_z)
+    for i in range(min(wheel_z.shape[1], 4)):
+        out[f"wheel_{i + 1}_z"] = np.ascontiguousarray(wheel_z[:n, i])
+    for element in model.element_list:
+        if element.name not in model.element_force_sensors:
+            continue
+        t, connector_force = model.read_element_force(element.name)
+        if t.size < n:
+            continue
+        connector_force = connector_force[:n]
+        if element.stage == "primary":
+            wheel = element.lower.wheel
+            load = wheel_forces[:n, wheel] - connector_force   # upward on the bogie
+            out[f"primary_w{wheel + 1}_axle_box_force"] = 0.5 * load
+        elif element.stage == "secondary":
+            side = element.name.split()[-1]
+            out[f"secondary_{side}_side_force"] = -0.5 * connector_force   # upward on the car
+    ab = model.vehicle.absorber if model.vehicle is not None else None
+    for support in model.supports:
+        side = support.name.split()[-1]
+        whole = model.sensors.get(f"isolator_{side}_force")
+        if whole is None:
+            continue
+        # a linear element lumps the vehicle's mounts of one support; HSLDS counts its own
+        mounts = support.mounts if support.kind == "hslds" or ab is None else ab.mounts // 2
+        _, force = model.read_sensor(f"isolator_{side}_force")
+        if force.size >= n:
+            out[f"isolator_{side}_mount_force"] = force[:n] / max(mounts, 1)
+    return out
 
 
 def _first_bad_sample(signals: dict):

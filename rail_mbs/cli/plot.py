@@ -1,0 +1,79 @@
+"""``rail-mbs plot``: saved runs of ``rail-mbs simulate`` drawn over each other.
+
+Each DIR is a run folder (``history.npz`` read by :func:`rail_mbs.simulation.load_simulation`).
+Writes ``OUT/psd.png`` (Welch PSDs of the five car-body outputs), ``OUT/time_history.png``
+(car-body centre acceleration and isolator travel after the run-in), ``OUT/ride.png`` (Sperling
+W_z and N_MV,z per point) and ``OUT/ride.csv`` (the same indices, one row per run and point);
+each run is labelled by its vehicle and scenario.
+"""
+
+from __future__ import annotations
+
+from ._common import positive_float, print_json
+
+RIDE_CSV_HEADER = ("run", "point", "sperling", "sperling_cubic", "wb_rms_m_s2", "nmv_z")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("plot", help="overlay saved simulate runs (PSDs, time histories, ride)",
+                       description="Draw one or several run folders written by `rail-mbs "
+                                   "simulate` over each other: OUT/psd.png, "
+                                   "OUT/time_history.png, OUT/ride.png and OUT/ride.csv "
+                                   "(ride indices per run and point). Curves are labelled by "
+                                   "vehicle and scenario.")
+    p.add_argument("runs", nargs="+", metavar="DIR", help="run folders of rail-mbs simulate")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--label", action="append", default=None, metavar="TEXT",
+                   help="legend entry of a run, once per DIR in order (default: vehicle and "
+                        "scenario)")
+    p.add_argument("--t-max", type=positive_float, default=10.0, metavar="S",
+                   help="seconds of time history drawn after the run-in (default 10)")
+    p.add_argument("--json", action="store_true", help="print the ride table as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from ..errors import InputError
+    from ..mbs.plots import _distinct_labels, plot_runs
+    from ..io import save_figure, write_text
+    from ..mbs.simulation import load_simulation
+
+    if args.label is not None and len(args.label) != len(args.runs):
+        raise InputError(f"--label given {len(args.label)} times for {len(args.runs)} run "
+                         "folders: give one per DIR, in order")
+    results = [load_simulation(d) for d in args.runs]
+    labels = args.label or _distinct_labels(results)
+    out = Path(args.out)
+    rows = []
+    for run_dir, result, label in zip(args.runs, results, labels):
+        try:
+            ride = result.ride()
+        except InputError as exc:
+            raise InputError(f"{run_dir}: {exc}") from None
+        for point in ("centre", "leading", "trailing"):
+            r = ride[point]
+            rows.append({"run": label, "folder": str(run_dir), "point": point,
+                         "sperling": r.sperling, "sperling_cubic": r.sperling_cubic,
+                         "wb_rms_m_s2": r.wb_rms, "nmv_z": r.nmv_z})
+    figures = plot_runs(results, labels, t_max=args.t_max)
+    for name, fig in figures.items():
+        save_figure(fig, out / f"{name}.png")
+    lines = [",".join(RIDE_CSV_HEADER)]
+    for row in rows:
+        run_name = '"' + row["run"].replace('"', '""') + '"'
+        lines.append(",".join([run_name, row["point"]] + [f"{row[k]:.10g}"
+                                                          for k in RIDE_CSV_HEADER[2:]]))
+    write_text(out / "ride.csv", "\n".join(lines) + "\n")
+    if args.json:
+        print_json({"runs": [{"label": label, "folder": str(d)}
+                             for d, label in zip(args.runs, labels)], "ride": rows})
+        return 0
+    width = max(len(label) for label in labels)
+    print(f"{'run':<{width}}  {'point':<8}  {'W_z':>6}  {'W_z cubic':>9}  {'N_MV,z':>7}")
+    for row in rows:
+        print(f"{row['run']:<{width}}  {row['point']:<8}  {row['sperling']:6.3f}  "
+              f"{row['sperling_cubic']:9.3f}  {row['nmv_z']:7.3f}")
+    print(f"wrote {', '.join(f'{n}.png' for n in figures)} and ride.csv in {out}")
+    return 0

@@ -21,7 +21,7 @@ from ..errors import InputError, RunError, RunInterrupted
 # Command modules, in the order they appear in --help. Each is rail_mbs/cli/<name>.py.
 COMMAND_MODULES = [
     "modes", "psd", "ride", "absorber", "track", "isolator",
-    "simulate", "plot", "reproduce", "sweep",
+    "model", "simulate", "plot", "reproduce", "sweep",
 ]
 
 

@@ -6,9 +6,9 @@ import argparse
 import json
 import sys
 
-__all__ = ["add_model_args", "add_spectrum_arg", "number", "integer", "positive_float",
-           "finite_float", "non_negative_float", "non_negative_int", "speed_list", "print_json",
-           "add_points_arg"]
+__all__ = ["add_model_args", "vehicle_variants", "add_spectrum_arg", "number", "integer",
+           "positive_float", "finite_float", "non_negative_float", "non_negative_int",
+           "speed_list", "print_json", "add_points_arg"]
 
 
 def _parse(text: str, kind):
@@ -82,11 +82,22 @@ def add_points_arg(parser: argparse.ArgumentParser) -> None:
                              "negative); named floor_x+6, floor_x-3.5 in the outputs")
 
 
-def add_model_args(parser: argparse.ArgumentParser) -> None:
-    """Add ``--model`` and ``--no-absorber``."""
-    parser.add_argument("--model", default="crh-trailer", metavar="NAME|PATH",
-                        help="vehicle definition: a name in models/ or a path to a TOML file "
-                             "(default: crh-trailer)")
+def add_model_args(parser: argparse.ArgumentParser, multiple: bool = False) -> None:
+    """Add ``--model`` and ``--no-absorber`` (with ``multiple``: ``--model`` repeatable and
+    ``--variant no-absorber``, see :func:`vehicle_variants`)."""
+    if multiple:
+        parser.add_argument("--model", action="append", default=None, metavar="NAME|PATH",
+                            help="vehicle definition: a name in models/ or a path to a TOML "
+                                 "file (default: crh-trailer); repeat to compare vehicles, "
+                                 "overlaid in one figure and tabulated side by side")
+        parser.add_argument("--variant", action="append", default=None,
+                            choices=("no-absorber",),
+                            help="add a variant of each --model beside it: no-absorber = the "
+                                 "same vehicle without its absorber")
+    else:
+        parser.add_argument("--model", default="crh-trailer", metavar="NAME|PATH",
+                            help="vehicle definition: a name in models/ or a path to a TOML "
+                                 "file (default: crh-trailer)")
     parser.add_argument("--no-absorber", action="store_true",
                         help="remove the under-frame absorber and its suspension (6-DOF vehicle; "
                              "its mass is not added to the car body)")
@@ -105,3 +116,27 @@ def print_json(obj) -> None:
 
     json.dump(obj, sys.stdout, indent=2, default=_json_default)
     sys.stdout.write("\n")
+
+
+def vehicle_variants(args) -> list:
+    """(label, Vehicle) for each ``--model`` (and its ``--variant`` copies), in order.
+
+    Labels are the vehicles' names (a vehicle with overrides names what changed), with
+    ", no absorber" for the 6-DOF variant; a label that would repeat gets its place ``#n``.
+    """
+    from ..vehicle.definition import Vehicle
+
+    models = args.model if isinstance(args.model, list) else [args.model]
+    models = [m for m in models if m is not None] or ["crh-trailer"]
+    out = []
+    for name in models:
+        vehicle = Vehicle.load(name)
+        if args.no_absorber:
+            vehicle = vehicle.without_absorber()
+        out.append((vehicle.name + (", no absorber" if args.no_absorber else ""), vehicle))
+        for variant in getattr(args, "variant", None) or []:
+            if variant == "no-absorber" and vehicle.absorber is not None:
+                out.append((f"{vehicle.name}, no absorber", vehicle.without_absorber()))
+    labels = [label for label, _ in out]
+    return [(f"{label} (#{i + 1})" if labels.count(label) > 1 else label, vehicle)
+            for i, (label, vehicle) in enumerate(out)]

@@ -1,4 +1,5 @@
-"""``rail-mbs absorber tune``: optimal 2-DOF absorber tuning for a mass ratio (SPEC §5)."""
+"""``rail-mbs absorber tune``: optimal 2-DOF absorber tuning for a mass ratio, or for a
+vehicle's absorber in physical units (k_e, c_e, l_e)."""
 
 from __future__ import annotations
 
@@ -26,9 +27,14 @@ def register(subparsers) -> None:
     tune = sub.add_parser("tune", help="optimal frequency and damping ratio for a mass ratio",
                           description=_DESCRIPTION,
                           formatter_class=argparse.RawDescriptionHelpFormatter)
-    tune.add_argument("--mass-ratio", type=positive_float, required=True, metavar="MU",
-                      help="absorber mass over main mass, m_e/m_b (or inertia ratio J_e/J_b), "
-                           "a positive number, e.g. 0.1")
+    given = tune.add_mutually_exclusive_group(required=True)
+    given.add_argument("--mass-ratio", type=positive_float, metavar="MU",
+                       help="absorber mass over main mass, m_e/m_b (or inertia ratio J_e/J_b), "
+                            "a positive number, e.g. 0.1")
+    given.add_argument("--model", metavar="NAME|PATH",
+                       help="a vehicle (name in models/ or TOML path): tune its absorber for its "
+                            "own mass and inertia ratios and answer k_e, c_e per support (N/m, "
+                            "N s/m) and the support half-span l_e (m) for pitch")
     tune.add_argument("--json", action="store_true",
                       help='print {"mass_ratio", "frequency_ratio", "damping_ratio", '
                            '"peak_amplification"} as JSON')
@@ -38,6 +44,8 @@ def register(subparsers) -> None:
 def _tune(args) -> int:
     from ..absorber import theory as absorber
 
+    if args.model is not None:
+        return _tune_vehicle(args)
     tuning = absorber.tune(args.mass_ratio)
     if args.json:
         print_json(tuning.to_json())
@@ -56,4 +64,33 @@ def _tune(args) -> int:
     width = max(len(r[0]) for r in rows)
     for name, value, note in rows:
         print(f"{name:<{width}}  {value:>10}  {note}")
+    return 0
+
+
+def _tune_vehicle(args) -> int:
+    from ..studies.tuning import tune_vehicle_absorber
+    from ..vehicle.definition import Vehicle
+
+    tuning = tune_vehicle_absorber(Vehicle.load(args.model))
+    if args.json:
+        print_json(tuning.to_json())
+        return 0
+    b, p, f = tuning.bounce, tuning.pitch, tuning.file
+    print(f"{tuning.vehicle}: absorber tuned for its own mass and inertia ratios")
+    print(f"bounce: mu = m_e/m_b = {b.mass_ratio:.5g}, car body {tuning.main_bounce_hz:.4f} Hz, "
+          f"beta {b.frequency_ratio:.5f} -> absorber {b.frequency_ratio * tuning.main_bounce_hz:.4f}"
+          f" Hz, zeta {b.damping_ratio:.5f}")
+    print(f"pitch:  mu = J_e/J_b = {p.mass_ratio:.5g}, car body {tuning.main_pitch_hz:.4f} Hz, "
+          f"beta {p.frequency_ratio:.5f} -> absorber {p.frequency_ratio * tuning.main_pitch_hz:.4f}"
+          f" Hz (zeta {p.damping_ratio:.4f} optimal, {tuning.pitch_damping_ratio:.4f} from c_e)")
+    rows = [("k_e per support", tuning.stiffness_per_side_n_per_m,
+             f["stiffness_per_side_n_per_m"], "N/m"),
+            (f"  per mount ({tuning.mounts} mounts)", tuning.stiffness_per_mount_n_per_m,
+             f["stiffness_per_side_n_per_m"] / (tuning.mounts // 2), "N/m"),
+            ("c_e per support", tuning.damping_per_side_n_s_per_m,
+             f["damping_per_side_n_s_per_m"], "N s/m"),
+            ("l_e half support span", tuning.half_support_span_m, f["half_support_span_m"], "m")]
+    print(f"{'':<26} {'tuned':>12} {'vehicle file':>13}")
+    for name, tuned, now, unit in rows:
+        print(f"{name:<26} {tuned:>12.6g} {now:>13.6g}  {unit}")
     return 0

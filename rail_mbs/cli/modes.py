@@ -15,12 +15,22 @@ def register(sub) -> None:
                         "static equilibrium")
     p.add_argument("--isolator", choices=("linear", "hslds"), default=None,
                    help="absorber isolators of the Exudyn model (default: the vehicle file's)")
+    p.add_argument("--shapes", action="store_true",
+                   help="add the mode shapes: per DOF, normalised by the dominant DOF (table or "
+                        "JSON key 'shape'), and DIR/modes.png (the deformed vehicle per mode)")
+    p.add_argument("--out", default=".", metavar="DIR",
+                   help="where --shapes writes modes.png (default: the current directory)")
     p.add_argument("--json", action="store_true", help="print the modes as JSON")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    import sys
+    from pathlib import Path
+
+    from ..io import save_figure
     from ..linear.modal import format_mode_table, modes_to_json
+    from ..studies.mode_shapes import plot_mode_shapes, shape_to_json
     from ..vehicle.definition import Vehicle
 
     vehicle = Vehicle.load(args.model)
@@ -35,9 +45,26 @@ def run(args) -> int:
         from ..studies.linear import linear_modes
 
         modes = linear_modes(vehicle)
+    title = (f"{vehicle.name} ({args.engine} model"
+             f"{', no absorber' if args.no_absorber else ''})")
     if args.json:
-        print_json(modes_to_json(modes))
+        doc = modes_to_json(modes)
+        if args.shapes:
+            ordered = sorted(modes, key=lambda m: m.frequency_hz)   # the document's order
+            for entry, mode in zip(doc["modes"], ordered):
+                entry["shape"] = shape_to_json(mode)
+        print_json(doc)
     else:
-        print(format_mode_table(modes, f"{vehicle.name} ({args.engine} model"
-                                       f"{', no absorber' if args.no_absorber else ''})"))
+        print(format_mode_table(modes, title))
+        if args.shapes:
+            print("\nmode shapes (real part, normalised by the dominant DOF; m and rad)")
+            dofs = list(modes[0].energy_shares) if modes else []
+            print(f"{'mode':<40} " + " ".join(f"{d:>9}" for d in dofs))
+            for mode in modes:
+                shape = shape_to_json(mode)["shape_real"]
+                print(f"{mode.name:<40} " + " ".join(f"{shape[d]:>9.4f}" for d in dofs))
+    if args.shapes:
+        path = Path(args.out) / "modes.png"
+        save_figure(plot_mode_shapes(vehicle, modes, title), path)
+        print(f"wrote {path}", file=sys.stderr)
     return 0

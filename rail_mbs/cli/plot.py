@@ -1,6 +1,6 @@
 """``rail-mbs plot``: saved runs of ``rail-mbs simulate`` drawn over each other.
 
-Each DIR is a run folder (``history.npz`` read by :func:`rail_mbs.simulation.load_simulation`).
+Each DIR is a run folder (``history.npz`` read by :func:`rail_mbs.mbs.simulation.load_simulation`).
 Writes ``OUT/psd.png`` (Welch PSDs of the five car-body outputs), ``OUT/time_history.png``
 (car-body centre acceleration and isolator travel after the run-in), ``OUT/ride.png`` (Sperling
 W_z and N_MV,z per point) and ``OUT/ride.csv`` (the same indices, one row per run and point);

@@ -4,17 +4,24 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ._common import add_model_args, add_points_arg, add_spectrum_arg, positive_float
+from ._common import (add_model_args, add_points_arg, add_spectrum_arg, positive_float,
+                      vehicle_variants)
+
+#: Bands of the side-by-side table of several vehicles, Hz.
+COMPARISON_BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
 
 
 def register(sub) -> None:
     p = sub.add_parser("psd", help="acceleration PSDs by the pseudo excitation method",
                        description="One-sided car-body acceleration PSDs ((m/s^2)^2/Hz; pitch "
                                    "(rad/s^2)^2/Hz) on the default grid 0.1-40 Hz. Writes "
-                                   "DIR/psd.csv and DIR/psd.png.")
+                                   "DIR/psd.csv and DIR/psd.png. With several --model (or "
+                                   "--variant no-absorber) the curves are overlaid in psd.png, "
+                                   "psd.csv holds the first vehicle, psd_variant_N.csv each one, "
+                                   "and psd_comparison.csv their band RMS side by side.")
     p.add_argument("--speed", type=positive_float, required=True, metavar="KMH",
                    help="vehicle speed in km/h")
-    add_model_args(p)
+    add_model_args(p, multiple=True)
     add_spectrum_arg(p)
     add_points_arg(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
@@ -22,21 +29,60 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..io import save_figure
-    from ..linear.model import LinearModel
+    from ..io import save_figure, write_text
+    from ..linear.model import OUTPUTS, LinearModel
     from ..linear.pem import pem_psd
     from ..track.spectra import load_spectrum
-    from ..vehicle.definition import Vehicle
 
-    vehicle = Vehicle.load(args.model)
-    if args.no_absorber:
-        vehicle = vehicle.without_absorber()
-    model = LinearModel.from_vehicle(vehicle, points=args.points)
-    result = pem_psd(model, load_spectrum(args.spectrum), args.speed)
+    variants = vehicle_variants(args)
+    spectrum = load_spectrum(args.spectrum)
+    results = []
+    for label, vehicle in variants:
+        model = LinearModel.from_vehicle(vehicle, points=args.points)
+        results.append((label, vehicle, pem_psd(model, spectrum, args.speed)))
     out = Path(args.out)
-    result.to_csv(out / "psd.csv")
-    fig = result.plot(model.outputs)
-    fig.suptitle(f"{vehicle.name}, {args.speed:g} km/h, {args.spectrum}")
+    outputs = tuple(LinearModel.from_vehicle(variants[0][1], points=args.points).outputs)
+    first = results[0][2]
+    first.to_csv(out / "psd.csv")
+    several = len(results) > 1
+    fig = None
+    for label, _, result in results:
+        fig = result.plot(outputs, axes=None if fig is None else fig.axes[:len(outputs)],
+                          label=label if several else "", lw=1.2)
+    if several and len(fig.axes) > len(outputs):   # one legend in the free cell
+        for ax in fig.axes[:len(outputs)]:
+            ax.get_legend().remove()
+        handles, names = fig.axes[0].get_legend_handles_labels()
+        fig.axes[len(outputs)].legend(handles, names, loc="center", fontsize=9, title="vehicle")
+    if several:
+        title = f"{args.speed:g} km/h, {args.spectrum}"
+    else:
+        title = f"{results[0][1].name}, {args.speed:g} km/h, {args.spectrum}"
+    fig.suptitle(title)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     save_figure(fig, out / "psd.png")
-    print(f"wrote {out / 'psd.csv'} and {out / 'psd.png'}")
+    if not several:
+        print(f"wrote {out / 'psd.csv'} and {out / 'psd.png'}")
+        return 0
+    header = ["variant", "file"] + [f"{o}_rms_{lo:g}_{hi:g}" for o in OUTPUTS
+                                    for lo, hi in COMPARISON_BANDS_HZ]
+    lines = [",".join(header)]
+    for n, (label, _, result) in enumerate(results, start=1):
+        name = f"psd_variant_{n}.csv"
+        result.to_csv(out / name)
+        cells = [f"{result.band_rms(o, lo, hi):.10g}" for o in OUTPUTS
+                 for lo, hi in COMPARISON_BANDS_HZ]
+        lines.append(",".join(['"' + label.replace('"', '""') + '"', name] + cells))
+    write_text(out / "psd_comparison.csv", "\n".join(lines) + "\n")
+    width = max(len(label) for label, _, _ in results)
+    print(f"band RMS (m/s^2; pitch rad/s^2), {args.speed:g} km/h, {args.spectrum}")
+    print(f"{'vehicle':<{width}}  " + "  ".join(f"{o + ' ' + f'{lo:g}-{hi:g}':>15}"
+                                                 for o in ("bounce", "centre") for lo, hi
+                                                 in COMPARISON_BANDS_HZ))
+    for label, _, result in results:
+        print(f"{label:<{width}}  " + "  ".join(f"{result.band_rms(o, lo, hi):>15.5g}"
+                                                 for o in ("bounce", "centre")
+                                                 for lo, hi in COMPARISON_BANDS_HZ))
+    print(f"wrote psd.png, psd.csv, psd_variant_1..{len(results)}.csv and psd_comparison.csv "
+          f"in {out}")
     return 0

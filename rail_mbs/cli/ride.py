@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from ._common import (add_model_args, add_points_arg, add_spectrum_arg, positive_float,
-                      print_json, speed_list)
+                      print_json, speed_list, vehicle_variants)
+
+_POINTS = ("centre", "leading", "trailing")
 
 
 def register(sub) -> None:
@@ -16,30 +18,47 @@ def register(sub) -> None:
                                    "stationary N_MV,z estimate.")
     p.add_argument("--speeds", type=speed_list, default="200,250,300,350,400", metavar="KMH,...",
                    help="comma-separated speeds in km/h (default 200,250,300,350,400)")
-    add_model_args(p)
+    add_model_args(p, multiple=True)
     add_spectrum_arg(p)
     add_points_arg(p)
     p.add_argument("--window", type=positive_float, default=5.0, metavar="S",
                    help="window length in s of the frequency-line Sperling methods, lines "
                         "1/S Hz apart (default 5, as GB/T 5599-2019)")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--json", action="store_true",
+                   help="print JSON (several vehicles: the first one's document, plus "
+                        "'variants': one document per vehicle with its 'label')")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="also write DIR/ride.png (Sperling W_z vs speed per point, one line per "
+                        "vehicle) and DIR/ride.csv")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     from ..studies.linear import ride_report
     from ..track.spectra import load_spectrum
-    from ..vehicle.definition import Vehicle
 
-    vehicle = Vehicle.load(args.model)
-    if args.no_absorber:
-        vehicle = vehicle.without_absorber()
-    doc = ride_report(vehicle, load_spectrum(args.spectrum), args.speeds, window_s=args.window,
-                      floor_points=args.points)
+    spectrum = load_spectrum(args.spectrum)
+    variants = vehicle_variants(args)
+    docs = [(label, ride_report(vehicle, spectrum, args.speeds, window_s=args.window,
+                                floor_points=args.points))
+            for label, vehicle in variants]
+    if args.out is not None:
+        _write_outputs(args, docs)
     if args.json:
+        doc = dict(docs[0][1])
+        if len(docs) > 1:
+            doc["variants"] = [{"label": label, **d} for label, d in docs]
         print_json(doc)
         return 0
-    print(f"{vehicle.name}, {args.spectrum}; Sperling W_z (RMS route / lines {args.window:g} s "
+    if len(docs) == 1:
+        _print_one(args, docs[0][1])
+    else:
+        _print_side_by_side(args, docs)
+    return 0
+
+
+def _print_one(args, doc) -> None:
+    print(f"{doc['vehicle']}, {args.spectrum}; Sperling W_z (RMS route / lines {args.window:g} s "
           f"Garg-Dukkipati / lines GB/T 5599-2019 Annex E / covariance)")
     points = list(doc["sperling"])
     print(f"{'km/h':>6}  " + "  ".join(f"{p:>32}" for p in points))
@@ -51,4 +70,45 @@ def run(args) -> int:
             cells.append(f"{doc['sperling'][p][i]:.3f} / {doc['sperling_cubic'][p][i]:.3f} / "
                          f"{doc['sperling_gbt5599'][p][i]:.3f} / {cov_text}")
         print(f"{v:6.0f}  " + "  ".join(f"{c:>32}" for c in cells))
-    return 0
+
+
+def _print_side_by_side(args, docs) -> None:
+    print(f"Sperling W_z (RMS route), {args.spectrum}; vehicles side by side")
+    for n, (label, _) in enumerate(docs, start=1):
+        print(f"  [{n}] {label}")
+    for p in _POINTS:
+        print(f"{p}:")
+        print(f"{'km/h':>6}  " + "  ".join(f"{f'[{n}]':>7}" for n in range(1, len(docs) + 1)))
+        for i, v in enumerate(docs[0][1]["speeds_kmh"]):
+            print(f"{v:6.0f}  " + "  ".join(f"{d['sperling'][p][i]:7.3f}" for _, d in docs))
+
+
+def _write_outputs(args, docs) -> None:
+    from pathlib import Path
+
+    from ..io import save_figure, write_text
+    from ..plotting import new_figure
+
+    out = Path(args.out)
+    fig, axes = new_figure(1, 3, width=15.0, height=4.6)
+    axes = axes.ravel()
+    for label, doc in docs:
+        for ax, p in zip(axes, _POINTS):
+            ax.plot(doc["speeds_kmh"], doc["sperling"][p], "o-", label=label)
+    for ax, p in zip(axes, _POINTS):
+        ax.set_xlabel("speed (km/h)")
+        ax.set_ylabel("Sperling W_z (RMS route)")
+        ax.set_title({"centre": "car body centre", "leading": "above leading bogie",
+                      "trailing": "above trailing bogie"}[p])
+    axes[0].legend(fontsize=8, loc="upper left")
+    fig.suptitle(f"ride index vs speed, {args.spectrum}")
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    save_figure(fig, out / "ride.png")
+    lines = ["variant,speed_kmh,point,sperling,sperling_cubic,wb_rms_m_s2,nmv_z_stationary"]
+    for label, doc in docs:
+        for i, v in enumerate(doc["speeds_kmh"]):
+            for p in _POINTS:
+                lines.append(",".join(['"' + label.replace('"', '""') + '"', f"{v:g}", p] + [
+                    f"{doc[key][p][i]:.10g}" for key in ("sperling", "sperling_cubic",
+                                                         "wb_rms_m_s2", "nmv_z_stationary")]))
+    write_text(out / "ride.csv", "\n".join(lines) + "\n")

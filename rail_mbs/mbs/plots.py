@@ -242,7 +242,7 @@ def plot_simulation(result, t_max: float | None = None):
 
     Parameters
     ----------
-    result : rail_mbs.simulation.SimulationResult
+    result : rail_mbs.mbs.simulation.SimulationResult
     t_max : float, optional
         Last time shown in the time histories, s (default: the whole record).
     """
@@ -350,7 +350,7 @@ def plot_runs(results, labels=None, t_max: float | None = 10.0):
 
     Parameters
     ----------
-    results : list of rail_mbs.simulation.SimulationResult
+    results : list of rail_mbs.mbs.simulation.SimulationResult
     labels : list of str, optional
         Legend entries (default: each run's vehicle and scenario, :attr:`SimulationResult.label`).
     t_max : float, optional

@@ -736,7 +736,7 @@ class SimulationResult:
     def plot(self, t_max: float | None = None):
         """Time histories and PSDs of the car-body points, isolator travel and force, bogies.
 
-        Returns a matplotlib Figure (:func:`rail_mbs.exudyn_plots.plot_simulation`).
+        Returns a matplotlib Figure (:func:`rail_mbs.mbs.plots.plot_simulation`).
         """
         from .plots import plot_simulation
 
@@ -755,7 +755,7 @@ class SimulationResult:
 
     def to_csv(self, path, discard_s: float | None = None) -> Path:
         """Write the history as CSV: ``time_s`` and every signal, one column each (atomic)."""
-        from .io import write_csv
+        from ..io import write_csv
 
         return write_csv(path, ["time_s"] + list(self.signals),
                          [self.time_s] + list(self.signals.values()), fmt="%.17g")

@@ -13,7 +13,7 @@ import numpy as np
 from ..io import write_csv
 from ..linear.model import OUTPUTS, output_unit
 
-__all__ = ["PSDResult", "CSV_HEADER", "read_psd_csv", "band_rms"]
+__all__ = ["PSDResult", "CSV_HEADER", "read_psd_csv", "band_rms", "energy_band_limits"]
 
 CSV_HEADER = ("frequency_hz",) + OUTPUTS
 
@@ -58,24 +58,85 @@ class PSDResult:
         i = int(np.argmax(np.where(mask, self.psd[name], -np.inf)))
         return float(self.f_hz[i]), float(self.psd[name][i])
 
-    def plot(self, outputs=("bounce", "pitch"), axes=None, **line_kw):
-        """Log-log PSD lines, one axis per output; returns the figure."""
+    def plot(self, outputs=("bounce", "pitch"), axes=None, label=None, **line_kw):
+        """Log-log PSD lines, one panel per output, in a grid of up to three columns.
+
+        Parameters
+        ----------
+        outputs : sequence of str
+            Outputs drawn (:data:`rail_mbs.linear.model.OUTPUTS`).
+        axes : sequence of Axes, optional
+            Draw into these (e.g. the axes of an earlier call, to overlay several results).
+        label : str, optional
+            Legend entry (default :attr:`label`).
+        **line_kw
+            Passed to ``Axes.loglog`` (colour, line style, ...).
+
+        The y-range of each panel follows the band that carries the energy
+        (:func:`energy_band_limits`), over every line drawn in it so far, so the wheelbase
+        notches do not pull the axis down to 1e-14.
+
+        Returns
+        -------
+        Figure
+        """
         from ..plotting import new_figure
 
         if axes is None:
-            fig, axes = new_figure(1, len(outputs), width=5.0 * len(outputs), height=3.8)
+            ncols = min(len(outputs), 3)
+            nrows = -(-len(outputs) // ncols)
+            fig, axes = new_figure(nrows, ncols, width=4.8 * ncols, height=3.7 * nrows)
             axes = np.atleast_1d(axes).ravel()
+            for ax in axes[len(outputs):]:
+                ax.axis("off")
+        axes = list(np.atleast_1d(axes).ravel())
         fig = axes[0].figure
+        label = self.label if label is None else label
         for ax, name in zip(axes, outputs):
             values = np.where(self.psd[name] > 0, self.psd[name], np.nan)  # outside the band
-            ax.loglog(self.f_hz, values, label=self.label or None, **line_kw)
+            ax.loglog(self.f_hz, values, label=label or None, **line_kw)
             ax.set_xlabel("frequency (Hz)")
-            unit = output_unit(name)
-            ax.set_ylabel(f"{name} PSD (({unit})$^2$/Hz)")
-            ax.set_title(name)
-            if self.label:
+            ax.set_ylabel(f"PSD (({output_unit(name)})$^2$/Hz)")
+            ax.set_title(_TITLES.get(name, name))
+            curves = [(np.asarray(line.get_xdata(), dtype=float),
+                       np.asarray(line.get_ydata(), dtype=float)) for line in ax.get_lines()]
+            limits = [energy_band_limits(f, np.nan_to_num(p)) for f, p in curves]
+            limits = [lim for lim in limits if lim is not None]
+            if limits:
+                ax.set_ylim(min(lo for lo, _ in limits), max(hi for _, hi in limits))
+            if label:
                 ax.legend(fontsize=8)
         return fig
+
+
+#: Panel titles of the car-body outputs.
+_TITLES = {"bounce": "car body bounce", "pitch": "car body pitch", "centre": "car body centre",
+           "leading": "above leading bogie", "trailing": "above trailing bogie"}
+
+
+def energy_band_limits(f_hz, psd, share: float = 0.99, decades: float = 5.0):
+    """Log-axis y-limits for a PSD from the band that carries ``share`` of its variance.
+
+    The band runs from the frequency below which (1 − share)/2 of the variance lies to the one
+    above which as much lies; the top is 3× the band's largest value and the bottom
+    ``decades`` decades below that largest value (deep notches show as dips, not as an axis
+    down to 1e-14). None for a PSD without energy.
+    """
+    f = np.asarray(f_hz, dtype=float)
+    p = np.where(np.isfinite(psd) & (np.asarray(psd) > 0), psd, 0.0)
+    if f.size < 2 or not np.any(p > 0):
+        return None
+    cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(f))])
+    total = cumulative[-1]
+    if not total > 0:
+        return None
+    tail = 0.5 * (1.0 - share) * total
+    lo = int(np.searchsorted(cumulative, tail))
+    hi = int(np.searchsorted(cumulative, total - tail))
+    band = p[max(lo - 1, 0):min(hi + 1, p.size)]
+    band = band[band > 0]
+    top = float(band.max())
+    return top * 10.0 ** -decades, top * 3.0
 
 
 def band_rms(f_hz, psd, f_lo: float, f_hi: float) -> float:

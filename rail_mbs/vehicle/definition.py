@@ -239,8 +239,12 @@ class Vehicle:
         """A copy with dotted keys replaced, e.g. ``{"absorber.stiffness_per_side": 5e4}``.
 
         The result is validated like a file; a misspelt key is an error with a suggestion.
+        Its name says what changed, e.g. ``crh-trailer (absorber.stiffness_per_side = 5e+04)``
+        (only values that differ from this vehicle's; the name is kept when none does), so two
+        variants in one plot or table can be told apart.
         """
         data = self.to_dict()
+        changed = []
         for dotted, value in overrides.items():
             section, _, key = str(dotted).partition(".")
             if section not in SCHEMA or not key:
@@ -249,7 +253,13 @@ class Vehicle:
                     f"{', '.join(SCHEMA)}){closest(section, SCHEMA)}")
             if section == "absorber" and "absorber" not in data:
                 raise VehicleFileError(f"override '{dotted}': this vehicle has no absorber")
-            data.setdefault(section, {})[key] = value
+            table = data.setdefault(section, {})
+            if table.get(key) != value:
+                shown = f"{value:.6g}" if isinstance(value, float) else f"{value}"
+                changed.append(f"{dotted} = {shown}")
+            table[key] = value
+        if changed:
+            data["meta"]["name"] = f"{self.name} ({', '.join(changed)})"
         return Vehicle.from_dict(data, origin=f"{self.path or self.name} (with overrides)")
 
     def without_absorber(self) -> "Vehicle":

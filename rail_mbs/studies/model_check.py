@@ -1,0 +1,415 @@
+"""A vehicle checked before a run: masses, static loads and deflections, mounts, the Exudyn
+static equilibrium against the linear model, the lowest modes, and warnings in plain words.
+
+:func:`check_model` returns a :class:`ModelCheck`; ``rail-mbs model check`` prints it (or its
+JSON) and exits 0 with warnings, 2 when an error makes the model unusable.
+
+Static loads are those of the small-angle equations under gravity, ``K Z = F_g``, solved on
+the element list the linear and the Exudyn model are both built from; each element's load is
+``−k e`` with e its elongation (upper minus lower point), positive when it carries weight
+(the absorber supports carry the equipment hung under the car body). For the symmetric
+vehicle this is the hand count m g / k per level: a primary axle box carries
+(m_b + m_e + 2 m_t) g / 8, a secondary side (m_b + m_e) g / 4, an absorber support m_e g / 2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..absorber import theory as absorber_theory
+from ..errors import InputError, IsolatorDesignError, RunError, SnapThroughError
+from ..isolator.design import design_hslds_mounts
+from ..mbs.build import build_exudyn_vehicle
+from ..linear.modal import modal_analysis
+from ..linear.model import LinearModel
+from ..vehicle.definition import GRAVITY, Vehicle
+from ..vehicle.elements import bodies, force_elements
+from .linear import main_system_frequencies
+
+__all__ = ["ModelCheck", "check_model", "static_equilibrium", "LEVEL_NAMES"]
+
+#: Suspension levels, as element stages, with what one unit of the level is.
+LEVEL_NAMES = {"primary": "axle box", "secondary": "side", "absorber": "support"}
+#: The planar elements lump this many units of a level (both sides / axle boxes of a wheelset).
+_UNITS_PER_ELEMENT = {"primary": 2, "secondary": 2, "absorber": 1}
+#: Exudyn and linear static displacements must agree to this (m, rad): same element list.
+STATIC_AGREEMENT = 1e-6
+#: A tuned absorber frequency this far (relative) from the fixed-point optimum is worth a word.
+TUNING_TOLERANCE = 0.10
+#: Modes with less damping than this (fraction of critical) ring for long after a bump.
+LOW_DAMPING_RATIO = 0.02
+#: A linear absorber support sagging more than this under the equipment (m) is impractical.
+LINEAR_MOUNT_SAG_LIMIT_M = 0.05
+
+
+@dataclass
+class ModelCheck:
+    """What :func:`check_model` found (SI units).
+
+    Attributes
+    ----------
+    vehicle : str
+        Vehicle name.
+    masses : dict
+        ``{body: {"mass_kg", "pitch_inertia_kg_m2"}}`` plus ``total_mass_kg``.
+    levels : list of dict
+        Per suspension level: ``level``, ``unit`` (axle box, side, support), ``units``,
+        ``stiffness_per_unit_n_per_m``, ``static_load_per_unit_n``,
+        ``static_deflection_m`` (from the linear equilibrium), ``hand_static_deflection_m``
+        (m g / k by hand).
+    sag : dict
+        Static sag of the bodies' centres from the unloaded configuration, m (positive down).
+    mounts : dict or None
+        The absorber mounts: kind, count, load per mount; HSLDS: preload, u_eq, tangent,
+        target, working interval and range against the request.
+    exudyn : dict or None
+        Exudyn static equilibrium against the linear one: largest difference (m, rad) over the
+        car body and bogies, and the support deflections.
+    modes : list of dict
+        The lowest modes (name, damped and natural frequency in Hz, damping ratio).
+    tuning : dict or None
+        Absorber frequencies against the fixed-point optimum for its mass ratios.
+    warnings, errors : list of str
+        In plain words.
+    """
+
+    vehicle: str
+    masses: dict
+    levels: list
+    sag: dict
+    mounts: dict | None = None
+    exudyn: dict | None = None
+    modes: list = field(default_factory=list)
+    tuning: dict | None = None
+    warnings: list = field(default_factory=list)
+    errors: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        """No errors (warnings allowed)."""
+        return not self.errors
+
+    def to_json(self) -> dict:
+        return {"vehicle": self.vehicle, "ok": self.ok, "masses": self.masses,
+                "levels": self.levels, "sag_m": self.sag, "mounts": self.mounts,
+                "exudyn_static": self.exudyn, "modes": self.modes, "tuning": self.tuning,
+                "warnings": list(self.warnings), "errors": list(self.errors)}
+
+    def table_markdown(self) -> str:
+        """The static loads and deflections per level as a Markdown table."""
+        lines = ["| level | per | units | k per unit (N/m) | static load (N) | "
+                 "static deflection (mm) |", "|---|---|---|---|---|---|"]
+        for row in self.levels:
+            lines.append(f"| {row['level']} | {row['unit']} | {row['units']} | "
+                         f"{row['stiffness_per_unit_n_per_m']:.4g} | "
+                         f"{row['static_load_per_unit_n']:.5g} | "
+                         f"{1e3 * row['static_deflection_m']:.4g} |")
+        return "\n".join(lines) + "\n"
+
+    def format_text(self) -> str:
+        """The plain-text report of ``rail-mbs model check``."""
+        out = [f"model check: {self.vehicle}", "", "masses and inertias"]
+        for body, m in self.masses.items():
+            if isinstance(m, dict):
+                out.append(f"  {body:<12} {m['mass_kg']:>10.1f} kg   "
+                           f"{m['pitch_inertia_kg_m2']:>12.4g} kg m^2")
+        out.append(f"  {'total':<12} {self.masses['total_mass_kg']:>10.1f} kg")
+        out += ["", "static load and deflection per suspension level (under gravity)"]
+        out.append(f"  {'level':<10} {'per':<9} {'k (N/m)':>11} {'load (N)':>11} "
+                   f"{'deflection (mm)':>16} {'by hand m g/k':>14}")
+        for row in self.levels:
+            out.append(f"  {row['level']:<10} {row['unit']:<9} "
+                       f"{row['stiffness_per_unit_n_per_m']:>11.4g} "
+                       f"{row['static_load_per_unit_n']:>11.5g} "
+                       f"{1e3 * row['static_deflection_m']:>16.2f} "
+                       f"{1e3 * row['hand_static_deflection_m']:>14.2f}")
+        out.append("  sag of the centres: " + ", ".join(
+            f"{name} {1e3 * value:.1f} mm" for name, value in self.sag.items()))
+        if self.mounts is not None:
+            m = self.mounts
+            out += ["", f"absorber mounts: {m['count']} x {m['kind']}, "
+                        f"{m['load_per_mount_n']:.5g} N each"]
+            if m["kind"] == "hslds" and "tangent_stiffness_n_per_m" in m:
+                out.append(f"  preload force {m['preload_force_n']:.5g} N (stack pre-compressed "
+                           f"{1e3 * m['preload_deflection_m']:.2f} mm); sag under the load "
+                           f"{1e3 * m['static_deflection_m']:.2f} mm (a linear mount of the same "
+                           f"stiffness: {1e3 * m['linear_static_deflection_m']:.1f} mm)")
+                out.append(f"  tangent at equilibrium {m['tangent_stiffness_n_per_m']:.5g} N/m "
+                           f"(target {m['target_stiffness_n_per_m']:.5g} N/m)")
+                lo, hi = m["working_interval_m"]
+                out.append(f"  working interval (tangent within ±20 %) {1e3 * lo:.2f} … "
+                           f"{1e3 * hi:.2f} mm: ±{1e3 * m['working_range_m']:.2f} mm about "
+                           f"equilibrium, requested ±{1e3 * m['requested_working_range_m']:.2f} mm")
+            elif m["kind"] == "linear":
+                out.append(f"  stiffness {m['stiffness_per_mount_n_per_m']:.5g} N/m per mount, "
+                           f"sag {1e3 * m['static_deflection_m']:.1f} mm")
+        if self.exudyn is not None:
+            e = self.exudyn
+            out += ["", f"Exudyn static equilibrium ({e['isolator']} isolators) against the "
+                        f"linear model: largest difference {e['max_difference']:.3g} "
+                        "(m, rad; car body and bogies)"]
+            for s in e.get("supports", []):
+                out.append(f"  {s['name']}: deflection {1e3 * s['static_deflection_m']:.3f} mm,"
+                           f" expected {1e3 * s['expected_deflection_m']:.3f} mm")
+        if self.modes:
+            out += ["", "lowest modes (linear model)",
+                    f"  {'mode':<40} {'f_d (Hz)':>9} {'f_n (Hz)':>9} {'zeta (%)':>9}"]
+            for mode in self.modes:
+                out.append(f"  {mode['name']:<40} {mode['frequency_hz']:9.3f} "
+                           f"{mode['natural_frequency_hz']:9.3f} "
+                           f"{100 * mode['damping_ratio']:9.2f}")
+        if self.tuning is not None:
+            t = self.tuning
+            out += ["", "absorber tuning (fixed-point optimum for its mass and inertia ratios)"]
+            for what in ("bounce", "pitch"):
+                x = t[what]
+                out.append(f"  {what:<7} ratio {x['mass_ratio']:.4f}: absorber "
+                           f"{x['absorber_frequency_hz']:.3f} Hz, optimum "
+                           f"{x['optimal_frequency_hz']:.3f} Hz "
+                           f"({100 * (x['absorber_frequency_hz'] / x['optimal_frequency_hz'] - 1):+.1f} %)")
+        out.append("")
+        if self.errors:
+            out += [f"error: {e}" for e in self.errors]
+        if self.warnings:
+            out += [f"warning: {w}" for w in self.warnings]
+        if not self.errors and not self.warnings:
+            out.append("no warnings")
+        return "\n".join(out)
+
+
+def static_equilibrium(vehicle: Vehicle) -> tuple[np.ndarray, list]:
+    """Small-angle static equilibrium under gravity and the load of every force element.
+
+    Returns
+    -------
+    Z : ndarray
+        DOF displacements from the unloaded configuration (m, rad), DOF order.
+    loads : list of (SpringDamper, elongation m, load N)
+        Load ``−k e`` positive when the element carries weight (absorber supports: ``k e``,
+        positive when carrying the hung equipment — the sense of the mount's compression).
+
+    Raises
+    ------
+    InputError
+        A level without stiffness: no static equilibrium.
+    """
+    body_list = bodies(vehicle)
+    elements = force_elements(vehicle)
+    index = {b.name: i for i, b in enumerate(body_list)}
+    n = 2 * len(body_list)
+    K = np.zeros((n, n))
+    gravity = np.zeros(n)
+    for i, body in enumerate(body_list):
+        gravity[2 * i] = -body.mass * GRAVITY
+    gradients = []
+    for element in elements:
+        v = np.zeros(n)
+        for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
+            if not attachment.is_wheel:
+                i = index[attachment.body]
+                v[2 * i] += sign
+                v[2 * i + 1] -= sign * attachment.x_m
+        gradients.append(v)
+        K += element.stiffness * np.outer(v, v)
+    zero = sorted({e.stage for e in elements if not e.stiffness > 0})
+    if zero:
+        raise InputError(f"{vehicle.name}: no stiffness at the {', '.join(zero)} level: "
+                         "the vehicle has no static equilibrium")
+    Z = np.linalg.solve(K, gravity)
+    loads = []
+    for element, v in zip(elements, gradients):
+        e = float(v @ Z)
+        load = element.stiffness * e if element.stage == "absorber" else -element.stiffness * e
+        loads.append((element, e, load))
+    return Z, loads
+
+
+def _hand_static_deflection(vehicle: Vehicle, stage: str) -> tuple[float, float]:
+    """(load per unit N, deflection m) of a level by hand: weight carried / units / k."""
+    m_b, m_t = vehicle.car_body.mass, vehicle.bogie.mass
+    m_e = vehicle.absorber.mass if vehicle.absorber is not None else 0.0
+    if stage == "primary":
+        load, k = (m_b + m_e + 2 * m_t) * GRAVITY / 8, vehicle.primary.stiffness
+    elif stage == "secondary":
+        load, k = (m_b + m_e) * GRAVITY / 4, vehicle.secondary.stiffness
+    else:
+        load, k = m_e * GRAVITY / 2, vehicle.absorber.stiffness_per_side
+    return load, load / k
+
+
+def check_model(vehicle: Vehicle, *, exudyn: bool = True, n_modes: int = 8) -> ModelCheck:
+    """Check a vehicle before a run.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    exudyn : bool
+        Also build the Exudyn model, solve its static equilibrium (the vehicle file's
+        isolators) and compare it with the linear one.
+    n_modes : int
+        Lowest modes reported.
+
+    Returns
+    -------
+    ModelCheck
+        ``errors`` lists what makes the model unusable (no static equilibrium, no HSLDS
+        design, Exudyn and linear statics apart); ``warnings`` what an engineer should look at.
+    """
+    body_list = bodies(vehicle)
+    masses = {b.name: {"mass_kg": b.mass, "pitch_inertia_kg_m2": b.pitch_inertia}
+              for b in body_list}
+    masses["total_mass_kg"] = float(sum(b.mass for b in body_list))
+    check = ModelCheck(vehicle=vehicle.name, masses=masses, levels=[], sag={})
+    try:
+        Z, loads = static_equilibrium(vehicle)
+    except InputError as exc:
+        check.errors.append(str(exc))
+        return check
+    for i, body in enumerate(body_list):
+        check.sag[body.name] = float(-Z[2 * i])
+    by_stage: dict[str, list] = {}
+    for element, e, load in loads:
+        by_stage.setdefault(element.stage, []).append((element, e, load))
+    for stage, items in by_stage.items():
+        per = _UNITS_PER_ELEMENT[stage]
+        k_unit = items[0][0].stiffness / per
+        load_unit = float(np.mean([load for _, _, load in items])) / per
+        hand_load, hand_deflection = _hand_static_deflection(vehicle, stage)
+        check.levels.append({
+            "level": stage, "unit": LEVEL_NAMES[stage], "units": per * len(items),
+            "stiffness_per_unit_n_per_m": k_unit,
+            "static_load_per_unit_n": load_unit,
+            "static_deflection_m": float(np.mean([abs(e) for _, e, _ in items])),
+            "hand_static_load_per_unit_n": hand_load,
+            "hand_static_deflection_m": hand_deflection,
+            "elements": [{"name": el.name, "load_n": load, "deflection_m": abs(e)}
+                         for el, e, load in items],
+        })
+    ab = vehicle.absorber
+    if ab is not None:
+        _check_mounts(vehicle, check)
+        _check_tuning(vehicle, check)
+    model = LinearModel.from_vehicle(vehicle)
+    modes = modal_analysis(model.M, model.C, model.K, model.dofs)
+    check.modes = [m.to_json() for m in modes[:n_modes]]
+    if len(modes) < len(model.dofs):
+        check.warnings.append(f"only {len(modes)} of {len(model.dofs)} modes oscillate: the "
+                              "others are overdamped (a damper too strong for its spring)")
+    for m in modes:
+        if m.damping_ratio < LOW_DAMPING_RATIO:
+            check.warnings.append(f"the {m.name} mode at {m.frequency_hz:.2f} Hz has "
+                                  f"{100 * m.damping_ratio:.1f} % damping: it rings long after "
+                                  "a bump")
+    if exudyn and not check.errors:
+        _check_exudyn(vehicle, Z, check)
+    return check
+
+
+def _check_mounts(vehicle: Vehicle, check: ModelCheck) -> None:
+    ab = vehicle.absorber
+    per_mount = ab.mass * GRAVITY / ab.mounts
+    mounts = {"kind": ab.isolator, "count": ab.mounts, "load_per_mount_n": per_mount}
+    check.mounts = mounts
+    if ab.isolator == "linear":
+        k_mount = ab.stiffness_per_side / (ab.mounts // 2)
+        sag = per_mount / k_mount
+        mounts.update(stiffness_per_mount_n_per_m=k_mount, static_deflection_m=sag)
+        if sag > LINEAR_MOUNT_SAG_LIMIT_M:
+            check.warnings.append(
+                f"linear absorber mounts of {k_mount:.4g} N/m sag {1e3 * sag:.0f} mm under the "
+                f"equipment ({per_mount:.5g} N each): that is the price of a soft linear "
+                "suspension; HSLDS mounts (absorber.isolator = \"hslds\") carry the load at the "
+                "same dynamic stiffness with a small sag")
+        return
+    try:
+        design = design_hslds_mounts(vehicle)
+    except IsolatorDesignError as exc:
+        check.errors.append(f"no HSLDS mount carries this absorber: {exc}")
+        return
+    iso = design.isolator
+    lo, hi = design.working_interval_m
+    mounts.update(
+        preload_force_n=float(iso.preload_force_n),
+        preload_deflection_m=float(iso.preload_deflection_m),
+        static_deflection_m=float(design.static_deflection_m),
+        linear_static_deflection_m=float(design.linear_static_deflection_m),
+        tangent_stiffness_n_per_m=float(design.tangent_stiffness_n_per_m),
+        target_stiffness_n_per_m=float(design.target_stiffness_n_per_m),
+        working_interval_m=[float(lo), float(hi)],
+        working_range_m=float(design.working_range_m),
+        requested_working_range_m=float(design.requested_working_range_m),
+        design=design.to_json())
+    if design.working_range_m < design.requested_working_range_m * (1 - 1e-9):
+        check.warnings.append(
+            f"the HSLDS mounts keep their stiffness within ±20 % over ±"
+            f"{1e3 * design.working_range_m:.1f} mm only, less than the ±"
+            f"{1e3 * design.requested_working_range_m:.1f} mm asked for "
+            "(absorber.working_range): larger motions see a stiffer or softer mount")
+    if per_mount < iso.preload_force_n:
+        check.errors.append(f"the load per mount {per_mount:.5g} N is below the preload "
+                            f"{iso.preload_force_n:.5g} N: the mounts stay on their stops")
+
+
+def _check_tuning(vehicle: Vehicle, check: ModelCheck) -> None:
+    ab = vehicle.absorber
+    f_bounce, f_pitch = main_system_frequencies(vehicle)
+    mu_m = ab.mass / vehicle.car_body.mass
+    mu_j = ab.pitch_inertia / vehicle.car_body.pitch_inertia
+    f_abs_bounce = math.sqrt(2 * ab.stiffness_per_side / ab.mass) / (2 * math.pi)
+    f_abs_pitch = math.sqrt(2 * ab.stiffness_per_side * ab.half_support_span ** 2
+                            / ab.pitch_inertia) / (2 * math.pi)
+    tuning = {}
+    for what, mu, f_main, f_abs in (("bounce", mu_m, f_bounce, f_abs_bounce),
+                                    ("pitch", mu_j, f_pitch, f_abs_pitch)):
+        f_opt = absorber_theory.optimal_frequency_ratio(mu) * f_main
+        tuning[what] = {"mass_ratio": mu, "main_frequency_hz": f_main,
+                        "absorber_frequency_hz": f_abs, "optimal_frequency_hz": f_opt}
+        if abs(f_abs / f_opt - 1) > TUNING_TOLERANCE:
+            check.warnings.append(
+                f"the absorber's {what} frequency {f_abs:.3f} Hz is "
+                f"{100 * (f_abs / f_opt - 1):+.0f} % off the optimum {f_opt:.3f} Hz for its "
+                f"{'mass' if what == 'bounce' else 'inertia'} ratio {mu:.3f} "
+                "(`rail-mbs absorber tune --model ...` gives the tuned k_e, c_e, l_e)")
+    check.tuning = tuning
+
+
+def _check_exudyn(vehicle: Vehicle, Z: np.ndarray, check: ModelCheck) -> None:
+    isolator = vehicle.absorber.isolator if vehicle.absorber is not None else "linear"
+    try:
+        model = build_exudyn_vehicle(vehicle, isolator, with_sensors=False)
+    except IsolatorDesignError:
+        return   # already an error of the mount check
+    try:
+        q = model.solve_static()
+        idx = model.coordinate_indices()
+        sign = np.array([1.0, -1.0] * (len(idx) // 2))
+        z_exudyn = sign * q[idx]
+        supports = [{"name": s.name, "static_deflection_m": float(s.static_deflection_m),
+                     "expected_deflection_m": float(s.design_deflection_m)}
+                    for s in model.supports]
+    except (SnapThroughError, RunError) as exc:
+        check.errors.append(f"the Exudyn model finds no static equilibrium: {exc}")
+        return
+    finally:
+        model.close()
+    # car body and bogies: the absorber supports carry m_e g / 2 each whatever the mount law,
+    # so these agree for HSLDS mounts too; the absorber itself sits on its own mount law
+    compare = slice(0, 6)
+    difference = float(np.max(np.abs(z_exudyn[compare] - Z[compare])))
+    if isolator == "linear" and vehicle.absorber is not None:
+        difference = max(difference, float(np.max(np.abs(z_exudyn[6:] - Z[6:]))))
+    check.exudyn = {"isolator": isolator, "max_difference": difference,
+                    "dofs": list(LinearModel.from_vehicle(vehicle).dofs),
+                    "exudyn_m_rad": [float(x) for x in z_exudyn],
+                    "linear_m_rad": [float(x) for x in Z], "supports": supports}
+    if not difference <= STATIC_AGREEMENT:
+        check.errors.append(f"the Exudyn static equilibrium differs from the linear model's by "
+                            f"{difference:.3g} (m, rad): the two models are not the same vehicle")
+    for s in supports:
+        if abs(s["static_deflection_m"] - s["expected_deflection_m"]) > STATIC_AGREEMENT:
+            check.errors.append(f"{s['name']} settles at {1e3 * s['static_deflection_m']:.4g} "
+                                f"mm, not at its design point "
+                                f"{1e3 * s['expected_deflection_m']:.4g} mm")

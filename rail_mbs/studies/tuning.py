@@ -1,0 +1,128 @@
+"""The absorber of a vehicle tuned in physical units: k_e, c_e per support and l_e.
+
+The fixed-point tuning (:func:`rail_mbs.absorber.theory.tune`: β = 1/√(1+μ), ζ by minimax)
+for the vehicle's own mass ratio μ_m = m_e/m_b on the car-body bounce mode of the vehicle
+without absorber, and for its inertia ratio μ_J = J_e/J_b on the car-body pitch mode, made
+physical by :func:`rail_mbs.studies.linear.retune_absorber`: the two supports together give
+k = m_e (β ω_b)², so each support k_e = (2π f_opt)² m_e / 2 and each of the n mounts
+(2π f_opt)² m_e / n; c_e = ζ m_e ω_b per support; the pitch absorber is tuned by its support
+half-span, 2 k_e l_e² = J_e (β_J ω_p)².
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..absorber import theory as absorber_theory
+from ..errors import InputError
+from ..vehicle.definition import Vehicle
+from .linear import main_system_frequencies, retune_absorber
+
+__all__ = ["PhysicalTuning", "tune_vehicle_absorber"]
+
+
+@dataclass(frozen=True)
+class PhysicalTuning:
+    """The tuned absorber suspension of a vehicle (SI) beside the vehicle file's values.
+
+    Attributes
+    ----------
+    vehicle : str
+    bounce, pitch : AbsorberTuning
+        Dimensionless optima for μ_m and μ_J.
+    main_bounce_hz, main_pitch_hz : float
+        Undamped car-body bounce and pitch frequencies without absorber, Hz.
+    stiffness_per_side_n_per_m, damping_per_side_n_s_per_m : float
+        k_e, c_e per support (N/m, N s/m).
+    stiffness_per_mount_n_per_m : float
+        k_e / (mounts/2) (N/m).
+    half_support_span_m : float
+        l_e (m).
+    pitch_damping_ratio : float
+        The pitch damping ratio c_e l_e² ·2 / (2 J_e ω_p) that c_e gives at l_e (one damper per
+        support cannot tune both modes).
+    file : dict
+        The vehicle file's k_e, c_e, l_e.
+    mounts : int
+    """
+
+    vehicle: str
+    bounce: object
+    pitch: object
+    main_bounce_hz: float
+    main_pitch_hz: float
+    stiffness_per_side_n_per_m: float
+    damping_per_side_n_s_per_m: float
+    stiffness_per_mount_n_per_m: float
+    half_support_span_m: float
+    pitch_damping_ratio: float
+    file: dict
+    mounts: int
+
+    @property
+    def overrides(self) -> dict:
+        """The tuned values as vehicle overrides (``Vehicle.with_overrides``)."""
+        return {"absorber.stiffness_per_side": self.stiffness_per_side_n_per_m,
+                "absorber.damping_per_side": self.damping_per_side_n_s_per_m,
+                "absorber.half_support_span": self.half_support_span_m}
+
+    def to_json(self) -> dict:
+        return {
+            "vehicle": self.vehicle,
+            "bounce": {**self.bounce.to_json(), "main_frequency_hz": self.main_bounce_hz,
+                       "absorber_frequency_hz": self.bounce.frequency_ratio * self.main_bounce_hz},
+            "pitch": {**self.pitch.to_json(), "main_frequency_hz": self.main_pitch_hz,
+                      "absorber_frequency_hz": self.pitch.frequency_ratio * self.main_pitch_hz,
+                      "achieved_damping_ratio": self.pitch_damping_ratio},
+            "stiffness_per_side_n_per_m": self.stiffness_per_side_n_per_m,
+            "damping_per_side_n_s_per_m": self.damping_per_side_n_s_per_m,
+            "stiffness_per_mount_n_per_m": self.stiffness_per_mount_n_per_m,
+            "mounts": self.mounts,
+            "half_support_span_m": self.half_support_span_m,
+            "vehicle_file": dict(self.file),
+            "overrides": self.overrides,
+        }
+
+    def table_markdown(self) -> str:
+        rows = [("k_e per support (N/m)", self.stiffness_per_side_n_per_m,
+                 self.file["stiffness_per_side_n_per_m"]),
+                ("c_e per support (N s/m)", self.damping_per_side_n_s_per_m,
+                 self.file["damping_per_side_n_s_per_m"]),
+                ("l_e half support span (m)", self.half_support_span_m,
+                 self.file["half_support_span_m"])]
+        lines = ["| quantity | tuned | vehicle file |", "|---|---|---|"]
+        lines += [f"| {name} | {tuned:.5g} | {now:.5g} |" for name, tuned, now in rows]
+        return "\n".join(lines) + "\n"
+
+
+def tune_vehicle_absorber(vehicle: Vehicle) -> PhysicalTuning:
+    """Tune a vehicle's absorber for its own mass and inertia ratios (see the module text).
+
+    Raises
+    ------
+    InputError
+        The vehicle has no absorber.
+    """
+    ab = vehicle.absorber
+    if ab is None:
+        raise InputError(f"{vehicle.name}: no [absorber] section to tune")
+    mu_m = ab.mass / vehicle.car_body.mass
+    mu_j = ab.pitch_inertia / vehicle.car_body.pitch_inertia
+    f_bounce, f_pitch = main_system_frequencies(vehicle)
+    tuned = retune_absorber(vehicle).absorber
+    pitch = absorber_theory.tune(mu_j)
+    omega_p = 2 * math.pi * f_pitch
+    achieved = 2 * tuned.damping_per_side * tuned.half_support_span ** 2 / (
+        2 * ab.pitch_inertia * omega_p)
+    return PhysicalTuning(
+        vehicle=vehicle.name, bounce=absorber_theory.tune(mu_m), pitch=pitch,
+        main_bounce_hz=f_bounce, main_pitch_hz=f_pitch,
+        stiffness_per_side_n_per_m=tuned.stiffness_per_side,
+        damping_per_side_n_s_per_m=tuned.damping_per_side,
+        stiffness_per_mount_n_per_m=tuned.stiffness_per_side / (ab.mounts // 2),
+        half_support_span_m=tuned.half_support_span, pitch_damping_ratio=achieved,
+        file={"stiffness_per_side_n_per_m": ab.stiffness_per_side,
+              "damping_per_side_n_s_per_m": ab.damping_per_side,
+              "half_support_span_m": ab.half_support_span},
+        mounts=ab.mounts)

@@ -200,3 +200,36 @@ def test_cli_plot_bad_folder_is_one_line_exit_2(run_cli, tmp_path):
     status, _, err = run_cli("plot", tmp_path, tmp_path, "--label", "one", "--out",
                              tmp_path / "p")
     assert status == 2 and "--label given 1 times for 2 run folders" in err
+
+
+def test_every_cli_folder_loads_back(run_cli, tmp_path):
+    from rail_mbs.studies.folders import (load_comparison, load_folder, load_psd_variants,
+                                          load_ride_table)
+
+    out = tmp_path / "cmp"
+    status, stdout, err = run_cli("compare", "--speed", 300, "--duration", 25, "--out", out,
+                                  "--quiet", "--json")
+    assert status == 0, err
+    document = json.loads(stdout)
+    comparison = load_comparison(out)
+    assert comparison.ratios == document["ratios"]
+    assert comparison.to_json() == json.loads((out / "comparison.json").read_text())
+    # the ratios follow from the two PSDs read back (not only copied)
+    lo, hi = comparison.bands[0]
+    assert comparison.welch.band_rms("centre", lo, hi) / comparison.pem.band_rms(
+        "centre", lo, hi) == pytest.approx(document["ratios"]["centre"]["0.3-3 Hz"], rel=1e-12)
+    assert isinstance(load_folder(out), type(comparison))
+    psd_dir = tmp_path / "psd"
+    assert run_cli("psd", "--speed", 300, "--variant", "no-absorber", "--out", psd_dir)[0] == 0
+    variants = load_psd_variants(psd_dir)
+    assert list(variants) == ["crh-trailer", "crh-trailer, no absorber"]
+    rows = load_ride_table(psd_dir, "psd_comparison.csv")
+    assert rows[1]["bounce_rms_0.3_3"] == pytest.approx(
+        variants["crh-trailer, no absorber"].band_rms("bounce", 0.3, 3.0), rel=1e-8)
+    ride_dir = tmp_path / "ride"
+    assert run_cli("ride", "--speeds", "300", "--out", ride_dir, "--json")[0] == 0
+    rows = load_folder(ride_dir)
+    assert [r["point"] for r in rows] == ["centre", "leading", "trailing"]
+    assert rows[0]["speed_kmh"] == 300.0
+    with pytest.raises(InputError, match="holds no result file"):
+        load_folder(tmp_path)   # folders only, no result file

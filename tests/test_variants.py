@@ -96,3 +96,50 @@ def test_cli_ride_several_models_keeps_the_single_document(run_cli, tmp_path):
     status, out, _ = run_cli("ride", "--speeds", "300", "--model", "crh-trailer", "--model",
                              "crh-trailer")
     assert "[1] crh-trailer (#1)" in out and "[2] crh-trailer (#2)" in out
+
+
+# ------------------------------------------------------------------------------ sweep.png
+SPEED_SEED = """engine = "linear"
+model = "crh-trailer"
+metrics = ["sperling.centre", "band_rms.pitch_0.3_3", "wb_rms.centre"]
+[base]
+spectrum = "german-high"
+[grid]
+speed_kmh = [200, 300, 400]
+seed = [1, 2]
+"""
+
+
+def test_sweep_plot_against_the_first_numeric_key_with_units(tmp_path, run_cli):
+    from rail_mbs.errors import InputError
+    from rail_mbs.studies.linear import evaluate_case
+    from rail_mbs.sweep.run import load_sweep, plot_sweep, run_sweep
+
+    path = tmp_path / "s.toml"
+    path.write_text(SPEED_SEED)
+    result = run_sweep(load_sweep(path), None, workers=1, progress=False, plot=False)
+    fig = plot_sweep(result)
+    panels = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(panels) == 3                              # one per metric
+    assert {ax.get_xlabel() for ax in panels} == {"speed_kmh (km/h)"}
+    assert [ax.get_ylabel() for ax in panels] == [
+        "sperling.centre (-)", "band_rms.pitch_0.3_3 (rad/s$^2$)", "wb_rms.centre (m/s$^2$)"]
+    line = panels[0].get_lines()[0]
+    np.testing.assert_array_equal(line.get_xdata(), [200, 300, 400])
+    direct = evaluate_case({"model": "crh-trailer", "spectrum": "german-high",
+                            "speed_kmh": 300})["sperling"]["centre"]
+    assert line.get_ydata()[1] == pytest.approx(direct, rel=1e-12)
+    # the two seeds give the same curve on the linear engine: both stay visible
+    first, second = panels[0].get_lines()
+    assert first.get_marker() != second.get_marker()
+    assert first.get_linestyle() != second.get_linestyle()
+    # the legend sits beside the panels, not over a curve
+    assert all(ax.get_legend() is None for ax in panels) and len(fig.legends) == 1
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["seed = 1", "seed = 2"]
+    by_seed = plot_sweep(result, x_key="seed")
+    assert by_seed.axes[0].get_xlabel() == "seed (-)"
+    with pytest.raises(InputError, match="numeric varied keys: speed_kmh, seed"):
+        plot_sweep(result, x_key="spectrum")
+    status, _, err = run_cli("sweep", path, "--workers", 1, "--out", tmp_path / "o", "--quiet",
+                             "--x", "absorber")
+    assert status == 2 and "--x absorber" in err and not (tmp_path / "o").exists()

@@ -7,7 +7,8 @@ the force-element, bogie and wheel-input channels, with the channel list, units 
 description in the file; :func:`rail_mbs.mbs.simulation.load_simulation` reads it back) and
 ``DIR/simulation.png`` (the run at a glance). ``compare`` runs it and the linear PEM on the same
 vehicle, speed and spectrum and writes ``DIR/comparison.json`` (band-RMS ratios Welch/PEM per
-output) and ``DIR/comparison.png`` (Fig. 15).
+output), ``DIR/comparison_psd.npz`` (both PSDs, for
+:func:`rail_mbs.studies.folders.load_comparison`) and ``DIR/comparison.png`` (Fig. 15).
 
 A scenario TOML (``--scenario FILE``) holds the same keys as the flags — ``model``,
 ``absorber`` (bool), ``isolator``, ``speed`` (km/h; ``speed_kmh`` also accepted), ``spectrum``,
@@ -199,6 +200,7 @@ def run_compare(args) -> int:
     from ..io import save_figure, write_json
     from ..mbs.analysis import compare_with_pem
     from ..mbs.simulation import NO_SPECTRUM
+    from ..studies.folders import save_comparison_psds
 
     vehicle, scenario, isolator = resolve(args)
     if scenario.spectrum == NO_SPECTRUM:
@@ -211,6 +213,7 @@ def run_compare(args) -> int:
     if result.profile is not None:
         document["profile"] = result.profile
     write_json(out / "comparison.json", document)
+    save_comparison_psds(comparison, out)   # both PSDs: load_comparison(DIR) reads them back
     save_figure(comparison.plot(), out / "comparison.png")
     if args.json:
         from ._common import print_json

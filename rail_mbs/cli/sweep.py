@@ -25,6 +25,9 @@ def register(sub) -> None:
                         "code change; the case key holds the parameters, the model file and the "
                         "rail_mbs version, not the code)")
     p.add_argument("--no-plot", action="store_true", help="do not write sweep.png")
+    p.add_argument("--x", default=None, metavar="KEY",
+                   help="x axis of sweep.png: a numeric grid key (default: the first numeric "
+                        "grid key)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.set_defaults(func=run)
 
@@ -49,10 +52,12 @@ def check_workers(args) -> None:
 
 
 def run(args) -> int:
-    from ..sweep.run import SweepInterrupted, load_sweep, run_sweep
+    from ..sweep.run import SweepInterrupted, check_x_key, load_sweep, plot_sweep, run_sweep
 
     check_workers(args)
     sweep = load_sweep(args.sweep_file)
+    if args.x is not None:
+        check_x_key(sweep, args.x)   # before any case runs
     n_cases = len(sweep.expand())
     say = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
     ignored = _ignored_keys(sweep)
@@ -62,7 +67,14 @@ def run(args) -> int:
     try:
         result = run_sweep(sweep, args.out, workers=args.workers, dask_address=args.dask,
                            retry_failed=not args.keep_failed, fresh=args.fresh,
-                           progress=not args.quiet, plot=not args.no_plot)
+                           progress=not args.quiet, plot=not args.no_plot and args.x is None)
+        if args.x is not None and not args.no_plot and result.n_finished \
+                and len(sweep.shape()) in (1, 2):
+            from pathlib import Path
+
+            from ..io import save_figure
+
+            save_figure(plot_sweep(result, x_key=args.x), Path(args.out) / "sweep.png")
     except SweepInterrupted as stop:
         r = stop.result
         print(f"rail-mbs sweep: interrupted: {r.n_finished} of {n_cases} cases finished and "

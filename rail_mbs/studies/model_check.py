@@ -126,6 +126,10 @@ class ModelCheck:
                        f"{row['static_load_per_unit_n']:>11.5g} "
                        f"{1e3 * row['static_deflection_m']:>16.2f} "
                        f"{1e3 * row['hand_static_deflection_m']:>14.2f}")
+        if self.mounts is not None and self.mounts["kind"] == "hslds" \
+                and "static_deflection_m" in self.mounts:
+            out.append(f"  (absorber row: the linear model's spring k_e; the HSLDS mounts carry "
+                       f"the load with {1e3 * self.mounts['static_deflection_m']:.1f} mm, below)")
         out.append("  sag of the centres: " + ", ".join(
             f"{name} {1e3 * value:.1f} mm" for name, value in self.sag.items()))
         if self.mounts is not None:

@@ -3,7 +3,9 @@
 1. HSLDS vehicle in Exudyn, symbolic (compiled) user functions;
 2. the same with Python user functions;
 3. the linear-isolator vehicle, built-in elements only;
-4. scipy.integrate.solve_ivp (RK45) on the same nonlinear equations.
+4. scipy.integrate.solve_ivp (RK45) on the same nonlinear equations;
+then the flexible car body (crh-trailer-flexible, 3 bending modes) against the rigid one, both
+isolator kinds, same scenario, with the CPU-time ratio flexible / rigid (runs interleaved).
 Wall time of the integration per simulated second (best of REPEATS for Exudyn; the machine may
 be shared, so CPU time is shown too), ratios, and the difference of the Welch PSDs (car body
 centre) against variant 1: band RMS in 0.3-3 and 3-20 Hz, and the largest deviation of the
@@ -17,6 +19,7 @@ import numpy as np
 
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
 from rail_mbs.mbs.simulation import Scenario, simulate
+from rail_mbs.vehicle.definition import Vehicle
 
 duration = float(sys.argv[1]) if len(sys.argv) > 1 else 60.0
 REPEATS = 3
@@ -76,3 +79,25 @@ print(f"\nHSLDS/linear time ratio {linear / speed_ref:.2f}, HSLDS speed-up over 
 for text, ok in targets:
     print(f"{'PASS' if ok else 'MISS'}  {text}")
 print(f"load average after: {os.getloadavg()[0]:.2f}")
+
+flexible = Vehicle.load("crh-trailer-flexible")
+print(f"\nflexible car body (3 bending modes) vs rigid, {duration:g} s at 1 ms, best of {REPEATS} "
+      "(runs alternate, so both see the same load)")
+print(f"{'isolators':<10} {'rigid CPU s/sim s':>17} {'flexible CPU s/sim s':>20} "
+      f"{'CPU ratio':>9} {'rigid sim s/wall s':>18} {'flexible sim s/wall s':>21}")
+flex_ok = True
+for kind in ("linear", "hslds"):
+    runs = {"rigid": [], "flexible": []}
+    for _ in range(REPEATS):   # interleaved: rigid, flexible, rigid, ...
+        for name, vehicle in (("rigid", None), ("flexible", flexible)):
+            cpu = time.process_time()
+            result = simulate(vehicle, scenario, isolator=kind)
+            runs[name].append((time.process_time() - cpu, result))
+    (cpu_r, run_r), (cpu_f, run_f) = (min(runs[n], key=lambda r: r[0]) for n in runs)
+    ratio = cpu_f / cpu_r
+    flex_ok &= ratio <= 2.5
+    print(f"{kind:<10} {cpu_r / duration:17.4f} {cpu_f / duration:20.4f} {ratio:9.2f} "
+          f"{run_r.speed_ratio:18.1f} {run_f.speed_ratio:21.1f}")
+print(f"{'PASS' if flex_ok else 'MISS'}  flexible within 2.5x of the rigid CPU time per "
+      "simulated second (whole run: track, build, static solve, integration)")
+print(f"load average at the end: {os.getloadavg()[0]:.2f}")

@@ -3,20 +3,26 @@ rigid limit, the coupled modes, PEM / covariance / extra floor points on the fle
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import linalg
 
-from rail_mbs.linear.covariance import sperling_covariance
-from rail_mbs.vehicle.elements import BeamBending, bodies, free_free_beta_l
 from rail_mbs.errors import InputError, VehicleFileError
+from rail_mbs.linear.covariance import sperling_covariance
 from rail_mbs.linear.model import LinearModel
-from rail_mbs.studies.linear import linear_modes, ride_vs_speed
 from rail_mbs.linear.pem import pem_psd
+from rail_mbs.mbs.analysis import exudyn_modes
+from rail_mbs.mbs.build import build_exudyn_system, build_exudyn_vehicle, solver_settings
+from rail_mbs.mbs.simulation import Scenario, simulate
 from rail_mbs.ride.psd import read_psd_csv
+from rail_mbs.studies.linear import evaluate_case, linear_modes, ride_vs_speed
+from rail_mbs.sweep.studies import bending_frequency_study, equipment_frequency_study
 from rail_mbs.track.spectra import load_spectrum
-from rail_mbs.vehicle.definition import Vehicle
+from rail_mbs.vehicle.definition import GRAVITY, Vehicle
+from rail_mbs.vehicle.elements import (Attachment, BeamBending, Body, SpringDamper, bodies,
+                                       free_free_beta_l)
 
 L, EI, M_B = 25.0, 4.8e9, 39000.0
 
@@ -78,8 +84,6 @@ def test_mode_shapes_are_normalised_orthogonal_and_shaped_as_stated():
 
 
 def test_vehicle_keys_are_validated_with_file_and_key(tmp_path, flexible):
-    from pathlib import Path
-
     text = Path(flexible.path).read_text()
     cases = [
         ("length = 25.0 ", "length = -1.0 ", "car_body.length = -1.0: must be positive"),
@@ -206,3 +210,177 @@ def test_bending_body_in_the_element_list(flexible):
     car = bodies(flexible)[0]
     assert car.n_bending == 3 and car.bending.length_m == 25.0
     assert bodies(Vehicle.load())[0].bending is None
+
+
+# ------------------------------------------------------------------------------ Exudyn engine
+def _ancf_first_bending_hz(length, mass, bending_stiffness, half_spacing, stiffness,
+                           n_elements=10):
+    """First bending frequency of an ANCF cable beam (ObjectANCFCable2D) on two springs."""
+    import exudyn as exu
+    from exudyn import itemInterface as ii
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    h = length / n_elements
+    nodes = [mbs.AddNode(ii.NodePoint2DSlope1(referenceCoordinates=[-length / 2 + i * h, 2.0,
+                                                                     1.0, 0.0]))
+             for i in range(n_elements + 1)]
+    # axial stiffness: first axial mode ~200 Hz, far above the bending modes compared
+    cables = [mbs.AddObject(ii.ObjectANCFCable2D(
+        nodeNumbers=[nodes[i], nodes[i + 1]], length=h, massPerLength=mass / length,
+        bendingStiffness=bending_stiffness, axialStiffness=1.56e11)) for i in range(n_elements)]
+    ground = mbs.AddObject(ii.ObjectGround())
+    for x in (half_spacing, -half_spacing):
+        xi = x + length / 2
+        e = min(int(xi // h), n_elements - 1)
+        beam_point = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=cables[e],
+                                                         localPosition=[xi - e * h, 0.0, 0.0]))
+        ground_point = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=ground,
+                                                           localPosition=[x, 0.0, 0.0]))
+        mbs.AddObject(ii.CartesianSpringDamper(markerNumbers=[ground_point, beam_point],
+                                               stiffness=[0.0, stiffness, 0.0],
+                                               damping=[0.0, 0.0, 0.0], offset=[0.0, 2.0, 0.0]))
+    mbs.Assemble()
+    values, _ = mbs.ComputeODE2Eigenvalues(solver_settings(), useAbsoluteValues=True)
+    sc.Reset()
+    f = np.sort(np.sqrt(np.abs(np.asarray(values))) / (2 * np.pi))
+    return float(f[f > 2.0][0])     # above the rigid bounce and pitch on the springs
+
+
+def test_modal_body_in_exudyn_matches_an_ancf_beam():
+    lb, k = 8.9, 384e3
+    beam = BeamBending(L, M_B, EI, 0.0, 3)
+    # the uniform beam's own pitch inertia m L^2/12, as the ANCF beam has
+    body = [Body("car_body", M_B, M_B * L * L / 12, 0.0, 2.0, beam)]
+    springs = [SpringDamper(f"spring {i}", "secondary", Attachment("car_body", x),
+                            Attachment(wheel=i), k, 0.0) for i, x in enumerate((lb, -lb))]
+    with build_exudyn_system(body, springs, with_sensors=False) as model:
+        values = model.complex_eigenvalues()
+    f_modal = np.sort(values.imag[values.imag > 0]) / (2 * np.pi)
+    f_modal = f_modal[f_modal > 2.0][0]
+    f_ancf = _ancf_first_bending_hz(L, M_B, EI, lb, k)
+    assert f_modal == pytest.approx(f_ancf, rel=0.01)
+    assert f_modal == pytest.approx(10.0, abs=0.05)   # the free-free mode, slightly stiffened
+
+
+def test_exudyn_modes_of_the_flexible_vehicle_agree_with_the_linear_engine(flexible):
+    linear = linear_modes(flexible)
+    exudyn = exudyn_modes(flexible)
+    assert sorted(m.name for m in exudyn) == sorted(m.name for m in linear)
+    for mode in linear:
+        other = min((m for m in exudyn if m.name == mode.name),
+                    key=lambda m: abs(m.frequency_hz - mode.frequency_hz))
+        assert other.frequency_hz == pytest.approx(mode.frequency_hz, rel=1e-6)
+        assert other.damping_ratio == pytest.approx(mode.damping_ratio, rel=1e-6)
+
+
+def test_cli_modes_exudyn_engine_lists_the_bending_modes(run_cli):
+    status, out, err = run_cli("modes", "--model", "crh-trailer-flexible", "--engine", "exudyn",
+                               "--json")
+    assert status == 0, err
+    names = [m["name"] for m in json.loads(out)["modes"]]
+    assert "car body first bending" in names and sum("bending" in n for n in names) == 3
+
+
+def test_static_bending_and_hslds_mounts_on_the_flexible_body(flexible):
+    with build_exudyn_vehicle(flexible, "hslds", with_sensors=False) as model:
+        model.solve_static()
+        assert all(abs(s.static_deflection_m - s.design_deflection_m) < 1e-6
+                   for s in model.supports)
+    # linear isolators: Exudyn's static state equals K^-1 F_g of the linear model, including
+    # the bending the equipment's weight causes at its supports
+    lin = LinearModel.from_vehicle(flexible)
+    gravity = np.zeros(lin.n_dof)
+    for dof, body in (("z_b", "car_body"), ("z_t1", "bogie_1"), ("z_t2", "bogie_2"),
+                      ("z_e", "absorber")):
+        gravity[lin.dofs.index(dof)] = -GRAVITY * next(b.mass for b in lin.body_list
+                                                       if b.name == body)
+    expected = np.linalg.solve(lin.K, gravity)
+    with build_exudyn_vehicle(flexible, "linear", with_sensors=False) as model:
+        q_static = model.solve_static()
+        Z = np.linalg.lstsq(model.dof_transform(), q_static, rcond=None)[0]
+    i = lin.dofs.index("q_b1")
+    assert abs(expected[i]) > 1e-4
+    assert Z == pytest.approx(expected, rel=1e-6, abs=1e-9)
+
+
+def test_stiff_flexible_body_runs_like_the_rigid_body_in_exudyn(vehicle, flexible):
+    scenario = Scenario(speed_kmh=300.0, duration_s=6.0, seed=1)
+    rigid = simulate(vehicle, scenario, isolator="linear")
+    stiff = simulate(flexible.with_overrides({"car_body.bending_stiffness": 1e15}), scenario,
+                     isolator="linear")
+    for name in ("centre", "leading", "trailing", "bounce", "pitch"):
+        a, b = (r.signals[f"car_body_acc_{name}"][1000:] for r in (rigid, stiff))
+        assert np.sqrt(np.mean((a - b) ** 2)) < 1e-4 * np.sqrt(np.mean(a ** 2)), name
+
+
+@pytest.mark.slow
+def test_exudyn_welch_matches_pem_on_the_flexible_body(flexible):
+    result = simulate(flexible, Scenario(speed_kmh=350.0, duration_s=40.0, seed=2),
+                      isolator="linear")
+    welch = result.welch(segment_s=10.0)
+    pem = pem_psd(LinearModel.from_vehicle(flexible), load_spectrum("german-high"), 350.0)
+    for output in ("centre", "leading", "trailing"):
+        ratio = welch.band_rms(output, 5.0, 15.0) / pem.band_rms(output, 5.0, 15.0)
+        assert 0.9 <= ratio <= 1.1, (output, ratio)
+    # the bending mode is what the centre sees between 5 and 15 Hz
+    assert welch.band_rms("centre", 5.0, 15.0) > 2 * welch.band_rms("bounce", 5.0, 15.0)
+
+
+def test_simulate_compare_and_sweep_accept_the_flexible_model_with_the_same_keys(run_cli,
+                                                                                tmp_path):
+    summaries = {}
+    for model in ("crh-trailer", "crh-trailer-flexible"):
+        out = tmp_path / model
+        status, _, err = run_cli("simulate", "--model", model, "--speed", 300, "--duration", 8,
+                                 "--out", out, "--quiet")
+        assert status == 0, err
+        summaries[model] = json.loads((out / "summary.json").read_text())
+        assert (out / "psd.csv").read_text().splitlines()[0].startswith(
+            "frequency_hz,bounce,pitch,centre,leading,trailing")
+    rigid, flexible = summaries.values()
+    assert set(flexible) == set(rigid)
+    assert set(flexible["sperling"]) == set(rigid["sperling"]) == {"centre", "leading",
+                                                                    "trailing"}
+    status, _, err = run_cli("compare", "--model", "crh-trailer-flexible", "--speed", 300,
+                             "--duration", 25, "--out", tmp_path / "cmp", "--quiet")
+    assert status == 0, err
+    doc = json.loads((tmp_path / "cmp" / "comparison.json").read_text())
+    assert set(doc["ratios"]) == {"bounce", "pitch", "centre", "leading", "trailing"}
+    case = {"speed_kmh": 300.0}
+    assert set(evaluate_case(case | {"model": "crh-trailer-flexible"})) == \
+        set(evaluate_case(case))
+
+
+# ------------------------------------------------------------------------------ studies
+def test_bending_frequency_study_has_the_rigid_body_as_its_limit(vehicle, spectrum):
+    study = bending_frequency_study(frequencies_hz=(6.0, 10.0, 40.0), progress=False,
+                                    workers=1)
+    rigid = ride_vs_speed(vehicle, spectrum, [350.0])
+    bare = ride_vs_speed(vehicle.without_absorber(), spectrum, [350.0])
+    for p in ("centre", "leading", "trailing"):
+        assert study.rigid["with_absorber"][p] == pytest.approx(rigid.sperling[p][0], abs=1e-12)
+        assert study.rigid["without_absorber"][p] == pytest.approx(bare.sperling[p][0],
+                                                                    abs=1e-12)
+    centre = study.flexible["with_absorber"]["centre"]
+    gap = [abs(w - study.rigid["with_absorber"]["centre"]) for w in centre]
+    assert gap[0] > gap[1] > gap[2] and gap[2] < 0.02   # stiffer body -> nearer the rigid one
+    assert study.model_frequency_hz == pytest.approx(9.994, abs=1e-3)
+    assert "rigid" in study.table_markdown()
+
+
+def test_equipment_frequency_study_finds_each_body_its_best_suspension(spectrum):
+    f_design = math.sqrt(2 * 47e3 / 6000.0) / (2 * math.pi)   # the vehicle file's suspension
+    freqs = (0.4, f_design, 1.0, 4.0, 7.0, 10.0, 14.0)
+    study = equipment_frequency_study(frequencies_hz=freqs, progress=False, workers=1)
+    for body in ("rigid", "flexible"):
+        worst = np.max([study.sperling[body][p] for p in ("centre", "leading", "trailing")],
+                       axis=0)
+        best = max(study.best[body]["sperling"].values())
+        assert best <= worst.min() + 1e-3       # the refined optimum is no worse than the grid
+        # that grid case rebuilds the vehicle file's own k_e and c_e (same damping ratio)
+        assert study.sperling[body]["centre"][1] == pytest.approx(
+            study.design[body]["sperling"]["centre"], abs=1e-9)
+        assert study.design[body]["frequency_hz"] == pytest.approx(f_design)
+    assert study.best["rigid"]["frequency_hz"] < 2.0          # rigid modes: soft suspension
+    assert 4.0 < study.best["flexible"]["frequency_hz"] < 14.0  # flexible: the bending absorber

@@ -7,6 +7,19 @@ One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehi
   coordinate is fixed to ground by a ``CoordinateConstraint``. Exudyn's planar rotation φ is
   counter-clockwise (x forward, y up), so the project's nose-down pitch is θ = −φ; a point at
   body-local x moves vertically by y + x sin φ ≈ z − x θ.
+* **Flexible car body** (a :class:`rail_mbs.vehicle.elements.Body` with ``bending``): modal
+  coordinates, as the linear model. One ``NodeGenericODE2`` holds ``[z, θ, q_1 … q_n]`` (m,
+  rad nose-down, m) and one ``ObjectGenericODE2`` on it carries the constant diagonal mass
+  ``diag(m_b, J_b, m_b …)``, stiffness ``diag(0, 0, m_b ω_k²)`` and damping
+  ``diag(0, 0, 2 ζ_k m_b ω_k)``; gravity is a ``LoadCoordinate`` −m_b g on z. Every element
+  end on the body gets a massless *floor node* (``NodePoint2D``) tied to the modal
+  coordinates by one ``ObjectConnectorCoordinateVector`` with constant matrices:
+  ``y_floor = z − x θ + Σ φ_k(x) q_k`` and x fixed (Exudyn's equation is
+  ``A_1 q_1 − A_0 q_0 = offset`` with reference values included). The spring-dampers and
+  HSLDS mounts attach to the floor node exactly as to a rigid body point, so forces act on
+  the modes through the shapes. The kinematics are the small-angle ones of the linear model
+  (the rigid car body uses the exact planar rotation; at the car body's pitch angles of
+  ~1e-3 rad the two differ by ~1e-7 of the motion).
 * **Force elements**: every :class:`rail_mbs.vehicle.elements.SpringDamper` becomes one built-in
   ``CartesianSpringDamper`` (stiffness and damping in y only) between body-point markers,
   ``markerNumbers = [lower, upper]`` and ``offset`` = the reference distance, so its
@@ -53,10 +66,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..checks import check_choice
-from ..vehicle.elements import bodies, force_elements
 from ..errors import InputError, SnapThroughError
 from ..isolator.design import design_hslds_mounts
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
+from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 
 __all__ = [
     "ExudynVehicle",
@@ -216,6 +229,7 @@ class _Sensor:
     sign: float = 1.0
     subtract: float = 0.0   # static value removed (displacements from equilibrium)
     static_of: tuple | None = None   # (body, 1 | 2): node coordinate removed at equilibrium
+    weights: tuple = ()     # if given: sum_j weights[j] * column (column + j)
 
 
 @dataclass(eq=False)
@@ -262,6 +276,7 @@ class ExudynVehicle:
     connectors: dict = field(default_factory=dict)
     element_force_sensors: dict = field(default_factory=dict)
     static_coordinates: np.ndarray | None = None
+    floor_nodes: dict = field(default_factory=dict)   # (body, x) -> floor node (flexible body)
     _symbolic: list = field(default_factory=list, repr=False)
     _python_functions: list = field(default_factory=list, repr=False)
 
@@ -361,19 +376,43 @@ class ExudynVehicle:
 
     # ------------------------------------------------------------------ linearisation
     def coordinate_indices(self) -> list[int]:
-        """Exudyn ODE2 indices of the project's DOFs [z_b, θ_b, z_t1, ...] (y and φ per body)."""
+        """Exudyn ODE2 indices of the project's rigid DOFs [z_b, θ_b, z_t1, ...] (y and φ per
+        rigid body; z and θ of a flexible body's modal node)."""
         self._check_open()
         out = []
         for body in self.body_list:
             first = self.mbs.GetNodeODE2Index(self.nodes[body.name])
-            out += [first + 1, first + 2]
+            out += [first, first + 1] if body.bending is not None else [first + 1, first + 2]
         return out
+
+    def dof_transform(self) -> np.ndarray:
+        """T with ``q_exudyn = T Z`` to first order: Exudyn ODE2 coordinates from the project's
+        DOFs Z (public order, bending coordinates last).
+
+        Rigid bodies: y = z, φ = −θ, x fixed (0). A flexible body's modal node is
+        ``[z, θ, q…]`` itself; its floor nodes have x fixed and
+        ``y = z − x θ + Σ φ_k(x) q_k``.
+        """
+        self._check_open()
+        n_dof = sum(2 + b.n_bending for b in self.body_list)
+        T = np.zeros((self.mbs.systemData.ODE2Size(), n_dof))
+        for body, (iz, ith, iq) in zip(self.body_list, dof_slices(self.body_list).values()):
+            first = self.mbs.GetNodeODE2Index(self.nodes[body.name])
+            if body.bending is None:
+                T[first + 1, iz], T[first + 2, ith] = 1.0, -1.0
+            else:
+                for j, dof in enumerate([iz, ith] + iq):
+                    T[first + j, dof] = 1.0
+        for (body, x), node in self.floor_nodes.items():
+            T[self.mbs.GetNodeODE2Index(node) + 1] = point_gradient(self.body_list, body, x)
+        return T
 
     def linearized_matrices(self):
         """M, C, K of the model linearised at its current initial state, in the project's DOFs.
 
         Uses ``ComputeLinearizedSystem`` (unprojected: the constrained longitudinal coordinates
-        carry mass only and are dropped) and maps φ to θ = −φ. Call after
+        carry mass only and are dropped) and maps φ to θ = −φ; with a flexible body, the
+        massless floor nodes are eliminated by ``Tᵀ A T`` (:meth:`dof_transform`). Call after
         :meth:`solve_static` for the equilibrium. Units: kg, kg m², N s/m, N/m, ...
 
         Returns
@@ -383,6 +422,9 @@ class ExudynVehicle:
         self._check_open()
         M, K, D = self.mbs.ComputeLinearizedSystem(solver_settings(),
                                                    projectIntoConstraintNullspace=False)
+        if self.floor_nodes:   # massless floor nodes: eliminate them through their constraints
+            T = self.dof_transform()
+            return tuple(T.T @ np.asarray(A) @ T for A in (M, D, K))
         idx = self.coordinate_indices()
         sign = np.array([1.0, -1.0] * (len(idx) // 2))
         T = np.diag(sign)
@@ -416,6 +458,9 @@ class ExudynVehicle:
         if data.size == 0:
             return np.zeros(0), np.zeros(0)
         data = np.atleast_2d(data)
+        if sensor.weights:   # a floor point of a flexible body: z - x theta + sum phi_k q_k
+            columns = data[:, sensor.column:sensor.column + len(sensor.weights)]
+            return data[:, 0].copy(), columns @ np.asarray(sensor.weights) - sensor.subtract
         return data[:, 0].copy(), sensor.sign * data[:, sensor.column] - sensor.subtract
 
     def read_element_force(self, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -540,8 +585,13 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
     body_list = model.body_list
     reference = {}
     initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mount)
+    slices = dof_slices(body_list)
     for i, body in enumerate(body_list):
         z0, theta0 = initial[2 * i], initial[2 * i + 1]
+        if body.bending is not None:
+            _add_modal_body(model, ii, body, initial[[2 * i, 2 * i + 1] + slices[body.name][2]])
+            reference[body.name] = (body.x_m, body.height_m)
+            continue
         node = mbs.AddNode(ii.NodeRigidBody2D(
             referenceCoordinates=[body.x_m, body.height_m, 0.0],
             initialCoordinates=[0.0, z0, -theta0]))
@@ -562,8 +612,7 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
         up, lo = element.upper, element.lower
         if up.is_wheel:
             raise InputError(f"element '{element.name}': a wheel end must be the lower end")
-        upper_marker = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=model.objects[up.body],
-                                                           localPosition=[up.x_m, 0.0, 0.0]))
+        upper_marker = _point_marker(model, ii, up.body, up.x_m, reference, initial)
         upper_ref = (reference[up.body][0] + up.x_m, reference[up.body][1])
         if lo.is_wheel:
             lower_ref = (upper_ref[0], 0.0)   # the rail under the axle
@@ -574,8 +623,7 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
             _attach_wheel_force(model, load, WHEEL_FORCE_VARIABLES[lo.wheel])
             wheel_loads[lo.wheel] = (load, element.stiffness, element.damping)
         else:
-            lower_marker = mbs.AddMarker(ii.MarkerBodyPosition(
-                bodyNumber=model.objects[lo.body], localPosition=[lo.x_m, 0.0, 0.0]))
+            lower_marker = _point_marker(model, ii, lo.body, lo.x_m, reference, initial)
             lower_ref = (reference[lo.body][0] + lo.x_m, reference[lo.body][1])
         offset = [upper_ref[0] - lower_ref[0], upper_ref[1] - lower_ref[1], 0.0]
         hslds = element.stage == "absorber" and mount is not None
@@ -610,6 +658,54 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
     if with_sensors:
         _add_sensors(model, ii, exu)
     mbs.Assemble()
+
+
+def _add_modal_body(model: ExudynVehicle, ii, body, initial) -> None:
+    """A flexible body as modal coordinates ``[z, θ, q_1 … q_n]`` with constant matrices."""
+    mbs, beam = model.mbs, body.bending
+    n = 2 + beam.n_modes
+    node = mbs.AddNode(ii.NodeGenericODE2(
+        referenceCoordinates=[0.0] * n, initialCoordinates=[float(v) for v in initial],
+        initialCoordinates_t=[0.0] * n, numberOfODE2Coordinates=n))
+    obj = mbs.AddObject(ii.ObjectGenericODE2(
+        nodeNumbers=[node],
+        massMatrix=np.diag(np.r_[body.mass, body.pitch_inertia, beam.modal_mass()]),
+        stiffnessMatrix=np.diag(np.r_[0.0, 0.0, beam.modal_stiffness()]),
+        dampingMatrix=np.diag(np.r_[0.0, 0.0, beam.modal_damping()])))
+    bounce = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
+    mbs.AddLoad(ii.LoadCoordinate(markerNumber=bounce, load=-body.mass * GRAVITY))
+    model.nodes[body.name] = node
+    model.objects[body.name] = obj
+
+
+def _point_marker(model: ExudynVehicle, ii, body_name: str, x_m: float, reference,
+                  initial) -> int:
+    """Position marker of the point at body-local x: a body point of a rigid body, the floor
+    node of a flexible one (created once per point, tied to the modal coordinates)."""
+    mbs = model.mbs
+    body = next(b for b in model.body_list if b.name == body_name)
+    if body.bending is None:
+        return mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=model.objects[body_name],
+                                                   localPosition=[x_m, 0.0, 0.0]))
+    key = (body_name, float(x_m))
+    if key not in model.floor_nodes:
+        row = point_gradient(model.body_list, body_name, x_m)
+        iz, ith, iq = dof_slices(model.body_list)[body_name]
+        modal_row = row[[iz, ith] + iq]
+        x_ref, y_ref = reference[body_name][0] + x_m, reference[body_name][1]
+        node = mbs.AddNode(ii.NodePoint2D(referenceCoordinates=[x_ref, y_ref],
+                                          initialCoordinates=[0.0, float(row @ initial)]))
+        modal = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=model.nodes[body_name]))
+        floor = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=node))
+        # A_1 q_floor - A_0 q_modal = offset (reference values included): x = x_ref and
+        # y - (z - x θ + Σ φ_k q_k) = y_ref
+        scaling_modal = np.zeros((2, modal_row.size))
+        scaling_modal[1] = modal_row
+        mbs.AddObject(ii.ObjectConnectorCoordinateVector(
+            markerNumbers=[modal, floor], scalingMarker0=scaling_modal,
+            scalingMarker1=np.eye(2), offset=[x_ref, y_ref]))
+        model.floor_nodes[key] = node
+    return mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=model.floor_nodes[key]))
 
 
 def zero_wheel_forces() -> None:
@@ -670,7 +766,7 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -
     """Static equilibrium of the small-angle equations in the project's DOFs (m, rad).
 
     Displacements from the assembled (reference) configuration under gravity, DOF order of
-    ``body_list`` ([z, θ] per body).
+    ``body_list`` ([z, θ] per body, then the bending coordinates of a flexible body).
 
     ``K Z = F_g`` assembled from the element list (z − xθ kinematics, as the linear model).
     With HSLDS mounts each absorber support enters with its secant stiffness
@@ -678,12 +774,13 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -
     symmetrically on its two supports, so each carries m_e g/2 whatever the stiffness). This
     is only the starting point of ``SolveStatic``.
     """
-    index = {b.name: i for i, b in enumerate(body_list)}
-    n = 2 * len(body_list)
+    n = sum(2 + b.n_bending for b in body_list)
     K = np.zeros((n, n))
     gravity = np.zeros(n)
-    for i, body in enumerate(body_list):
-        gravity[2 * i] = -body.mass * GRAVITY
+    for body, (iz, _, iq) in zip(body_list, dof_slices(body_list).values()):
+        gravity[iz] = -body.mass * GRAVITY   # uniform: no modal force on the bending modes
+        if iq:
+            K[iq, iq] = body.bending.modal_stiffness()
     secant = None
     ab = vehicle.absorber if vehicle is not None else None
     if mount is not None and ab is not None:
@@ -693,9 +790,7 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -
         v = np.zeros(n)
         for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
             if not attachment.is_wheel:
-                i = index[attachment.body]
-                v[2 * i] += sign
-                v[2 * i + 1] -= sign * attachment.x_m
+                v += sign * point_gradient(body_list, attachment.body, attachment.x_m)
         k = element.stiffness
         if element.stage == "absorber" and mount is not None:
             k = secant if secant is not None else element.stiffness
@@ -709,7 +804,10 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -
 def _add_sensors(model: ExudynVehicle, ii, exu) -> None:
     mbs = model.mbs
     acc = exu.OutputVariableType.Acceleration
-    if "car_body" in model.objects:
+    car_body = next((b for b in model.body_list if b.name == "car_body"), None)
+    if car_body is not None and car_body.bending is not None:
+        _add_modal_body_sensors(model, ii, exu, car_body)
+    elif "car_body" in model.objects:
         lb = model.vehicle.car_body.bogie_half_spacing if model.vehicle is not None else None
         car = model.objects["car_body"]
         for name, side in _CAR_POINTS:
@@ -755,3 +853,21 @@ def _add_sensors(model: ExudynVehicle, ii, exu) -> None:
             s = mbs.AddSensor(ii.SensorObject(objectNumber=support.connector, storeInternal=True,
                                               outputVariableType=var))
             model.sensors[f"isolator_{side}_{what}"] = _Sensor(s, 2)
+
+
+def _add_modal_body_sensors(model: ExudynVehicle, ii, exu, body) -> None:
+    """Car-body outputs of a flexible body from its modal accelerations: bounce z'', pitch
+    θ'' (rigid coordinates) and the floor points z'' − x θ'' + Σ φ_k(x) q_k''."""
+    mbs = model.mbs
+    s = mbs.AddSensor(ii.SensorNode(nodeNumber=model.nodes[body.name], storeInternal=True,
+                                    outputVariableType=exu.OutputVariableType.Coordinates_tt))
+    lb = model.vehicle.car_body.bogie_half_spacing if model.vehicle is not None else None
+    iz, ith, iq = dof_slices(model.body_list)[body.name]
+    for name, side in _CAR_POINTS:   # same signals, same order as for the rigid body
+        if lb is None and side != 0.0:
+            continue
+        row = point_gradient(model.body_list, body.name, side * (lb or 0.0))
+        model.sensors[f"car_body_acc_{name}"] = _Sensor(s, 1, weights=tuple(
+            float(w) for w in row[[iz, ith] + iq]))
+    model.sensors["car_body_acc_bounce"] = _Sensor(s, 1)
+    model.sensors["car_body_acc_pitch"] = _Sensor(s, 2)

@@ -689,6 +689,59 @@ def _optimise(ctx, out):
             + ".")
 
 
+def _flexible_models(ctx) -> tuple[str, str]:
+    """(rigid, flexible) vehicles of the flexible-body items: the report's vehicle beside the
+    shipped crh-trailer-flexible, or crh-trailer beside the report's if that is flexible."""
+    from ..vehicle.definition import Vehicle
+
+    if Vehicle.load(ctx.model).car_body.is_flexible:
+        return "crh-trailer", ctx.model
+    return ctx.model, "crh-trailer-flexible"
+
+
+def _bending(ctx, out):
+    from ..sweep.studies import BENDING_FREQUENCIES_HZ, bending_frequency_study
+
+    _, flexible = _flexible_models(ctx)
+    freqs = (BENDING_FREQUENCIES_HZ if ctx.settings.name != "quick"
+             else BENDING_FREQUENCIES_HZ[::4])
+    study = bending_frequency_study(flexible, frequencies_hz=freqs, **ctx.sweep_options())
+    out.figure(study.plot(), "flexible_bending_frequency.png",
+               "Sperling index at the three car-body points vs the first bending frequency")
+    out.table(study.table_markdown(every=1 if len(freqs) < 10 else 2))
+    out.numbers.update(study.to_json())
+    r = study.result
+    out.provenance.update({"model": flexible, "cases": len(r.cases), "executor": r.executor})
+    out.how(f"`rail_mbs.sweep.studies.bending_frequency_study`: {len(r.cases)} linear cases "
+            f"(PEM, 350 km/h, german-high, RMS-route Sperling) through the sweep machinery; "
+            f"the car body of `{flexible}` (uniform free-free beam, 3 bending modes, ζ = 2 %) "
+            f"with EI scaled so that its free-free first bending frequency runs "
+            f"{freqs[0]:g}–{freqs[-1]:g} Hz, with and without the equipment absorber; the "
+            f"rigid body (bending_modes = 0) is the limit EI → ∞.")
+
+
+def _equipment_frequency(ctx, out):
+    from ..sweep.studies import EQUIPMENT_FREQUENCIES_HZ, equipment_frequency_study
+
+    rigid, flexible = _flexible_models(ctx)
+    freqs = (EQUIPMENT_FREQUENCIES_HZ if ctx.settings.name != "quick"
+             else EQUIPMENT_FREQUENCIES_HZ[::3])
+    study = equipment_frequency_study(rigid, flexible, frequencies_hz=freqs,
+                                      **ctx.sweep_options())
+    out.figure(study.plot(), "flexible_equipment_frequency.png",
+               "Sperling index vs equipment suspension frequency, rigid and flexible car body")
+    out.table(study.table_markdown())
+    out.numbers.update(study.to_json())
+    out.provenance.update({"models": [rigid, flexible], "frequencies": len(freqs)})
+    out.how(f"`rail_mbs.sweep.studies.equipment_frequency_study`: {2 * len(freqs)} linear cases "
+            f"(PEM, 350 km/h), the equipment's bounce frequency √(2k_e/m_e)/2π from "
+            f"{freqs[0]:g} to {freqs[-1]:g} Hz at the vehicle file's damping ratio "
+            f"{study.damping_ratio:.3f}, on `{rigid}` and `{flexible}`; best = smallest "
+            f"worst-point W_z. The vehicle file's 0.63 Hz is the paper's soft (HSLDS) design "
+            f"for the rigid modes; on the flexible body a suspension near the bending "
+            f"frequency acts as the classic bending absorber.")
+
+
 def _monte_carlo(ctx, out):
     from ..sweep.studies import monte_carlo_study
 
@@ -755,6 +808,14 @@ ITEMS = (
          "paper's fixed-point design", _optimise),
     Item("monte_carlo", "Beyond: Monte Carlo over track seeds", None,
          "mean and spread of the Exudyn Welch PSD against PEM over track seeds", _monte_carlo),
+    Item("bending", "Beyond: flexible car body — first bending frequency", None,
+         "W_z at the centre and above the bogies vs the car body's first bending frequency "
+         "6–14 Hz, with and without the equipment absorber, the rigid body as the limit",
+         _bending),
+    Item("equipment_frequency", "Beyond: equipment suspension on the rigid and flexible body",
+         None, "W_z vs equipment suspension frequency 0.5–15 Hz: the soft HSLDS design for the "
+         "rigid modes against a bending absorber, with each body's best frequency",
+         _equipment_frequency),
 )
 
 

@@ -17,6 +17,12 @@ so they run on a local pool or a Dask cluster, and resume from ``out_dir`` when 
 * :func:`optimise_absorber` — beyond the paper: k_e, c_e and the pitch support half-span l_e
   minimising the worst Sperling index over 200–400 km/h (``scipy.optimize``, linear model),
   beside the paper's design and the fixed-point re-tune.
+* :func:`bending_frequency_study` — beyond the paper: Sperling index at the centre and above
+  the bogies against the car body's first bending frequency (flexible body, EI varied), with
+  and without the equipment absorber, the rigid body as the limit (linear engine).
+* :func:`equipment_frequency_study` — beyond the paper: the equipment suspension frequency
+  0.5–15 Hz on the rigid and on the flexible body: the paper's soft (HSLDS) suspension for the
+  rigid modes against a stiff one tuned to the bending mode, each body's best frequency.
 """
 
 from __future__ import annotations
@@ -27,6 +33,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
+from ..studies.linear import ride_vs_speed
+from ..track.spectra import load_spectrum
+from ..vehicle.definition import Vehicle
+from ..vehicle.elements import bodies
 from .run import SweepResult, run_sweep, sweep_from_dict
 
 __all__ = [
@@ -47,6 +58,14 @@ __all__ = [
     "optimise_absorber",
     "AbsorberOptimum",
     "worst_sperling",
+    "BENDING_FREQUENCIES_HZ",
+    "EQUIPMENT_FREQUENCIES_HZ",
+    "bending_frequency_sweep",
+    "bending_frequency_study",
+    "BendingFrequencyStudy",
+    "equipment_frequency_sweeps",
+    "equipment_frequency_study",
+    "EquipmentFrequencyStudy",
 ]
 
 POINTS = ("centre", "leading", "trailing")
@@ -57,12 +76,13 @@ BOUNCE_BAND = "band_rms.bounce_0.3_3"
 PITCH_BAND = "band_rms.pitch_0.3_3"
 
 
-def _run(sweep, out_dir, executor, progress, workers=None, fresh=False) -> SweepResult:
+def _run(sweep, out_dir, executor, progress, workers=None, fresh=False,
+         plot: bool = True) -> SweepResult:
     """Run ``sweep`` into ``out_dir/<name>``, the name of its sweep file without ``.toml``."""
     name = sweep.origin.removesuffix(".toml")
     target = None if out_dir is None else f"{out_dir}/{name}"
     return run_sweep(sweep, target, executor=executor, workers=workers, progress=progress,
-                     fresh=fresh, label=name)
+                     fresh=fresh, label=name, plot=plot)
 
 
 def _md_table(header, rows) -> str:
@@ -738,3 +758,241 @@ def _simplex(x0, lo, hi, step: float = 0.35):
         p[i] = x0[i] + step if x0[i] + step <= hi[i] else x0[i] - step
         pts.append(p)
     return np.asarray(pts)
+
+
+# ------------------------------------------------------------------------------ flexible body
+BENDING_FREQUENCIES_HZ = tuple(float(f) for f in np.arange(6.0, 14.01, 0.5))
+EQUIPMENT_FREQUENCIES_HZ = tuple(float(f) for f in np.geomspace(0.5, 15.0, 31))
+_SPERLING_METRICS = [f"sperling.{p}" for p in POINTS]
+
+
+def _first_bending_hz(vehicle: Vehicle) -> float:
+    """Free-free first bending frequency (Hz) of a flexible vehicle's car body."""
+    return float(bodies(vehicle)[0].bending.natural_frequencies_hz()[0])
+
+
+def bending_frequency_sweep(model: str = "crh-trailer-flexible", spectrum: str = "german-high",
+                            speed_kmh: float = 350.0, frequencies_hz=BENDING_FREQUENCIES_HZ):
+    """The first-bending-frequency study as a sweep (linear engine).
+
+    Grid: ``car_body.bending_stiffness`` EI = EI_0 (f/f_0)² for each free-free first bending
+    frequency f (Hz; f_0, EI_0 the model's own), since f ∝ √EI. Cases: with / without
+    absorber on the flexible body, then the same with ``car_body.bending_modes = 0`` (the
+    rigid limit, the same for every EI).
+    """
+    vehicle = Vehicle.load(model)
+    if not vehicle.car_body.is_flexible:
+        raise InputError(f"bending frequency study: model '{model}' has a rigid car body "
+                         "(car_body.bending_modes = 0); use a flexible one such as "
+                         "crh-trailer-flexible")
+    f0, ei0 = _first_bending_hz(vehicle), vehicle.car_body.bending_stiffness
+    return sweep_from_dict({
+        "engine": "linear", "model": model, "metrics": list(_SPERLING_METRICS),
+        "base": {"spectrum": spectrum, "speed_kmh": float(speed_kmh)},
+        "grid": {"car_body.bending_stiffness": [ei0 * (float(f) / f0) ** 2
+                                                for f in frequencies_hz]},
+        "cases": [{"absorber": True}, {"absorber": False},
+                  {"absorber": True, "car_body.bending_modes": 0},
+                  {"absorber": False, "car_body.bending_modes": 0}],
+    }, origin="bending_frequency.toml")
+
+
+@dataclass
+class BendingFrequencyStudy:
+    """W_z at the three car-body points against the free-free first bending frequency."""
+
+    frequencies_hz: list
+    speed_kmh: float
+    flexible: dict            # "with_absorber"/"without_absorber" -> point -> [W_z]
+    rigid: dict               # "with_absorber"/"without_absorber" -> point -> W_z
+    model_frequency_hz: float
+    result: SweepResult = field(repr=False, default=None)
+
+    def plot(self):
+        from ..plotting import new_figure
+
+        fig, axes = new_figure(1, 3, width=13, height=4.0)
+        for ax, p in zip(np.atleast_1d(axes).ravel(), POINTS):
+            for variant, colour in (("with_absorber", "tab:blue"),
+                                    ("without_absorber", "tab:orange")):
+                label = variant.replace("_", " ")
+                ax.plot(self.frequencies_hz, self.flexible[variant][p], "o-", color=colour,
+                        ms=3, label=f"flexible, {label}")
+                ax.axhline(self.rigid[variant][p], color=colour, ls="--",
+                           label=f"rigid body, {label}")
+            ax.axvline(self.model_frequency_hz, color="grey", ls=":", lw=1,
+                       label=f"vehicle file {self.model_frequency_hz:.1f} Hz")
+            ax.set_xlabel("car body first bending frequency, free-free (Hz)")
+            ax.set_ylabel("Sperling W_z")
+            ax.set_title(_POINT_TITLES[p], fontsize=9)
+        np.atleast_1d(axes).ravel()[0].legend(fontsize=7)
+        fig.suptitle(f"Sperling index vs car body bending frequency, {self.speed_kmh:g} km/h",
+                     fontsize=10)
+        fig.tight_layout()
+        return fig
+
+    def to_json(self) -> dict:
+        return {"speed_kmh": self.speed_kmh, "first_bending_frequency_hz": self.frequencies_hz,
+                "model_first_bending_frequency_hz": self.model_frequency_hz,
+                "sperling_flexible": self.flexible, "sperling_rigid": self.rigid,
+                "status": self.result.status() if self.result is not None else []}
+
+    def table_markdown(self, every: int = 2) -> str:
+        rows = []
+        for i in range(0, len(self.frequencies_hz), every):
+            row = [f"{self.frequencies_hz[i]:g}"]
+            for p in POINTS:
+                row += [f"{self.flexible['without_absorber'][p][i]:.3f}",
+                        f"{self.flexible['with_absorber'][p][i]:.3f}"]
+            rows.append(row)
+        rows.append(["rigid"] + [f"{self.rigid[v][p]:.3f}" for p in POINTS
+                                 for v in ("without_absorber", "with_absorber")])
+        header = ["f_1 (Hz)"] + [f"{_POINT_TITLES[p]}: {c}" for p in POINTS
+                                 for c in ("without", "with")]
+        return _md_table(header, rows)
+
+
+def bending_frequency_study(model: str = "crh-trailer-flexible", spectrum: str = "german-high",
+                            speed_kmh: float = 350.0, frequencies_hz=BENDING_FREQUENCIES_HZ, *,
+                            out_dir=None, executor=None, progress: bool = True, workers=None,
+                            fresh: bool = False) -> BendingFrequencyStudy:
+    """W_z at the centre and above the bogies against the first bending frequency; see
+    :func:`bending_frequency_sweep`."""
+    sweep = bending_frequency_sweep(model, spectrum, speed_kmh, frequencies_hz)
+    result = _run(sweep, out_dir, executor, progress, workers, fresh)
+    n = len(frequencies_hz)
+    flexible, rigid = {}, {}
+    for block, variant in enumerate(("with_absorber", "without_absorber")):
+        flexible[variant] = {p: [float(x) for x in result.values(f"sperling.{p}")
+                                 [block * n:(block + 1) * n]] for p in POINTS}
+        rigid[variant] = {p: float(result.values(f"sperling.{p}")[(block + 2) * n])
+                          for p in POINTS}
+    return BendingFrequencyStudy([float(f) for f in frequencies_hz], float(speed_kmh), flexible,
+                                 rigid, _first_bending_hz(Vehicle.load(model)), result)
+
+
+def _equipment_cases(vehicle: Vehicle, frequencies_hz) -> list:
+    """Absorber stiffness and damping per support for each suspension frequency (Hz) at the
+    vehicle's own absorber damping ratio: two supports, k = m_e ω²/2, c = ζ m_e ω."""
+    ab = vehicle.absorber
+    zeta = ab.damping_per_side / math.sqrt(ab.stiffness_per_side * ab.mass / 2.0) / 2.0
+    cases = []
+    for f in frequencies_hz:
+        omega = 2 * math.pi * float(f)
+        cases.append({"absorber.stiffness_per_side": ab.mass * omega ** 2 / 2.0,
+                      "absorber.damping_per_side": zeta * ab.mass * omega})
+    return cases
+
+
+def equipment_frequency_sweeps(rigid_model: str = "crh-trailer",
+                               flexible_model: str = "crh-trailer-flexible",
+                               spectrum: str = "german-high", speed_kmh: float = 350.0,
+                               frequencies_hz=EQUIPMENT_FREQUENCIES_HZ):
+    """The equipment-suspension-frequency study as two sweeps (rigid, flexible body; linear
+    engine): one case per frequency f (Hz), the absorber's bounce frequency √(2 k_e/m_e)
+    = 2π f with its damping ratio kept at the vehicle file's (see :func:`_equipment_cases`)."""
+    out = []
+    for label, model in (("rigid", rigid_model), ("flexible", flexible_model)):
+        vehicle = Vehicle.load(model)
+        out.append(sweep_from_dict({
+            "engine": "linear", "model": model, "metrics": list(_SPERLING_METRICS),
+            "base": {"spectrum": spectrum, "speed_kmh": float(speed_kmh), "absorber": True},
+            "cases": _equipment_cases(vehicle, frequencies_hz),
+        }, origin=f"equipment_frequency_{label}.toml"))
+    return out
+
+
+@dataclass
+class EquipmentFrequencyStudy:
+    """W_z at the three points against the equipment suspension frequency, rigid and flexible
+    body; per body the best frequency (smallest worst-point W_z) and the vehicle file's."""
+
+    frequencies_hz: list
+    speed_kmh: float
+    damping_ratio: float
+    sperling: dict            # "rigid"/"flexible" -> point -> [W_z]
+    best: dict                # body -> {"frequency_hz", "grid_frequency_hz", "sperling"}
+    design: dict              # body -> {"frequency_hz", "sperling"}
+    results: list = field(repr=False, default_factory=list)
+
+    def plot(self):
+        from ..plotting import new_figure
+
+        fig, axes = new_figure(1, 2, width=12, height=4.3)
+        for ax, body in zip(np.atleast_1d(axes).ravel(), ("rigid", "flexible")):
+            for p in POINTS:
+                ax.plot(self.frequencies_hz, self.sperling[body][p], "o-", ms=3,
+                        label=_POINT_TITLES[p])
+            ax.axvline(self.best[body]["frequency_hz"], color="tab:red",
+                       label=f"best {self.best[body]['frequency_hz']:.2f} Hz")
+            ax.axvline(self.design[body]["frequency_hz"], color="grey", ls="--",
+                       label=f"vehicle file (HSLDS design) "
+                             f"{self.design[body]['frequency_hz']:.2f} Hz")
+            ax.set_xscale("log")
+            ax.set_xlabel("equipment suspension frequency √(2k_e/m_e)/2π (Hz)")
+            ax.set_ylabel("Sperling W_z")
+            ax.set_title(f"{body} car body", fontsize=9)
+            ax.legend(fontsize=7)
+        fig.suptitle(f"Equipment suspension frequency, {self.speed_kmh:g} km/h, damping ratio "
+                     f"{self.damping_ratio:.3f}", fontsize=10)
+        fig.tight_layout()
+        return fig
+
+    def to_json(self) -> dict:
+        return {"speed_kmh": self.speed_kmh, "frequencies_hz": self.frequencies_hz,
+                "damping_ratio": self.damping_ratio, "sperling": self.sperling,
+                "best": self.best, "design": self.design,
+                "status": {body: r.status() for body, r in zip(("rigid", "flexible"),
+                                                               self.results)}}
+
+    def table_markdown(self) -> str:
+        rows = []
+        for body in ("rigid", "flexible"):
+            for what, entry in (("best", self.best[body]),
+                                ("vehicle file (HSLDS design)", self.design[body])):
+                rows.append([body, what, f"{entry['frequency_hz']:.2f}"]
+                            + [f"{entry['sperling'][p]:.3f}" for p in POINTS])
+        return _md_table(["car body", "equipment suspension", "f (Hz)"]
+                         + [f"W_z {_POINT_TITLES[p]}" for p in POINTS], rows)
+
+
+def equipment_frequency_study(rigid_model: str = "crh-trailer",
+                              flexible_model: str = "crh-trailer-flexible",
+                              spectrum: str = "german-high", speed_kmh: float = 350.0,
+                              frequencies_hz=EQUIPMENT_FREQUENCIES_HZ, *, out_dir=None,
+                              executor=None, progress: bool = True, workers=None,
+                              fresh: bool = False) -> EquipmentFrequencyStudy:
+    """Equipment suspension frequency 0.5–15 Hz on the rigid and the flexible body; see
+    :func:`equipment_frequency_sweeps`. The best frequency minimises the largest W_z of the
+    three points: a parabola in log f through the grid minimum, its W_z evaluated there (the
+    grid minimum when that is no better)."""
+    freqs = [float(f) for f in frequencies_hz]
+    sperling, best, design, results = {}, {}, {}, []
+    for body, sweep, model in zip(("rigid", "flexible"),
+                                  equipment_frequency_sweeps(rigid_model, flexible_model,
+                                                             spectrum, speed_kmh, freqs),
+                                  (rigid_model, flexible_model)):
+        # one case per frequency (k_e and c_e together): no sweep figure, the study plots
+        result = _run(sweep, out_dir, executor, progress, workers, fresh, plot=False)
+        results.append(result)
+        sperling[body] = {p: [float(x) for x in result.values(f"sperling.{p}")] for p in POINTS}
+        worst = np.max([sperling[body][p] for p in POINTS], axis=0)
+        f_best, f_grid = _parabolic_minimum(freqs, worst)
+        vehicle = Vehicle.load(model)
+        tuned = vehicle.with_overrides(_equipment_cases(vehicle, [f_best])[0])
+        table = ride_vs_speed(tuned, load_spectrum(spectrum), [float(speed_kmh)])
+        at_best = {p: float(table.sperling[p][0]) for p in POINTS}
+        i_grid = freqs.index(f_grid)
+        if max(at_best.values()) > worst[i_grid]:   # the parabola missed: keep the grid point
+            f_best = f_grid
+            at_best = {p: sperling[body][p][i_grid] for p in POINTS}
+        best[body] = {"frequency_hz": f_best, "grid_frequency_hz": f_grid, "sperling": at_best}
+        ab = vehicle.absorber
+        own = ride_vs_speed(vehicle, load_spectrum(spectrum), [float(speed_kmh)])
+        design[body] = {"frequency_hz": math.sqrt(2 * ab.stiffness_per_side / ab.mass)
+                        / (2 * math.pi),
+                        "sperling": {p: float(own.sperling[p][0]) for p in POINTS}}
+    ab = Vehicle.load(rigid_model).absorber
+    zeta = ab.damping_per_side / math.sqrt(ab.stiffness_per_side * ab.mass / 2.0) / 2.0
+    return EquipmentFrequencyStudy(freqs, float(speed_kmh), zeta, sperling, best, design,
+                                   results)

@@ -225,3 +225,25 @@ def test_reproduce_needs_a_vehicle_with_an_absorber(tmp_path, run_cli):
     status, _, err = run_cli("reproduce", "--model", model, "--out", out)
     assert status == 2 and "bare.toml: the vehicle has no [absorber] section" in err
     assert not out.exists()
+
+
+def test_sperling_routes_hold_every_route_on_the_same_psd(vehicle):
+    from rail_mbs.linear.model import LinearModel
+    from rail_mbs.linear.pem import default_frequency_grid, pem_psd
+    from rail_mbs.ride.indices import sperling_from_psd, sperling_gbt5599_from_psd
+    from rail_mbs.track.spectra import load_spectrum
+
+    spectrum = load_spectrum("german-high")
+    routes = paper.sperling_routes(vehicle, spectrum, 400.0)
+    assert {"RMS", "covariance", "Garg–Dukkipati lines, 5 s",
+            "GB/T 5599 Annex E lines, 5 s"} <= set(routes)
+    f = default_frequency_grid()
+    bare = pem_psd(LinearModel.from_vehicle(vehicle.without_absorber()), spectrum, 400.0, f)
+    assert routes["GB/T 5599 Annex E lines, 5 s"]["without"]["trailing"] == \
+        sperling_gbt5599_from_psd(f, bare["trailing"], window_s=5.0)
+    # the covariance (Lyapunov) route is an independent computation of the RMS route
+    for state in ("with", "without"):
+        for p in paper.POINTS:
+            assert routes["covariance"][state][p] == pytest.approx(routes["RMS"][state][p],
+                                                                  abs=2e-3)
+    assert routes["RMS"]["without"]["centre"] == sperling_from_psd(f, bare["centre"])

@@ -14,8 +14,8 @@ Three kinds of function:
   whether a vehicle is the paper's (by content, not by name);
 * demonstrations computed from the vehicle, which the comparison uses as candidate reasons:
   :func:`sperling_routes` (the Sperling reduction by every route: RMS, covariance,
-  Garg–Dukkipati frequency lines at several window lengths, a rigidly mounted equipment as the
-  baseline), :func:`peak_reduction_routes` (Fig. 8 read as peak-to-peak, at the bare peak, as
+  Garg–Dukkipati and GB/T 5599 Annex E frequency lines at several window lengths, a rigidly
+  mounted equipment as the baseline), :func:`peak_reduction_routes` (Fig. 8 read as peak-to-peak, at the bare peak, as
   band RMS, as amplitude) and :func:`fit_primary_damping` (the primary damping for which the
   linear model gives the paper's bogie damping ratios — the one place a quotation enters a
   computation, to test a reason, never a reproduced value);
@@ -40,7 +40,8 @@ from ..errors import InputError
 from ..linear.covariance import sperling_covariance
 from ..linear.model import LinearModel
 from ..linear.pem import default_frequency_grid, kmh, pem_psd
-from ..ride.indices import sperling_cubic_from_psd, sperling_from_psd
+from ..ride.indices import (sperling_cubic_from_psd, sperling_from_psd,
+                            sperling_gbt5599_from_psd)
 from ..studies.linear import linear_modes, peak_reduction, retune_absorber
 from ..vehicle.definition import Vehicle
 
@@ -146,7 +147,8 @@ def sperling_routes(vehicle: Vehicle, spectrum, speed_kmh: float = 400.0) -> dic
 
     Returns ``{route: {"with": {point: W}, "without": {point: W}}}``: "RMS" (B(f)-weighted RMS,
     the default), "covariance" (Lyapunov, the paper's route), "Garg–Dukkipati lines, T s"
-    (frequency-line route, window T), and "RMS, equipment rigidly on the car body" (the
+    (frequency-line route with the B(f) weighting, window T), "GB/T 5599 Annex E lines, T s"
+    (the standard's own frequency-line form, window T; the standard takes 5 s), and "RMS, equipment rigidly on the car body" (the
     without-absorber baseline carrying the equipment's mass and inertia rigidly instead of
     leaving it out).
     """
@@ -161,10 +163,12 @@ def sperling_routes(vehicle: Vehicle, spectrum, speed_kmh: float = 400.0) -> dic
     cov_wo = sperling_covariance(without_model, spectrum, kmh(speed_kmh)).sperling
     routes["covariance"] = {"with": {p: cov_w[p] for p in POINTS},
                             "without": {p: cov_wo[p] for p in POINTS}}
-    for t in LINE_WINDOWS_S:
-        routes[f"Garg–Dukkipati lines, {t:g} s"] = {
-            "with": {p: sperling_cubic_from_psd(f_hz, w[p], window_s=t) for p in POINTS},
-            "without": {p: sperling_cubic_from_psd(f_hz, wo[p], window_s=t) for p in POINTS}}
+    for label, lines in (("Garg–Dukkipati lines", sperling_cubic_from_psd),
+                         ("GB/T 5599 Annex E lines", sperling_gbt5599_from_psd)):
+        for t in LINE_WINDOWS_S:
+            routes[f"{label}, {t:g} s"] = {
+                "with": {p: lines(f_hz, w[p], window_s=t) for p in POINTS},
+                "without": {p: lines(f_hz, wo[p], window_s=t) for p in POINTS}}
     a = vehicle.absorber
     if a is not None:
         cb = vehicle.car_body
@@ -275,16 +279,27 @@ def _row(item, quantity, unit, paper, reproduced, tolerance: Tolerance, where, *
             if explained is not None:
                 notes.insert(0, explained[1])
             if alternatives:
-                notes.insert(0, "no route tried explains it: " + "; ".join(
-                    f"{k} {v:.4g}" for k, v in alternatives.items()))
+                notes.insert(0, "no route tried explains it: " + _alternatives_text(
+                    alternatives, paper))
     deviation = reproduced - paper
-    return {"item": item, "quantity": quantity, "unit": unit, "paper": paper,
+    return {"alternatives": dict(alternatives), "item": item, "quantity": quantity, "unit": unit, "paper": paper,
             "reproduced": reproduced, "deviation": deviation,
             "deviation_percent": 100 * deviation / paper if paper else None,
             "status": status, "note": " ".join(n.rstrip(".") + "." for n in notes),
             "relation": relation, "tolerance": tolerance.text(unit),
             "tolerance_kind": tolerance.kind, "tolerance_value": tolerance.value,
             "tolerance_reason": tolerance.why, "where": where}
+
+
+def _alternatives_text(alternatives: dict, paper: float) -> str:
+    """The routes tried, in a few words: all of them when few, else their range and the
+    closest to the paper's value (the item's table lists every route)."""
+    if len(alternatives) <= 4:
+        return "; ".join(f"{k} {v:.4g}" for k, v in alternatives.items())
+    closest = min(alternatives, key=lambda k: abs(alternatives[k] - paper))
+    return (f"{len(alternatives)} other routes give {min(alternatives.values()):.3g} … "
+            f"{max(alternatives.values()):.3g}, the closest {closest} "
+            f"{alternatives[closest]:.4g} (the item's route table lists them)")
 
 
 def _by_name(modes) -> dict:
@@ -376,9 +391,10 @@ def _statement_rows(computed: dict, ref: dict) -> list:
             ours = vals.pop("RMS")
             below = {r: v for r, v in vals.items() if not v > paper}
             note = ("reproduced: RMS route" + (
-                "; these routes fall below the bound: " + ", ".join(
-                    f"{r} ({v:.3f})" for r, v in below.items())
-                if below else "; every route tried exceeds it"))
+                f"; {len(below)} of {len(vals)} other routes fall below the bound "
+                f"({min(below.values()):.3f} … {max(below.values()):.3f}; Fig. 7's route "
+                f"table lists them)" if below else
+                "; every route tried exceeds it"))
             rows.append(_row(item, q, unit, paper, ours, TOLERANCES["bound"], where,
                              relation=rel, alternatives=vals if not ours > paper else None,
                              note=note))

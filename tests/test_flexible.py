@@ -15,6 +15,7 @@ from rail_mbs.linear.model import LinearModel
 from rail_mbs.linear.pem import pem_psd
 from rail_mbs.mbs.analysis import exudyn_modes
 from rail_mbs.mbs.build import build_exudyn_system, build_exudyn_vehicle, solver_settings
+from rail_mbs.mbs.ode_reference import solve_ivp_reference
 from rail_mbs.mbs.simulation import Scenario, simulate
 from rail_mbs.ride.psd import read_psd_csv
 from rail_mbs.studies.linear import evaluate_case, linear_modes, ride_vs_speed
@@ -384,3 +385,21 @@ def test_equipment_frequency_study_finds_each_body_its_best_suspension(spectrum)
         assert study.design[body]["frequency_hz"] == pytest.approx(f_design)
     assert study.best["rigid"]["frequency_hz"] < 2.0          # rigid modes: soft suspension
     assert 4.0 < study.best["flexible"]["frequency_hz"] < 14.0  # flexible: the bending absorber
+
+
+def test_hslds_mounts_and_an_event_on_the_flexible_body_equal_solve_ivp():
+    """Exudyn's modal body with HSLDS mounts over a cosine dip against scipy RK45 on the same
+    small-angle equations with the bending coordinates (rail_mbs.mbs.ode_reference)."""
+    vehicle = Vehicle.load("crh-trailer-flexible")
+    scenario = Scenario(speed_kmh=200.0, spectrum="none", duration_s=3.0,
+                        events=("cosine:depth=0.01,length=10,at=20",))
+    exudyn = simulate(vehicle, scenario, isolator="hslds")
+    reference = solve_ivp_reference(vehicle, scenario, isolator="hslds", rtol=1e-8, atol=1e-11)
+    for name in ("car_body_acc_centre", "car_body_acc_leading", "car_body_acc_trailing",
+                 "car_body_acc_bounce", "isolator_front_deflection"):
+        want = reference.signals[name]
+        error = np.sqrt(np.mean((exudyn.signals[name] - want) ** 2)) / np.std(want)
+        assert error < 5e-3, (name, error)
+    # the dip excites the bending: the centre departs from the rigid bounce
+    centre, bounce = (reference.signals[f"car_body_acc_{n}"] for n in ("centre", "bounce"))
+    assert np.std(centre - bounce) > 0.1 * np.std(bounce)

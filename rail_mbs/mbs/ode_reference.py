@@ -2,7 +2,8 @@
 
 The same vehicle, element list, HSLDS force law, gravity and wheel inputs as
 :func:`rail_mbs.mbs.simulation.simulate`, written as first-order ODEs in the project's DOFs with
-small-angle kinematics (a point at body-local x moves by z − xθ)::
+small-angle kinematics (a point at body-local x moves by z − xθ, plus Σ φ_k(x) q_k on a
+flexible car body)::
 
     M q'' = F_g − K_lin q − C q' + K_w z_w + C_w z_w' − Σ_s v_s (n_s F(v_s·q))
 
@@ -19,7 +20,7 @@ import time
 
 import numpy as np
 
-from ..vehicle.elements import bodies, force_elements
+from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 from ..checks import check_choice
 from .build import design_hslds_mounts, small_angle_equilibrium
 from .simulation import Scenario, SimulationResult, track_inputs
@@ -29,32 +30,41 @@ __all__ = ["solve_ivp_reference"]
 
 
 def _matrices(vehicle: Vehicle, hslds: bool):
+    """M, K, C, K_w, C_w in the public DOFs (a flexible car body's modal coordinates last,
+    its forces through the mode shapes), the HSLDS supports' rows v_s, gravity, and the rows
+    v of every absorber support (its compression v·q)."""
     body_list = bodies(vehicle)
-    index = {b.name: i for i, b in enumerate(body_list)}
-    n = 2 * len(body_list)
-    M = np.diag([v for b in body_list for v in (b.mass, b.pitch_inertia)])
-    K, C = np.zeros((n, n)), np.zeros((n, n))
+    slices = dof_slices(body_list)
+    n = sum(2 + b.n_bending for b in body_list)
+    M, K, C = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+    gravity = np.zeros(n)
+    for b, (iz, ith, iq) in zip(body_list, slices.values()):
+        M[iz, iz], M[ith, ith] = b.mass, b.pitch_inertia
+        gravity[iz] = -GRAVITY * b.mass
+        if iq:
+            M[iq, iq] = b.bending.modal_mass()
+            K[iq, iq] = b.bending.modal_stiffness()
+            C[iq, iq] = b.bending.modal_damping()
     Kw, Cw = np.zeros((n, 4)), np.zeros((n, 4))
-    supports = []
+    supports, absorber_rows = [], []
     for element in force_elements(vehicle):
         v, w = np.zeros(n), np.zeros(4)
         for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
             if attachment.is_wheel:
                 w[attachment.wheel] -= sign
             else:
-                i = index[attachment.body]
-                v[2 * i] += sign
-                v[2 * i + 1] -= sign * attachment.x_m
+                v += sign * point_gradient(body_list, attachment.body, attachment.x_m)
         C += element.damping * np.outer(v, v)
         Cw += element.damping * np.outer(v, w)
-        if hslds and element.stage == "absorber":
-            supports.append(v)
-            continue
+        if element.stage == "absorber":
+            absorber_rows.append(v)
+            if hslds:
+                supports.append(v)
+                continue
         K += element.stiffness * np.outer(v, v)
         Kw += element.stiffness * np.outer(v, w)
-    gravity = np.zeros(n)
-    gravity[0::2] = -GRAVITY * np.array([b.mass for b in body_list])
-    return body_list, M, K, C, Kw, Cw, np.array(supports).reshape(-1, n), gravity
+    return (body_list, M, K, C, Kw, Cw, np.array(supports).reshape(-1, n), gravity,
+            absorber_rows)
 
 
 def _mount_force(mount, u, u_rate):
@@ -107,7 +117,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     scenario = Scenario() if scenario is None else scenario
     started = time.perf_counter()
     hslds = isolator == "hslds" and vehicle.absorber is not None
-    body_list, M, K, C, Kw, Cw, V, gravity = _matrices(vehicle, hslds)
+    body_list, M, K, C, Kw, Cw, V, gravity, absorber_rows = _matrices(vehicle, hslds)
     n = M.shape[0]
     mount, count = None, 0.0
     if hslds:
@@ -145,14 +155,14 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         force = force - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
     qdd = m_inv[:, None] * force
     lb = vehicle.car_body.bogie_half_spacing
-    signals = {"car_body_acc_centre": qdd[0], "car_body_acc_bounce": qdd[0],
-               "car_body_acc_pitch": qdd[1], "car_body_acc_leading": qdd[0] - lb * qdd[1],
-               "car_body_acc_trailing": qdd[0] + lb * qdd[1]}
-    if vehicle.absorber is not None:
-        le = vehicle.absorber.half_support_span
-        for side, x in (("front", le), ("rear", -le)):
-            u = (q[0] - x * q[1]) - (q[6] - x * q[7])
-            signals[f"isolator_{side}_deflection"] = u
+    floor = {name: point_gradient(body_list, "car_body", x) @ qdd
+             for name, x in (("centre", 0.0), ("leading", lb), ("trailing", -lb))}
+    signals = {"car_body_acc_centre": floor["centre"], "car_body_acc_bounce": qdd[0],
+               "car_body_acc_pitch": qdd[1], "car_body_acc_leading": floor["leading"],
+               "car_body_acc_trailing": floor["trailing"]}
+    if vehicle.absorber is not None:   # support compression (front, rear) = v . q
+        for side, v in zip(("front", "rear"), absorber_rows):
+            signals[f"isolator_{side}_deflection"] = v @ q
     return SimulationResult(
         time_s=t_eval, signals={k: np.ascontiguousarray(v) for k, v in signals.items()},
         fs_hz=1.0 / dt, scenario=scenario, vehicle_name=vehicle.name,

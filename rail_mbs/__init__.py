@@ -1,7 +1,37 @@
 """rail_mbs: vertical ride dynamics of railway vehicles.
 
-Data (vehicle and spectrum TOML files) -> one force-element list -> linear model | Exudyn model
--> analyses (PEM, ride indices, Welch) -> studies -> CLI and report. SI units throughout.
+The package reads as its data flow, one subpackage per layer (imports point down):
+
+- :mod:`rail_mbs.vehicle` — vehicle definitions (data), the one element list both engines use,
+  the vocabulary of outputs, points and bands;
+- :mod:`rail_mbs.track` — irregularity spectra, synthesised and measured profiles, wheel inputs;
+- :mod:`rail_mbs.ride` — ride indices (Sperling, W_b, N_MV) and the PSD result both engines return;
+- :mod:`rail_mbs.absorber`, :mod:`rail_mbs.isolator` — absorber theory, the HSLDS isolator;
+- :mod:`rail_mbs.linear` — linear model, modes, PEM, covariance route;
+- :mod:`rail_mbs.mbs` — the nonlinear Exudyn multibody model: build, runs, modes, comparison;
+- :mod:`rail_mbs.studies`, :mod:`rail_mbs.sweep` — studies, and sweeps on a pool or Dask;
+- :mod:`rail_mbs.report`, :mod:`rail_mbs.cli` — the reproduction report and the command line.
+
+The main names are importable from here::
+
+    from rail_mbs import Vehicle, LinearModel, load_spectrum, pem_psd, ride_indices
+
+SI units throughout; the physics is in docs/theory.md.
 """
 
 __version__ = "0.1.0"
+
+from .linear.modal import modal_analysis
+from .linear.model import LinearModel
+from .linear.pem import pem_psd
+from .mbs.simulation import SimulationResult, simulate
+from .ride.indices import ride_indices
+from .ride.psd import PSDResult
+from .scenario import Scenario
+from .track.spectra import load_spectrum
+from .vehicle.definition import Vehicle
+
+__all__ = [
+    "__version__", "Vehicle", "LinearModel", "modal_analysis", "load_spectrum", "pem_psd",
+    "PSDResult", "ride_indices", "Scenario", "SimulationResult", "simulate",
+]

@@ -1,4 +1,4 @@
-"""Benchmark: one 350 km/h run of the vehicle, side by side (SPEC §7 / issue 5 targets).
+"""Benchmark: one 350 km/h run of the vehicle, side by side (docs/theory.md §7; targets in the README).
 
 1. HSLDS vehicle in Exudyn, symbolic (compiled) user functions;
 2. the same with Python user functions;
@@ -18,7 +18,8 @@ import time
 import numpy as np
 
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
-from rail_mbs.mbs.simulation import Scenario, simulate
+from rail_mbs.mbs.simulation import simulate
+from rail_mbs.scenario import Scenario
 from rail_mbs.vehicle.definition import Vehicle
 
 duration = float(sys.argv[1]) if len(sys.argv) > 1 else 60.0

@@ -92,7 +92,7 @@ def main(argv=None) -> int:
             else:
                 with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
                                               processes=True, host="127.0.0.1",
-                                              dashboard_address=None) as cluster:
+                                              dashboard_address=":0") as cluster:
                     address = cluster.scheduler_address
                     with open_executor(dask_address=address) as dask:
                         timed(tiny, f"{tmp}/dwarm", executor=dask)   # workers import

@@ -15,7 +15,7 @@ import numpy as np
 from rail_mbs.track.spectra import load_spectrum
 from rail_mbs.track.profile import WheelInputs, synthesize_profile
 
-WHEELS_M = [8.9 + 1.25, 8.9 - 1.25, -8.9 + 1.25, -8.9 - 1.25]   # SPEC section 1, front to back
+WHEELS_M = [8.9 + 1.25, 8.9 - 1.25, -8.9 + 1.25, -8.9 - 1.25]   # docs/theory.md §1, front to back
 
 
 def best_of(repeat, func):

@@ -1,4 +1,4 @@
-"""Fig. 9 — disc-spring force and stiffness curves for several h0/t (SPEC §6).
+"""Fig. 9 — disc-spring force and stiffness curves for several h0/t (docs/theory.md §6).
 
 Usage: python scripts/fig09_disc_spring.py [OUT_DIR]   (default out/figures)
 """

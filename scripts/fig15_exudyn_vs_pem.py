@@ -5,7 +5,8 @@ Usage: python scripts/fig15_exudyn_vs_pem.py [OUT_DIR]   (default out/figures; 3
 """
 import sys
 
-from rail_mbs.mbs.analysis import Scenario, compare_with_pem
+from rail_mbs.mbs.analysis import compare_with_pem
+from rail_mbs.scenario import Scenario
 from rail_mbs.io import save_figure, write_json
 from rail_mbs.vehicle.definition import Vehicle
 

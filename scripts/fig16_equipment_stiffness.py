@@ -7,11 +7,11 @@ Usage: python scripts/fig16_equipment_stiffness.py [OUT_DIR]   (default out/figu
 """
 import sys
 
-from rail_mbs.mbs.analysis import equipment_stiffness_study
+from rail_mbs.sweep.studies import equipment_stiffness_study
 from rail_mbs.io import save_figure, write_json
 
 out = sys.argv[1] if len(sys.argv) > 1 else "out/figures"
-study = equipment_stiffness_study(mounts=4, criterion="bounce_rms", exudyn_check=True)
+study = equipment_stiffness_study("linear", mounts=4, criterion="bounce_rms", exudyn_check=True)
 write_json(f"{out}/fig16_equipment_stiffness.json", study.to_json())
 print(f"optimum mount stiffness {study.optimum_stiffness_n_per_m:.6g} N/m "
       f"(vehicle file {study.file_stiffness_n_per_m:.6g} N/m); criterion "

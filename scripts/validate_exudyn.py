@@ -1,4 +1,4 @@
-"""Validation of the Exudyn model against the linear PEM on long records (SPEC §7).
+"""Validation of the Exudyn model against the linear PEM on long records (docs/theory.md §7).
 
 For each speed and isolator kind, several seeds of 300 s each (1200 s in all): the Welch PSD
 of every run and of their mean against PEM, band-RMS ratios in 0.3-3 Hz and 3-20 Hz. Passes
@@ -19,7 +19,8 @@ CHECKED = ("bounce", "centre", "leading", "trailing")
 
 
 def run(speed, isolator, seed):
-    from rail_mbs.mbs.analysis import Scenario, compare_with_pem
+    from rail_mbs.mbs.analysis import compare_with_pem
+    from rail_mbs.scenario import Scenario
 
     return compare_with_pem(scenario=Scenario(speed_kmh=speed, seed=seed, duration_s=DURATION_S),
                             isolator=isolator)

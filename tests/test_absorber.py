@@ -11,7 +11,7 @@ from rail_mbs.cli import main
 from rail_mbs.errors import InputError
 
 MU_PAPER = 0.1
-MU_VEHICLE = 6000.0 / 39000.0  # m_e/m_b of SPEC §1
+MU_VEHICLE = 6000.0 / 39000.0  # m_e/m_b of docs/theory.md §1
 
 
 def accelerance_from_equations_of_motion(lam, mu, beta, zeta):

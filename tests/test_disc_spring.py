@@ -1,4 +1,4 @@
-"""Almen–László disc spring and stacks (SPEC §6)."""
+"""Almen–László disc spring and stacks (docs/theory.md §6)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The Exudyn multibody model: builder, statics, linearisation, runs, studies, CLI (issue 5).
+"""The Exudyn multibody model: builder, statics, linearisation, runs, studies, CLI.
 
 Headless; each test takes a few seconds at most (runs of 20–80 s simulated at 1 ms).
 """
@@ -19,8 +19,9 @@ from rail_mbs.mbs.build import build_exudyn_system, build_exudyn_vehicle
 from rail_mbs.linear.model import LinearModel
 from rail_mbs.linear.modal import modal_analysis
 from rail_mbs.ride.psd import CSV_HEADER
-from rail_mbs.mbs.simulation import Scenario, integrate_model, simulate
-from rail_mbs.vehicle.definition import GRAVITY
+from rail_mbs.mbs.simulation import integrate_model, simulate
+from rail_mbs.scenario import Scenario
+from rail_mbs.vehicle.definition import GRAVITY, Vehicle
 
 SUMMARY_KEYS = ("simulated_time_s", "wall_time_s", "time_step_s", "steps", "speed_kmh",
                 "isolator", "rms_acceleration", "sperling")
@@ -321,7 +322,7 @@ def test_result_save_and_welch_outputs(vehicle, tmp_path):
 
 
 def test_sweep_engine_case(vehicle):
-    from rail_mbs.mbs.analysis import METRICS, evaluate_case
+    from rail_mbs.studies.exudyn import METRICS, evaluate_case
     from rail_mbs.sweep.run import _flatten_metrics
 
     out = _flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
@@ -419,22 +420,31 @@ def test_cli_compare_writes_ratios_and_figure(run_cli, tmp_path):
 
 
 # ------------------------------------------------------------------------------ studies
-def test_equipment_stiffness_study_finds_the_minimum_and_plots(vehicle, tmp_path):
-    from rail_mbs.mbs.analysis import equipment_stiffness_case, equipment_stiffness_study
+def test_equipment_stiffness_study_finds_the_minimum_and_plots(tmp_path):
     from rail_mbs.io import save_figure
+    from rail_mbs.linear.model import LinearModel
+    from rail_mbs.linear.pem import pem_psd
+    from rail_mbs.sweep.studies import equipment_stiffness_study
+    from rail_mbs.track.spectra import load_spectrum
 
     grid = np.geomspace(8e3, 8e4, 9)
-    study = equipment_stiffness_study(grid, model=vehicle, exudyn_check=False)
-    assert grid[0] < study.optimum_stiffness_n_per_m < grid[-1]
-    assert study.optimum_criterion <= study.criterion.min() + 1e-12
+    study = equipment_stiffness_study("linear", stiffness_per_mount=grid, progress=False)
+    assert grid[0] < study.optimum_per_mount < grid[-1]
+    assert study.optimum_criterion <= min(study.criterion) + 1e-12
     assert study.optimum_criterion < study.no_absorber_criterion
-    # the case function is the sweep's point: 4 mounts -> 2 per support
-    case = equipment_stiffness_case(study.optimum_stiffness_n_per_m, model=vehicle)
-    assert case["support_stiffness_n_per_m"] == pytest.approx(2 * study.optimum_stiffness_n_per_m)
-    assert case["bounce_rms_0.3_3"] == pytest.approx(study.optimum_criterion)
+    # independently: the PEM of the vehicle with 2 mounts of the optimum stiffness per support
+    vehicle = Vehicle.load().with_overrides(
+        {"absorber.stiffness_per_side": 2 * study.optimum_per_mount})
+    psd = pem_psd(LinearModel.from_vehicle(vehicle), load_spectrum("german-high"), 350.0)
+    assert psd.band_rms("bounce", 0.3, 3.0) == pytest.approx(study.optimum_criterion, rel=1e-9)
+    # and the optimum is a minimum: 10 % either side is worse
+    for factor in (0.9, 1.1):
+        other = pem_psd(LinearModel.from_vehicle(Vehicle.load().with_overrides(
+            {"absorber.stiffness_per_side": 2 * factor * study.optimum_per_mount})),
+            load_spectrum("german-high"), 350.0)
+        assert other.band_rms("bounce", 0.3, 3.0) > study.optimum_criterion
+    assert study.to_json()["optimum_stiffness_n_per_m"] == study.optimum_per_mount
     assert save_figure(study.plot(), tmp_path / "fig16.png").stat().st_size > 10_000
-    assert json.dumps(study.to_json())
-
 
 def test_amplitude_study_linear_scales_exactly_and_hslds_departs(vehicle, tmp_path):
     from rail_mbs.mbs.analysis import amplitude_study

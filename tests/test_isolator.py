@@ -1,4 +1,4 @@
-"""HSLDS isolator, its design routine, the shared force law and the CLI (SPEC §6)."""
+"""HSLDS isolator, its design routine, the shared force law and the CLI (docs/theory.md §6)."""
 
 import json
 import math
@@ -10,9 +10,8 @@ import pytest
 from rail_mbs.cli import main
 from rail_mbs.isolator.disc_spring import QUASI_ZERO_ALPHA, DiscSpring, DiscStack
 from rail_mbs.errors import InputError, IsolatorDesignError, SnapThroughError
-from rail_mbs.isolator.design import STOP_MARGIN_M
-from rail_mbs.isolator.model import (HSLDSIsolator, IsolatorDesign, MountStops, design_isolator,
-                                     logistic, softplus)
+from rail_mbs.isolator.design import STOP_MARGIN_M, IsolatorDesign, design_isolator
+from rail_mbs.isolator.model import HSLDSIsolator, MountStops, logistic, softplus
 
 MM = 1e-3
 MASS_KG, MOUNTS, TARGET = 6000.0, 4, 23.5e3

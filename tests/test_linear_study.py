@@ -91,7 +91,7 @@ def test_main_system_frequency_is_the_six_dof_car_body_bounce(vehicle):
     assert f_b == pytest.approx(next(m.natural_frequency_hz for m in modes
                                      if m.name == "car body bounce"))
     assert 0.6 < f_b < 0.8 and 0.8 < f_p < 1.0
-    # Closed forms (undamped, 6 DOF, SPEC §1 values). By symmetry car-body bounce couples only
+    # Closed forms (undamped, 6 DOF, docs/theory.md §1 values). By symmetry car-body bounce couples only
     # with the in-phase bogie bounce zt1 = zt2 = q, car-body pitch only with the anti-phase
     # bounce zt1 = -zt2 = q (secondary deflections -(l_b th + q) and +(l_b th + q)):
     #   bounce: diag(m_b, 2 m_t), K = [[4ks, -4ks], [-4ks, 4ks + 8kp]]

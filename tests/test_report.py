@@ -1,4 +1,4 @@
-"""``rail-mbs reproduce``: every SPEC §8 item, figures, report.md/html, results.json."""
+"""``rail-mbs reproduce``: every docs/theory.md §8 item, figures, report.md/html, results.json."""
 
 from __future__ import annotations
 
@@ -13,11 +13,11 @@ from html.parser import HTMLParser
 import pytest
 
 from rail_mbs.report import build as report_module
-from rail_mbs.report.build import ITEMS, SPEC_ITEMS, Item, reproduce
+from rail_mbs.report.build import ITEMS, PAPER_ITEMS, Item, reproduce
 from rail_mbs.report.page import markdown_to_html
 from rail_mbs.report.labels import readable_label, readable_pair, readable_range, readable_value
 
-# The figure each SPEC §8 item must produce (named as the scripts name them).
+# The figure each docs/theory.md §8 item must produce (named as the scripts name them).
 EXPECTED_FIGURES = {
     "Fig. 2": "fig02_absorber_amplification.png", "Fig. 4": "fig04_track_spectrum.png",
     "Fig. 5": "fig05_body_psd.png", "Fig. 6": "fig06_bogie_psd.png",
@@ -30,7 +30,7 @@ MODE_KEYS = {"name", "frequency_hz", "natural_frequency_hz", "damping_ratio"}
 
 
 def test_every_spec_item_has_a_report_item():
-    assert [i.spec for i in ITEMS if i.spec] == list(SPEC_ITEMS)
+    assert [i.spec for i in ITEMS if i.spec] == list(PAPER_ITEMS)
     assert len({i.key for i in ITEMS}) == len(ITEMS)
 
 
@@ -51,8 +51,8 @@ def test_reproduce_quick_produces_every_item(quick_report):
               if v["status"] != "ok"}
     assert status == 0 and not failed, f"items not ok: {failed}"
     md = (out / "report.md").read_text()
-    for spec in SPEC_ITEMS:
-        assert f"SPEC §8 item {spec}:" in md, spec
+    for spec in PAPER_ITEMS:
+        assert f"docs/theory.md §8 item {spec}:" in md, spec
     for spec, name in EXPECTED_FIGURES.items():
         assert (out / name).stat().st_size > 5000, name
         assert f"]({name})" in md, name

@@ -13,7 +13,7 @@ FS = 1000.0  # Hz, the Exudyn sensor rate
 
 # Sinusoid used throughout: amplitude 0.5 m/s² at 2 Hz (a line of a 5 s window).
 A_SINE, F_SINE = 0.5, 2.0
-# By hand from SPEC §4 at f = 2 Hz:
+# By hand from docs/theory.md §4 at f = 2 Hz:
 #   1.911·4 + (0.25·4)² = 7.644 + 1 = 8.644
 #   (1 − 0.277·4)² + (1.563·2 − 0.0368·8)² = 0.011664 + 2.8316² = 8.029624
 #   B(2) = 0.588·sqrt(8.644/8.029624) = 0.588·1.037551 = 0.610080
@@ -63,7 +63,7 @@ def test_sperling_tf_matches_magnitude_formula():
 
 
 def _wb_by_hand(f):
-    """W_b from the SPEC §4 factors, written out independently of the module."""
+    """W_b from the docs/theory.md §4 factors, written out independently of the module."""
     s = 2j * np.pi * f
     w = lambda fc: 2 * np.pi * fc  # noqa: E731
     high = s**2 / (s**2 + np.sqrt(2) * w(0.4) * s + w(0.4) ** 2)

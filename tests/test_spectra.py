@@ -1,4 +1,4 @@
-"""Tests of rail_mbs.track.spectra: every formula against hand-computed values from the SPEC constants,
+"""Tests of rail_mbs.track.spectra: every formula against hand-computed values from the published constants,
 unit conversions, the band, variances, and the file loader's errors."""
 
 import math
@@ -12,7 +12,7 @@ from rail_mbs.track.spectra import Spectrum, available_spectra, load_spectrum
 
 TWO_PI = 2 * math.pi
 
-# SPEC section 2 constants, typed in here independently of the TOML files.
+# docs/theory.md §2 constants, typed in here independently of the TOML files.
 GERMAN = {"german-high": (1.080e-6, 6.125e-7), "german-low": (4.032e-7, 2.119e-7)}
 OMEGA_C, OMEGA_R, OMEGA_S = 0.8246, 0.0206, 0.4380
 FRA_A_CM2 = [1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339]

@@ -170,7 +170,7 @@ def test_identical_csv_on_one_two_workers_and_dask(tmp_path):
         "distributed", reason="Dask path not tested: 'distributed' is not installed "
                               "(pip install \"rail-mbs[cluster]\")")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+                                  host="127.0.0.1", dashboard_address=":0") as cluster:
         result = run_sweep(sweep, tmp_path / "dask", dask_address=cluster.scheduler_address,
                            progress=False)
     assert result.executor.startswith("Dask scheduler tcp://127.0.0.1")
@@ -340,7 +340,7 @@ def test_example_sweep_files_are_valid_and_match_the_studies():
     pairs = {"fig07_speed": studies.speed_sweep(), "fig08_mass_ratio": mass,
              "fig08_inertia_ratio": inertia,
              "fig16_equipment_stiffness_linear": studies.equipment_stiffness_sweep("linear"),
-             "fig16_equipment_stiffness_exudyn": studies.equipment_stiffness_sweep(),
+             "fig16_equipment_stiffness_exudyn": studies.equipment_stiffness_sweep("exudyn-pem"),
              "monte_carlo_exudyn": studies.monte_carlo_sweep()}
     for name, sweep in pairs.items():
         assert files[name].engine == sweep.engine, name

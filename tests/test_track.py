@@ -94,7 +94,7 @@ def test_no_content_outside_the_band():
 
 @pytest.mark.parametrize("name", ["german-high", "fra-5", "china-hsr"])
 def test_line_amplitudes_are_sqrt_2_S_dOmega_and_slope_lines_are_omega_times_them(name):
-    # SPEC section 2: z = sum sqrt(2 S(Omega_k) dOmega) cos(Omega_k x + phi_k). Over one full FFT
+    # docs/theory.md §2: z = sum sqrt(2 S(Omega_k) dOmega) cos(Omega_k x + phi_k). Over one full FFT
     # period (2^16 points) the DFT gives each harmonic's amplitude 2|X_k|/N; the spectrum is
     # evaluated here from the hand formulas, not from the synthesis.
     spectrum = load_spectrum(name)

@@ -14,10 +14,12 @@ import numpy as np
 import pytest
 
 from rail_mbs.errors import InputError, ProfileError
-from rail_mbs.linear.model import OUTPUTS, LinearModel
+from rail_mbs.linear.model import LinearModel
+from rail_mbs.vehicle.outputs import OUTPUTS
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
 from rail_mbs.linear.pem import output_acceleration_response
-from rail_mbs.mbs.simulation import Scenario, SimulationResult, load_scenario, simulate, track_inputs
+from rail_mbs.mbs.simulation import SimulationResult, simulate, track_inputs
+from rail_mbs.scenario import Scenario, load_scenario
 from rail_mbs.track.profile import (TrackProfile, WheelInputs, level_profile, load_profile_csv,
                                     synthesize_profile)
 from rail_mbs.track.events import TrackEvent, event_from_dict, evaluate_events, parse_event
@@ -215,7 +217,7 @@ def test_bad_profile_options():
         load_profile_csv("any.csv", columns="a")
     with pytest.raises(ProfileError, match="z unit 'cm'"):
         load_profile_csv("any.csv", z_unit="cm")
-    with pytest.raises(InputError, match="profile_x_unit 'mi'"):
+    with pytest.raises(InputError, match="profile_x_unit = 'mi': must be one of m, km"):
         Scenario(profile="any.csv", profile_x_unit="mi")
 
 
@@ -238,8 +240,7 @@ def test_scenario_file_profile_and_track_events(tmp_path):
         'speed = 200\nspectrum = "none"\nprofile = "data/p.csv"\nprofile_columns = "c,h"\n'
         'profile_z_unit = "mm"\n\n[[track.events]]\nkind = "cosine"\ndepth = 0.01\n'
         'length = 20\nat = 600\n\n[[track.events]]\nkind = "step"\nheight = 0.002\nat = 900\n')
-    fields, _ = load_scenario(scenario_file)
-    scenario = Scenario(**fields)
+    scenario, _, _ = load_scenario(scenario_file)
     assert scenario.profile == str(tmp_path / "data" / "p.csv")
     assert scenario.profile_columns == ("c", "h") and scenario.profile_z_unit == "mm"
     assert scenario.events == (TrackEvent("cosine", 600.0, 0.01, 20.0),

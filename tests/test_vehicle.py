@@ -106,7 +106,7 @@ def test_cli_modes_json_contract(run_cli):
     assert set(modes[0]) == {"name", "frequency_hz", "natural_frequency_hz", "damping_ratio"}
     freqs = [m["frequency_hz"] for m in modes]
     assert freqs == sorted(freqs)
-    # SPEC §1 names: eight distinct names, each one or two "+"-joined SPEC mode names
+    # docs/theory.md §1 names: eight distinct names, each one or two "+"-joined mode names of docs/theory.md §1
     spec_names = {"car body bounce", "car body pitch", "bogie bounce (anti-phase)",
                   "bogie bounce (in-phase)", "leading bogie pitch", "trailing bogie pitch",
                   "absorber bounce", "absorber pitch"}

@@ -1,11 +1,11 @@
-"""Figures of the absorber theory (SPEC §8, Fig. 2). Computing lives in :mod:`rail_mbs.absorber.theory`."""
+"""Figures of the absorber theory (docs/theory.md §8, Fig. 2). Computing lives in :mod:`rail_mbs.absorber.theory`."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from . import theory as absorber
 from ..plotting import new_figure
+from . import theory as absorber
 
 __all__ = ["plot_fig2"]
 

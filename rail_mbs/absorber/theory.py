@@ -1,4 +1,4 @@
-"""Two-degree-of-freedom dynamic vibration absorber (DVA) theory (SPEC §5).
+"""Two-degree-of-freedom dynamic vibration absorber (DVA) theory (docs/theory.md §5).
 
 A main system (one car-body mode: mass or pitch inertia M, natural angular frequency ω_main,
 undamped) carries an absorber (mass or inertia ``μ M`` on a spring and a damper). With
@@ -11,7 +11,7 @@ undamped) carries an absorber (mass or inertia ``μ M`` on a spring and a damper
   paper's ``c l_e²/(J_a ω_main)``),
 
 the squared acceleration amplification of the main mass under harmonic excitation is
-(SPEC §5; Den Hartog's displacement amplification times λ⁴, i.e. the accelerance
+(docs/theory.md §5; Den Hartog's displacement amplification times λ⁴, i.e. the accelerance
 ``|ẍ_main| / (F/M)``, which tends to 1 at high frequency)::
 
     |A/θ_st|² = λ⁴ [(β²−λ²)² + (2ζλ)²]
@@ -63,7 +63,6 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 
 from ..checks import positive as _positive
 from ..errors import InputError
@@ -95,8 +94,16 @@ __all__ = [
 # Harmonic (H∞) theory
 # ------------------------------------------------------------------------------------------
 
+
+def _optimize():
+    """:mod:`scipy.optimize`, imported on first use (the optimum searches need it; the
+    commands that only evaluate the model should not pay for its import)."""
+    import scipy.optimize
+
+    return scipy.optimize
+
 def amplification_squared(lam, mass_ratio, frequency_ratio, damping_ratio):
-    """Squared acceleration amplification ``|A/θ_st|²`` of the main mass (SPEC §5).
+    """Squared acceleration amplification ``|A/θ_st|²`` of the main mass (docs/theory.md §5).
 
     Parameters
     ----------
@@ -173,7 +180,7 @@ def fixed_points(mass_ratio, frequency_ratio):
 
 
 def optimal_frequency_ratio(mass_ratio):
-    """Equal-height tuning ``β_opt = 1/√(1+μ)`` (P and Q equally high; SPEC §5).
+    """Equal-height tuning ``β_opt = 1/√(1+μ)`` (P and Q equally high; docs/theory.md §5).
 
     For Den Hartog's *displacement* amplification the equal-height tuning is 1/(1+μ); the λ⁴
     of the acceleration amplification moves it to 1/√(1+μ).
@@ -222,7 +229,7 @@ def _local_peak(lo, hi, mu, beta, zeta, n=2001):
     if not np.isfinite(val[i]):
         return float(lam[i]), math.inf
     a, b = lam[max(i - 1, 0)], lam[min(i + 1, n - 1)]
-    res = scipy.optimize.minimize_scalar(
+    res = _optimize().minimize_scalar(
         lambda s: -amplification_squared(s, mu, beta, zeta), bounds=(a, b),
         method="bounded", options={"xatol": 1e-13 * max(1.0, b)})
     if -res.fun >= val[i]:
@@ -284,9 +291,9 @@ def _optimal_damping(mu):
     # at ζ_Q the reverse. The minimax is where the two peaks are equal.
     lo, hi = zeta_p, zeta_q
     if unbalance(lo) < 0 < unbalance(hi):
-        zeta = scipy.optimize.brentq(unbalance, lo, hi, xtol=1e-14, rtol=1e-13)
+        zeta = _optimize().brentq(unbalance, lo, hi, xtol=1e-14, rtol=1e-13)
     else:  # not expected; fall back to a direct minimax
-        res = scipy.optimize.minimize_scalar(
+        res = _optimize().minimize_scalar(
             lambda z: peak_amplification(mu, beta, z), bounds=(0.5 * lo, 1.5 * hi),
             method="bounded", options={"xatol": 1e-12})
         zeta = float(res.x)
@@ -325,7 +332,7 @@ class AbsorberTuning:
     frequency_ratio : float
         β = ω_absorber/ω_main.
     damping_ratio : float
-        ζ = c/(2 m_a ω_main) (referred to the main frequency, SPEC §5).
+        ζ = c/(2 m_a ω_main) (referred to the main frequency, docs/theory.md §5).
     peak_amplification : float
         Peak over λ of ``|A/θ_st|`` (amplitude, not squared) with this tuning.
     """
@@ -413,7 +420,7 @@ def h2_variance(mass_ratio, frequency_ratio, damping_ratio,
     """Stationary variance of the main system's response to white noise (non-dimensional).
 
     The main system (M = 1, ω_main = 1, undamped) is **base-excited**; the absorber
-    (μ, β, ζ as in SPEC §5) sits on the main mass. Input: white noise of unit intensity
+    (μ, β, ζ as in docs/theory.md §5) sits on the main mass. Input: white noise of unit intensity
     (E[w(t) w(t')] = δ(t − t')), the base velocity for ``"absolute_acceleration"`` (track
     irregularity is roughly white in velocity in the car-body range) or the base
     acceleration for ``"relative_displacement"``. Computed from the Lyapunov equation
@@ -445,7 +452,7 @@ class H2Tuning:
     Attributes
     ----------
     mass_ratio, frequency_ratio, damping_ratio : float
-        μ, β, ζ (ζ referred to ω_main, as SPEC §5).
+        μ, β, ζ (ζ referred to ω_main, as docs/theory.md §5).
     response : str
         Which variance is minimised (a key of :data:`H2_RESPONSES`).
     variance : float
@@ -470,7 +477,7 @@ def _h2_optimum(mu, response):
     def objective(v):
         return math.log(h2_variance(mu, math.exp(v[0]), math.exp(v[1]), response))
 
-    res = scipy.optimize.minimize(
+    res = _optimize().minimize(
         objective, x0=[math.log(start.frequency_ratio), math.log(start.damping_ratio)],
         method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14, "maxiter": 4000})
     beta, zeta = (math.exp(v) for v in res.x)
@@ -516,7 +523,7 @@ def h2_optimum_closed_form(mass_ratio, response="absolute_acceleration"):
       ``β = √(1 − μ/2)/(1+μ)`` and, for the absorber's own damping ratio,
       ``ζ_a = c/(2 m_a ω_a) = √(μ(1 − μ/4)/(4(1+μ)(1 − μ/2)))`` (μ < 2).
 
-    ζ is returned referred to ω_main (SPEC §5's definition), i.e. β ζ_a.
+    ζ is returned referred to ω_main (docs/theory.md §5's definition), i.e. β ζ_a.
 
     Returns
     -------
@@ -599,7 +606,7 @@ def absorber_suspension(main_mass_or_inertia, main_frequency_hz, mass_ratio, tun
     """Stiffness and damping that realise a tuning on a physical main system.
 
     Bounce: ``k_total = m_a (β ω_main)²``, ``c_total = 2 ζ m_a ω_main`` with
-    ``m_a = μ M`` (SPEC §5's ζ). Pitch: ``k_θ = J_a (β ω_main)²``, ``c_θ = 2 ζ J_a ω_main``
+    ``m_a = μ M`` (docs/theory.md §5's ζ). Pitch: ``k_θ = J_a (β ω_main)²``, ``c_θ = 2 ζ J_a ω_main``
     with ``J_a = μ J``; supports of stiffness k and damping c at ±l_e (n in all, n/2 at each
     end) give ``k_θ = n k l_e²``, ``c_θ = n c l_e²`` — for n = 2 the paper's
     ``ζ = c l_e²/(J_a ω_main)``.

@@ -16,6 +16,7 @@ import argparse
 import importlib
 import sys
 
+from .. import __version__
 from ..errors import InputError, RunError, RunInterrupted
 
 # Command modules, in the order they appear in --help. Each is rail_mbs/cli/<name>.py.
@@ -23,6 +24,8 @@ COMMAND_MODULES = [
     "modes", "psd", "ride", "absorber", "track", "isolator",
     "model", "simulate", "plot", "reproduce", "sweep",
 ]
+# Commands registered by a module of another name (``compare`` lives with ``simulate``).
+_COMMAND_MODULE_OF = {"compare": "simulate"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -30,23 +33,32 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``rail-mbs`` parser with every command module's sub-parser registered."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``rail-mbs`` parser with every command module's sub-parser registered.
+
+    With ``command`` (a command name), only the module of that command is imported and
+    registered: a command pays for the import of what it uses, not of every other command
+    (the report and the sweeps import the whole package).
+    """
     parser = _Parser(
         prog="rail-mbs",
         description="Vertical ride dynamics of railway vehicles (SI units throughout: "
                     "kg, m, s, N, rad; frequencies in Hz; speeds on the command line in km/h).",
     )
+    parser.add_argument("--version", action="version", version=f"rail-mbs {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for name in COMMAND_MODULES:
+    module = _COMMAND_MODULE_OF.get(command, command)
+    for name in [module] if module in COMMAND_MODULES else COMMAND_MODULES:
         importlib.import_module(f"{__name__}.{name}").register(sub)
     return parser
 
 
 def main(argv=None) -> int:
     """Run ``rail-mbs`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(command)
     args = parser.parse_args(argv)
     try:
         status = args.func(args)

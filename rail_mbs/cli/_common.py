@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from ..io import _json_default
+from ..vehicle.definition import Vehicle
 
 __all__ = ["add_model_args", "vehicle_variants", "add_spectrum_arg", "number", "integer",
            "positive_float", "finite_float", "non_negative_float", "non_negative_int",
@@ -112,7 +114,6 @@ def add_spectrum_arg(parser: argparse.ArgumentParser) -> None:
 
 def print_json(obj) -> None:
     """Print ``obj`` as indented JSON on stdout (numpy scalars and arrays allowed)."""
-    from ..io import _json_default
 
     json.dump(obj, sys.stdout, indent=2, default=_json_default)
     sys.stdout.write("\n")
@@ -124,7 +125,6 @@ def vehicle_variants(args) -> list:
     Labels are the vehicles' names (a vehicle with overrides names what changed), with
     ", no absorber" for the 6-DOF variant; a label that would repeat gets its place ``#n``.
     """
-    from ..vehicle.definition import Vehicle
 
     models = args.model if isinstance(args.model, list) else [args.model]
     models = [m for m in models if m is not None] or ["crh-trailer"]
@@ -140,3 +140,37 @@ def vehicle_variants(args) -> list:
     labels = [label for label, _ in out]
     return [(f"{label} (#{i + 1})" if labels.count(label) > 1 else label, vehicle)
             for i, (label, vehicle) in enumerate(out)]
+# ------------------------------------------------------------------ scenario options
+_TYPES = {("number", "positive"): positive_float, ("number", "non_negative"): non_negative_float,
+          ("number", "finite"): finite_float, ("integer", "non_negative"): non_negative_int}
+
+
+def _help(key) -> str:
+    unit = f" in {key.unit}" if key.unit else ""
+    if key.required:
+        default = " (required here or in the scenario file)"
+    elif key.default in (None, ()) or "default" in key.meaning:
+        default = ""
+    else:
+        default = f" (default {key.default:g})" if isinstance(key.default, float) \
+            else f" (default {key.default})"
+    return f"{key.meaning}{unit}{default}"
+
+
+_METAVARS = {"km/h": "KMH", "s": "S", "m": "M"}
+
+
+def scenario_option(key) -> dict:
+    """``add_argument`` keywords of a scenario key's option, from the scenario table."""
+    kw = {"default": None, "dest": key.name, "help": _help(key)}
+    if key.kind == "choice":
+        kw["choices"] = key.choices
+    elif key.kind == "events":
+        kw |= {"action": "append", "metavar": "KIND:KEY=V,..."}
+    else:
+        kw["type"] = _TYPES.get((key.kind, key.rule), str)
+        kw["metavar"] = (_METAVARS.get(key.unit, key.name.upper())
+                         if key.kind in ("number", "integer")
+                         else "X,Z|X,ZL,ZR" if key.kind == "columns"
+                         else "FILE.csv" if key.name == "profile" else "NAME|PATH")
+    return kw

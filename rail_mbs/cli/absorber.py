@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import argparse
 
+from ..absorber import theory as absorber
+from ..studies.tuning import tune_vehicle_absorber
+from ..vehicle.definition import Vehicle
 from ._common import positive_float, print_json
 
 __all__ = ["register"]
 
 _DESCRIPTION = """\
-Optimal tuning of a dynamic vibration absorber on an undamped main system (SPEC §5):
+Optimal tuning of a dynamic vibration absorber on an undamped main system (docs/theory.md §5):
 frequency ratio beta = omega_absorber/omega_main = 1/sqrt(1+mu) (fixed points P and Q equally
 high) and the damping ratio zeta = c/(2 m_a omega_main) that minimises the peak of the main
 mass's acceleration amplification |A/theta_st| (numerical minimax). All quantities are
@@ -21,7 +24,7 @@ def register(subparsers) -> None:
     """Add the ``absorber`` command and its ``tune`` sub-command."""
     parser = subparsers.add_parser(
         "absorber", help="dynamic vibration absorber theory (tuning)",
-        description="Dynamic vibration absorber theory (SPEC §5). Dimensionless ratios.")
+        description="Dynamic vibration absorber theory (docs/theory.md §5). Dimensionless ratios.")
     sub = parser.add_subparsers(dest="absorber_command", metavar="SUBCOMMAND")
     sub.required = True
     tune = sub.add_parser("tune", help="optimal frequency and damping ratio for a mass ratio",
@@ -42,7 +45,6 @@ def register(subparsers) -> None:
 
 
 def _tune(args) -> int:
-    from ..absorber import theory as absorber
 
     if args.model is not None:
         return _tune_vehicle(args)
@@ -68,8 +70,6 @@ def _tune(args) -> int:
 
 
 def _tune_vehicle(args) -> int:
-    from ..studies.tuning import tune_vehicle_absorber
-    from ..vehicle.definition import Vehicle
 
     tuning = tune_vehicle_absorber(Vehicle.load(args.model))
     if args.json:

@@ -1,9 +1,12 @@
-"""``rail-mbs isolator design``: design an HSLDS absorber isolator (SPEC §6)."""
+"""``rail-mbs isolator design``: design an HSLDS absorber isolator (docs/theory.md §6)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..io import save_figure
+from ..isolator.design import design_hslds_mounts, design_isolator
+from ..vehicle.definition import Vehicle
 from ._common import add_model_args, integer, number, print_json
 
 __all__ = ["register"]
@@ -59,7 +62,6 @@ def register(subparsers) -> None:
 
 
 def _design(args) -> int:
-    from ..isolator.design import design_isolator
 
     result = design_isolator(args.mass, args.mounts, frequency_hz=args.frequency,
                              target_stiffness_n_per_m=args.stiffness,
@@ -72,9 +74,6 @@ def _design(args) -> int:
 
 
 def _curve(args) -> int:
-    from ..io import save_figure
-    from ..isolator.design import design_hslds_mounts
-    from ..vehicle.definition import Vehicle
 
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:

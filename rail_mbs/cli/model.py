@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import sys
 
+from ..studies.model_check import check_model
+from ..vehicle.definition import Vehicle
 from ._common import print_json
 
 
@@ -39,8 +41,6 @@ def register(sub) -> None:
 
 
 def run_check(args) -> int:
-    from ..studies.model_check import check_model
-    from ..vehicle.definition import Vehicle
 
     vehicle = Vehicle.load(args.model)
     if args.isolator is not None:

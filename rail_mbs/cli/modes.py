@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+from ..io import save_figure
+from ..linear.modal import format_mode_table, modes_to_json
+from ..mbs.analysis import exudyn_modes
+from ..studies.linear import linear_modes
+from ..studies.mode_shapes import plot_mode_shapes, shape_to_json
+from ..vehicle.definition import Vehicle
 from ._common import add_model_args, print_json
 
 
@@ -28,21 +34,15 @@ def run(args) -> int:
     import sys
     from pathlib import Path
 
-    from ..io import save_figure
-    from ..linear.modal import format_mode_table, modes_to_json
-    from ..studies.mode_shapes import plot_mode_shapes, shape_to_json
-    from ..vehicle.definition import Vehicle
 
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:
         vehicle = vehicle.without_absorber()
     if args.engine == "exudyn":
-        from ..mbs.analysis import exudyn_modes
 
         modes = exudyn_modes(vehicle, isolator=args.isolator or (
             vehicle.absorber.isolator if vehicle.absorber else "linear"))
     else:
-        from ..studies.linear import linear_modes
 
         modes = linear_modes(vehicle)
     title = (f"{vehicle.name} ({args.engine} model"

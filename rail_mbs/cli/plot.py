@@ -9,6 +9,10 @@ each run is labelled by its vehicle and scenario.
 
 from __future__ import annotations
 
+from ..errors import InputError
+from ..io import save_figure, write_text
+from ..mbs.plots import _distinct_labels, plot_runs
+from ..mbs.simulation import load_simulation
 from ._common import positive_float, print_json
 
 RIDE_CSV_HEADER = ("run", "point", "sperling", "sperling_cubic", "wb_rms_m_s2", "nmv_z")
@@ -35,10 +39,6 @@ def register(sub) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..errors import InputError
-    from ..mbs.plots import _distinct_labels, plot_runs
-    from ..io import save_figure, write_text
-    from ..mbs.simulation import load_simulation
 
     if args.label is not None and len(args.label) != len(args.runs):
         raise InputError(f"--label given {len(args.label)} times for {len(args.runs)} run "

@@ -4,8 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ._common import (add_model_args, add_points_arg, add_spectrum_arg, positive_float,
-                      vehicle_variants)
+from ..io import save_figure, write_text
+from ..linear.model import LinearModel, OUTPUTS
+from ..linear.pem import pem_psd
+from ..track.spectra import load_spectrum
+from ._common import (
+    add_model_args, add_points_arg, add_spectrum_arg, positive_float, vehicle_variants,
+)
 
 #: Bands of the side-by-side table of several vehicles, Hz.
 COMPARISON_BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
@@ -29,10 +34,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..io import save_figure, write_text
-    from ..linear.model import OUTPUTS, LinearModel
-    from ..linear.pem import pem_psd
-    from ..track.spectra import load_spectrum
 
     variants = vehicle_variants(args)
     spectrum = load_spectrum(args.spectrum)

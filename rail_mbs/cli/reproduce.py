@@ -1,17 +1,18 @@
-"""``rail-mbs reproduce``: every study of SPEC §8 (and beyond) into one report."""
+"""``rail-mbs reproduce``: every study of docs/theory.md §8 (and beyond) into one report."""
 
 from __future__ import annotations
 
 import shlex
 import sys
 
+from ..report.build import reproduce
 from .sweep import add_executor_args, check_workers
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "reproduce", help="run every study of the paper (and beyond) into one report",
-        description="Reproduce the study: every SPEC §8 item (Fig. 2, Table 2/3, Fig. 4-9, 12, "
+        description="Reproduce the study: every docs/theory.md §8 item (Fig. 2, Table 2/3, Fig. 4-9, 12, "
                     "13, 15, Table 3, Fig. 16) and the beyond-the-paper studies (amplitude, "
                     "Fig. 16 on the nonlinear model, absorber optimisation, Monte Carlo over "
                     "track seeds). Writes DIR/*.png, DIR/report.md, a self-contained "
@@ -47,7 +48,6 @@ def _command(args) -> str:
 
 
 def run(args) -> int:
-    from ..report.build import reproduce
 
     check_workers(args)
     try:

@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
-from ._common import (add_model_args, add_points_arg, add_spectrum_arg, positive_float,
-                      print_json, speed_list, vehicle_variants)
+from ..io import save_figure, write_text
+from ..plotting import new_figure
+from ..studies.linear import ride_report
+from ..track.spectra import load_spectrum
+from ._common import (
+    add_model_args, add_points_arg, add_spectrum_arg, positive_float, print_json, speed_list,
+    vehicle_variants,
+)
 
 _POINTS = ("centre", "leading", "trailing")
 
@@ -34,8 +40,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..studies.linear import ride_report
-    from ..track.spectra import load_spectrum
 
     spectrum = load_spectrum(args.spectrum)
     variants = vehicle_variants(args)
@@ -86,8 +90,6 @@ def _print_side_by_side(args, docs) -> None:
 def _write_outputs(args, docs) -> None:
     from pathlib import Path
 
-    from ..io import save_figure, write_text
-    from ..plotting import new_figure
 
     out = Path(args.out)
     fig, axes = new_figure(1, 3, width=15.0, height=4.6)

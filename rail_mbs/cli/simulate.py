@@ -23,56 +23,32 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
-from ._common import finite_float, non_negative_int, positive_float
-from .track import add_profile_args
-
-_FLAG_TO_FIELD = {"speed": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
-                  "duration": "duration_s", "dt": "dt_s", "scale": "scale",
-                  "profile": "profile", "columns": "profile_columns",
-                  "z_unit": "profile_z_unit", "x_unit": "profile_x_unit", "event": "events"}
-
+from ..data import load_toml
+from ..errors import InputError, RunInterrupted, SimulationDivergedError
+from ..io import save_figure, write_json
+from ..mbs.analysis import compare_with_pem
+from ..mbs.simulation import NO_SPECTRUM, simulate
+from ..scenario import SCENARIO_KEYS, load_scenario, scenario_from_mapping
+from ..studies.folders import save_comparison_psds
+from ..vehicle.definition import Vehicle
+from ._common import print_json, scenario_option
 
 def _add_run_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--model", default=None, metavar="NAME|PATH",
-                   help="vehicle definition: a name in models/ or a TOML path "
-                        "(default: crh-trailer)")
+    # The scenario options come from the one scenario table (rail_mbs.scenario.SCENARIO_KEYS).
+    for key in SCENARIO_KEYS:
+        if key.flag is None:
+            continue
+        p.add_argument(key.flag, **scenario_option(key))
     p.add_argument("--no-absorber", action="store_true",
                    help="remove the under-frame absorber and its suspension (6-DOF vehicle)")
-    p.add_argument("--isolator", choices=("linear", "hslds"), default=None,
-                   help="absorber isolators: built-in linear spring-dampers or nonlinear HSLDS "
-                        "mounts (default: the vehicle file's)")
-    p.add_argument("--speed", type=positive_float, default=None, metavar="KMH",
-                   help="vehicle speed in km/h (required here or in the scenario file)")
-    p.add_argument("--spectrum", default=None, metavar="NAME",
-                   help="track irregularity spectrum (default german-high); 'none' for level "
-                        "track (events alone)")
-    p.add_argument("--profile", default=None, metavar="FILE.csv",
-                   help="run over a measured profile instead of a synthesised track: the "
-                        "leading wheelset starts at its first chainage, faded in like a "
-                        "synthesised track; the run must end inside the file")
-    add_profile_args(p)
-    p.add_argument("--event", action="append", default=None, metavar="KIND:KEY=V,...",
-                   help="a discrete event on the track, repeatable, lengths in m: "
-                        "cosine:depth=D,length=L,at=A; dipped-joint:depth=D,half_length=L,at=A; "
-                        "step:height=H[,length=0.5],at=A (smoothed by a raised cosine over "
-                        "length); ramp:height=H,length=L,at=A. Positive depth: the rail drops; "
-                        "positive height: it rises. 'at' is the chainage where it starts (on a "
-                        "synthesised track 0 is the leading wheelset at t = 0)")
-    p.add_argument("--seed", type=non_negative_int, default=None, metavar="N",
-                   help="seed of the synthesised track (default 0)")
-    p.add_argument("--duration", type=positive_float, default=None, metavar="S",
-                   help="simulated time in s (default 120)")
-    p.add_argument("--dt", type=positive_float, default=None, metavar="S",
-                   help="time step in s (default 0.001)")
-    p.add_argument("--scale", type=finite_float, default=None, metavar="X",
-                   help="factor on the irregularity amplitude (default 1)")
     p.add_argument("--scenario", default=None, metavar="FILE.toml",
-                   help="scenario file with the same keys as these flags (profile, "
-                        "profile_columns, profile_z_unit, profile_x_unit; events as "
-                        "[[track.events]] tables); flags override it")
-    p.add_argument("--user-function", choices=("symbolic", "python"), default="symbolic",
-                   help="HSLDS force law as compiled symbolic (default) or Python user function")
+                   help="scenario file with the same keys as these options (speed, spectrum, "
+                        "seed, duration, dt, scale, fade_in, profile, profile_columns, "
+                        "profile_z_unit, profile_x_unit, [[track.events]] tables, model, "
+                        "absorber, isolator, user_function); paths in it are relative to it; "
+                        "options override it")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
     p.add_argument("--json", action="store_true",
@@ -99,45 +75,35 @@ def register(sub) -> None:
 
 
 def resolve(args):
-    """(vehicle, scenario, isolator) from the flags over the scenario file (flags win)."""
-    from ..errors import InputError
-    from ..mbs.simulation import Scenario, load_scenario
-    from ..track.events import parse_event
-    from ..vehicle.definition import Vehicle
-
-    fields, choices = ({}, {}) if args.scenario is None else load_scenario(args.scenario)
-    for flag, name in _FLAG_TO_FIELD.items():
-        value = getattr(args, flag)
-        if value is not None:
-            fields[name] = value
-    if args.event is not None:
-        fields["events"] = tuple(parse_event(text) for text in args.event)
-    if "speed_kmh" not in fields:
+    """(vehicle, scenario, run choices) from the options over the scenario file (options win)."""
+    given = {k.name: getattr(args, k.name) for k in SCENARIO_KEYS
+             if k.flag is not None and getattr(args, k.name) is not None}
+    if args.no_absorber:
+        given["absorber"] = False
+    if args.scenario is None:
+        scenario, choices, _ = scenario_from_mapping(given, "command line")
+        speed_given = "speed_kmh" in given
+    else:
+        scenario, choices, _ = load_scenario(args.scenario, given)
+        speed_given = "speed_kmh" in given or _file_has_speed(args.scenario)
+    if not speed_given:
         raise InputError("the speed is required: give --speed KMH or speed in the scenario file")
-    scenario = Scenario(**fields)
-    model = args.model
-    if model is None and choices.get("model") is not None:
-        model = choices["model"]
-        if model.endswith(".toml") or "/" in model:   # a path: relative to the scenario file
-            from pathlib import Path
-
-            path = Path(model).expanduser()
-            model = str(path if path.is_absolute() else Path(args.scenario).parent / path)
-    vehicle = Vehicle.load(model)
-    if args.no_absorber or not choices.get("absorber", True):
+    vehicle = Vehicle.load(choices.model)
+    if not choices.absorber:
         vehicle = vehicle.without_absorber()
-    isolator = args.isolator or choices.get("isolator")
-    if isolator is not None:
-        vehicle = vehicle.with_isolator(isolator)
-    return vehicle, scenario, isolator
+    if choices.isolator is not None:
+        vehicle = vehicle.with_isolator(choices.isolator)
+    return vehicle, scenario, choices
 
 
-def _run(args, vehicle, scenario, isolator):
-    from ..errors import RunInterrupted, SimulationDivergedError
-    from ..mbs.simulation import simulate
+def _file_has_speed(path) -> bool:
+    return any(name in load_toml(Path(path), InputError) for name in ("speed", "speed_kmh"))
 
+
+def _run(args, vehicle, scenario, choices):
     try:
-        return simulate(vehicle, scenario, isolator=isolator, user_function=args.user_function,
+        return simulate(vehicle, scenario, isolator=choices.isolator,
+                        user_function=choices.user_function,
                         quiet=args.quiet, label=f"simulate {scenario.duration_s:g} s")
     except RunInterrupted as exc:   # Ctrl-C: keep what was computed, exit 130 (not a failure)
         if exc.partial_result is not None:
@@ -157,7 +123,6 @@ def _save_run(result, out) -> None:
     """summary.json, psd.csv, history.npz, and simulation.png (the run at a glance)."""
     from pathlib import Path
 
-    from ..io import save_figure
 
     result.save(out)
     save_figure(result.plot(), Path(out) / "simulation.png")
@@ -167,15 +132,13 @@ def run_simulate(args) -> int:
     import json
     from pathlib import Path
 
-    from ._common import print_json
 
-    vehicle, scenario, isolator = resolve(args)
-    result = _run(args, vehicle, scenario, isolator)
+    vehicle, scenario, choices = resolve(args)
+    result = _run(args, vehicle, scenario, choices)
     _save_run(result, args.out)
     if args.json:   # the document just written, not a second computation
         print_json(json.loads((Path(args.out) / "summary.json").read_text()))
     if not args.quiet:
-        from ..errors import InputError
 
         peak = result.peak_acceleration()
         text = ("peak |a| centre/leading/trailing "
@@ -196,17 +159,12 @@ def run_simulate(args) -> int:
 def run_compare(args) -> int:
     from pathlib import Path
 
-    from ..errors import InputError
-    from ..io import save_figure, write_json
-    from ..mbs.analysis import compare_with_pem
-    from ..mbs.simulation import NO_SPECTRUM
-    from ..studies.folders import save_comparison_psds
 
-    vehicle, scenario, isolator = resolve(args)
+    vehicle, scenario, choices = resolve(args)
     if scenario.spectrum == NO_SPECTRUM:
         raise InputError(f"compare needs a spectrum for the linear PEM reference (spectrum "
                          f"'{NO_SPECTRUM}' has none); name the spectrum the track should follow")
-    result = _run(args, vehicle, scenario, isolator)
+    result = _run(args, vehicle, scenario, choices)
     comparison = compare_with_pem(vehicle, result=result)
     out = Path(args.out)
     document = comparison.to_json()
@@ -216,7 +174,6 @@ def run_compare(args) -> int:
     save_comparison_psds(comparison, out)   # both PSDs: load_comparison(DIR) reads them back
     save_figure(comparison.plot(), out / "comparison.png")
     if args.json:
-        from ._common import print_json
 
         print_json(document)
     if not args.quiet:

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import sys
+from ..errors import InputError
+from ..io import save_figure
+from ..sweep.run import SweepInterrupted, _IGNORED, check_x_key, load_sweep, plot_sweep, run_sweep
 
 
 def register(sub) -> None:
@@ -45,14 +48,12 @@ def add_executor_args(p, what: str) -> None:
 
 def check_workers(args) -> None:
     """``--workers`` below 1: an input error before anything runs."""
-    from ..errors import InputError
 
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers {args.workers}: must be at least 1")
 
 
 def run(args) -> int:
-    from ..sweep.run import SweepInterrupted, check_x_key, load_sweep, plot_sweep, run_sweep
 
     check_workers(args)
     sweep = load_sweep(args.sweep_file)
@@ -72,7 +73,6 @@ def run(args) -> int:
                 and len(sweep.shape()) in (1, 2):
             from pathlib import Path
 
-            from ..io import save_figure
 
             save_figure(plot_sweep(result, x_key=args.x), Path(args.out) / "sweep.png")
     except SweepInterrupted as stop:
@@ -88,7 +88,6 @@ def run(args) -> int:
 
 
 def _ignored_keys(sweep):
-    from ..sweep.run import _IGNORED
 
     keys = set(sweep.base) | set(sweep.grid) | {k for c in sweep.cases for k in c}
     return [k for k in _IGNORED.get(sweep.engine, ()) if k in keys]

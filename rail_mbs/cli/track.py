@@ -13,20 +13,24 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import (add_spectrum_arg, non_negative_float, non_negative_int, positive_float,
-                      print_json)
+from ..errors import SpectrumError
+from ..io import save_figure
+from ..scenario import SCENARIO_KEYS
+from ..track.check import MIN_RELIABLE_LINES, band_ratios, plot_check, rms_check
+from ..track.profile import load_profile_csv, synthesize_profile
+from ..track.spectra import available_spectra, load_spectrum
+from ._common import (
+    add_spectrum_arg, non_negative_float, non_negative_int, positive_float, print_json,
+    scenario_option,
+)
 
 
 def add_profile_args(p: argparse.ArgumentParser) -> None:
-    """``--columns``, ``--z-unit``, ``--x-unit``: how to read a measured profile CSV."""
-    p.add_argument("--columns", default=None, metavar="X,Z|X,ZL,ZR",
-                   help="header names of the chainage and height columns; with two height "
-                        "columns (left and right rail) their mean is used; other columns are "
-                        "ignored (default x_m,z_m)")
-    p.add_argument("--z-unit", choices=("m", "mm"), default=None,
-                   help="unit of the height column(s) (default m)")
-    p.add_argument("--x-unit", choices=("m", "km"), default=None,
-                   help="unit of the chainage column (default m)")
+    """``--columns``, ``--z-unit``, ``--x-unit``: how to read a measured profile CSV (the
+    scenario table's ``profile_columns``, ``profile_z_unit``, ``profile_x_unit``)."""
+    for key in SCENARIO_KEYS:
+        if key.name in ("profile_columns", "profile_z_unit", "profile_x_unit"):
+            p.add_argument(key.flag, **scenario_option(key))
 
 
 def _add_direction_arg(parser) -> None:
@@ -37,7 +41,7 @@ def _add_direction_arg(parser) -> None:
 
 def register(sub) -> None:
     p = sub.add_parser("track", help="track irregularity: spectra, synthesis, checks",
-                       description="Track irregularity spectra (SPEC section 2), seeded synthesis "
+                       description="Track irregularity spectra (docs/theory.md §2), seeded synthesis "
                                    "of profiles (CSV x_m,z_m,dzdx in m, m, -), and checks of a "
                                    "profile against a spectrum.")
     track_sub = p.add_subparsers(dest="track_command", metavar="SUBCOMMAND",
@@ -94,8 +98,6 @@ def register(sub) -> None:
 
 
 def run_spectra(args) -> int:
-    from ..errors import SpectrumError
-    from ..track.spectra import available_spectra, load_spectrum
 
     entries = []
     for name in available_spectra():
@@ -127,8 +129,6 @@ def run_spectra(args) -> int:
 
 
 def run_synth(args) -> int:
-    from ..track.spectra import load_spectrum
-    from ..track.profile import synthesize_profile
 
     spectrum = load_spectrum(args.spectrum, direction=args.direction)
     profile = synthesize_profile(spectrum, args.length, dx_m=args.dx, seed=args.seed,
@@ -142,15 +142,12 @@ def run_synth(args) -> int:
 
 
 def run_check(args) -> int:
-    from ..io import save_figure
-    from ..track.spectra import load_spectrum
-    from ..track.profile import load_profile_csv
-    from ..track.check import MIN_RELIABLE_LINES, band_ratios, plot_check, rms_check
 
     spectrum = load_spectrum(args.spectrum, direction=args.direction)
     path = Path(args.profile)
-    profile = load_profile_csv(path, columns=args.columns, z_unit=args.z_unit or "m",
-                               x_unit=args.x_unit or "m")
+    profile = load_profile_csv(path, columns=args.profile_columns,
+                               z_unit=args.profile_z_unit or "m",
+                               x_unit=args.profile_x_unit or "m")
     ratios = band_ratios(profile, spectrum, segment_m=args.segment, start_m=args.skip)
     rms = rms_check(profile, spectrum, start_m=args.skip)
     print(f"profile: {profile.source}")

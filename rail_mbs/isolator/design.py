@@ -1,4 +1,4 @@
-"""Design of an HSLDS isolator for an under-frame absorber (SPEC §6).
+"""Design of an HSLDS isolator for an under-frame absorber (docs/theory.md §6).
 
 Given the absorber mass m, the number of mounts n and the suspension frequency f (or the
 target stiffness directly), each mount must carry W = m g/n with tangent stiffness
@@ -12,7 +12,7 @@ Search space
   α ∈ {0.8, 1.0, 1.1, 1.2, 1.25, 1.3, 1.35, 1.4, ≈√2} (rounded down, so never above √2) for
   stacks of 1–40 discs in series and 1–4 nested in parallel, and
   α ∈ {1.5, 1.6, 1.7, 1.8, 2.0, 2.2, 2.5, 2.8} for single discs (no series) with 1–8 nested
-  in parallel (SPEC's series rule).
+  in parallel (the series-stack rule of docs/theory.md §6).
 * Operating point: every disc flat at equilibrium, x_eq = h₀ (where its tangent is smallest,
   so the isolator tangent is smallest at equilibrium and rises symmetrically about it). The
   rubber then follows from the tangent, k_z = k_a,opt − (n_p/n_s) k_d(h₀), and the rubber's share
@@ -54,18 +54,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..checks import positive
-from .disc_spring import (
-    QUASI_ZERO_ALPHA,
-    SPRING_STEEL_POISSON_RATIO,
-    SPRING_STEEL_SIGMA_OM_LIMIT_PA,
-    SPRING_STEEL_YOUNGS_MODULUS_PA,
-    DiscSpring,
-    DiscStack,
-    diameter_ratio_factors,
-)
 from ..errors import InputError, IsolatorDesignError
-from .model import HSLDSIsolator, MountStops
+from ..plotting import new_figure
 from ..vehicle.definition import GRAVITY, Vehicle
+from .disc_spring import (
+    DiscSpring, DiscStack, QUASI_ZERO_ALPHA, SPRING_STEEL_POISSON_RATIO,
+    SPRING_STEEL_SIGMA_OM_LIMIT_PA, SPRING_STEEL_YOUNGS_MODULUS_PA, diameter_ratio_factors,
+)
+from .model import HSLDSIsolator, MountStops
 
 __all__ = ["IsolatorDesign", "design_isolator", "design_hslds_mounts", "target_stiffness", "GRAVITY",
            "DIAMETERS_M", "THICKNESSES_M", "SERIES_ALPHAS", "SINGLE_ALPHAS", "STOP_MARGIN_M",
@@ -288,11 +284,62 @@ class IsolatorDesign:
         width = max(len(name) for name, _ in rows)
         return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
 
-    def plot(self):
-        """Fig. 12: tangent stiffness about equilibrium (a matplotlib Figure)."""
-        from .plots import plot_fig12
+    def plot(self, span_factor: float = 2.5, points: int = 601):
+        """Fig. 12: force and tangent stiffness about equilibrium (a matplotlib Figure).
 
-        return plot_fig12(self)
+        Left: force of mount, rubber and disc stack (kN) with the static load; right: tangent
+        stiffness (kN/m) with k_a,opt, its ±tolerance band and the working range shaded,
+        over ±``span_factor`` × the requested working range (``points`` samples).
+        Abscissa: v = u − u_eq (mm), positive in compression.
+        """
+        design = self
+        iso = design.isolator
+        u_eq = design.static_deflection_m
+        span = span_factor * design.requested_working_range_m
+        u = np.linspace(max(0.0, u_eq - span), min(iso.travel_m, u_eq + span), points)
+        v_mm = (u - u_eq) * 1e3
+        k_opt = design.target_stiffness_n_per_m
+        lo, hi = design.working_interval_m
+        fig, axes = new_figure(1, 2, width=11.0, height=4.2)
+        ax_f, ax_k = axes.flat
+
+        ax_f.plot(v_mm, iso.force(u) / 1e3, label="isolator")
+        ax_f.plot(v_mm, iso.stack_force(u) / 1e3, ls="--", label="disc stack")
+        ax_f.plot(v_mm, iso.rubber_force(u) / 1e3, ls="-.", label="rubber")
+        ax_f.axhline(design.static_load_n / 1e3, color="0.3", lw=0.8, ls=":",
+                     label=f"static load {design.static_load_n / 1e3:.4g} kN")
+        if u[0] == 0.0:  # the plotted span reaches the installed state: mark the preload stop
+            for ax in (ax_f, ax_k):
+                ax.axvline(-u_eq * 1e3, color="0.2", lw=1.0, ls="-.")
+            ax_f.annotate("installed state u = 0\n(preload stop)",
+                          xy=(-u_eq * 1e3 + 1.0, 0.5 * design.static_load_n / 1e3), fontsize=7)
+        ax_f.set_xlabel(r"displacement from equilibrium $u - u_{eq}$ (mm, + = compression)")
+        ax_f.set_ylabel("force (kN)")
+        ax_f.set_title("Isolator force")
+        ax_f.legend(fontsize=8)
+
+        ax_k.plot(v_mm, iso.tangent_stiffness(u) / 1e3, label=r"isolator $k_a$")
+        ax_k.axhline(k_opt / 1e3, color="C3", lw=1.2,
+                     label=rf"$k_{{a,opt}}$ = {k_opt / 1e3:.4g} kN/m")
+        for factor in (1.0 - design.tolerance, 1.0 + design.tolerance):
+            ax_k.axhline(factor * k_opt / 1e3, color="C3", lw=0.8, ls="--")
+        ax_k.axvspan((lo - u_eq) * 1e3, (hi - u_eq) * 1e3, color="C2", alpha=0.15,
+                     label=f"working range ±{design.working_range_m * 1e3:.3g} mm "
+                           f"(±{design.tolerance:.0%})")
+        ax_k.set_ylim(0.0, max(2.0 * k_opt, 1.1 * float(np.max(iso.tangent_stiffness(u)))) / 1e3)
+        ax_k.set_xlabel(r"displacement from equilibrium $u - u_{eq}$ (mm, + = compression)")
+        ax_k.set_ylabel("tangent stiffness (kN/m)")
+        disc, stack = design.disc, design.stack
+        ax_k.set_title(f"{stack.series}×{stack.parallel} discs {disc.outer_diameter_m * 1e3:.4g}/"
+                       f"{disc.inner_diameter_m * 1e3:.4g}×{disc.thickness_m * 1e3:.4g} mm, "
+                       f"h0/t = {disc.alpha:.3g}, k_z = {iso.rubber_stiffness_n_per_m / 1e3:.4g} kN/m",
+                       fontsize=9)
+        ax_k.legend(fontsize=8, loc="upper center")
+        fig.suptitle(f"HSLDS isolator, {design.mass_kg:.4g} kg on {design.mounts} mounts: static "
+                     f"deflection {design.static_deflection_m * 1e3:.3g} mm vs "
+                     f"{design.linear_static_deflection_m * 1e3:.4g} mm linear", fontsize=10)
+        fig.tight_layout()
+        return fig
 
 
 def _check_request(mass_kg, mounts, frequency_hz, target_stiffness_n_per_m, working_range_m,

@@ -1,4 +1,4 @@
-"""Disc (Belleville) springs after Almen and László, single and stacked (SPEC §6).
+"""Disc (Belleville) springs after Almen and László, single and stacked (docs/theory.md §6).
 
 A disc of outer diameter D, inner diameter d, thickness t and free cone height h₀, made of a
 material with Young's modulus E and Poisson ratio ν, deflected by x from its free shape (no
@@ -333,7 +333,7 @@ class DiscStack:
     rail_mbs.errors.SnapThroughError
         For a disc with α > √2 in a series stack (n_s > 1): where its own tangent is negative
         the equal sharing of X is unstable (one disc snaps flat, another springs back), so
-        such discs may only be used singly or nested in parallel (SPEC §6).
+        such discs may only be used singly or nested in parallel (docs/theory.md §6).
     rail_mbs.errors.InputError
         For counts that are not positive integers.
     """

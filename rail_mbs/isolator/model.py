@@ -1,5 +1,5 @@
 """High-static-low-dynamic-stiffness (HSLDS) isolator: rubber in parallel with a pre-compressed
-disc-spring stack (SPEC §6).
+disc-spring stack (docs/theory.md §6).
 
 Model and conventions
 ---------------------
@@ -48,8 +48,7 @@ One isolator (mount) is a rubber element of stiffness k_z in parallel with a
   from numpy for numbers and arrays and from ``exudyn.symbolic`` for symbolic values, so the
   same code evaluates floats, numpy arrays and compiled Exudyn expressions.
 
-The design routine (:func:`design_isolator`, in :mod:`rail_mbs.isolator.design`) is re-exported
-here.
+The design routine is :func:`rail_mbs.isolator.design.design_isolator`.
 """
 
 from __future__ import annotations
@@ -59,11 +58,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..checks import positive
-from .disc_spring import DiscStack
 from ..errors import InputError, IsolatorDesignError, SnapThroughError
+from ..plotting import new_figure
+from .disc_spring import DiscStack
 
 __all__ = [
     "HSLDSIsolator",
@@ -71,17 +70,8 @@ __all__ = [
     "softplus",
     "logistic",
     "MountCurve",
-    "design_isolator",
-    "IsolatorDesign",
 ]
 
-
-def __getattr__(name):  # lazy re-export, avoids a circular import with isolator_design
-    if name in ("design_isolator", "IsolatorDesign"):
-        from . import design as isolator_design
-
-        return getattr(isolator_design, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 #: Default smoothing length ε of the stop contact ramp (m): the stop's force rises from
@@ -284,10 +274,45 @@ class MountCurve:
 
     def plot(self):
         """Force and tangent stiffness over the travel, stops marked (a matplotlib Figure)."""
-        from .plots import plot_mount_curve
 
-        return plot_mount_curve(self)
+        fig, axes = new_figure(1, 2, width=12.0, height=4.4)
+        ax_force, ax_stiff = axes.flat
+        u_mm = 1e3 * self.deflection_m
+        ax_force.plot(u_mm, self.force_n / 1e3, label="mount force (rubber + stack + stops)")
+        ax_force.plot(u_mm, (self.force_n - self.stop_force_n) / 1e3, "--", lw=0.9,
+                      label="rubber + stack alone")
+        ax_force.axhline(self.static_load_n / 1e3, color="0.5", lw=0.8, ls=":",
+                         label=f"static load {self.static_load_n / 1e3:.4g} kN")
+        ax_stiff.semilogy(u_mm, self.tangent_stiffness_n_per_m / 1e3, label="tangent stiffness")
+        for ax in (ax_force, ax_stiff):
+            ax.axvline(1e3 * self.static_deflection_m, color="k", lw=0.8,
+                       label=f"equilibrium u_eq = {1e3 * self.static_deflection_m:.4g} mm")
+            if self.stops is not None:
+                ax.axvline(1e3 * self.stops.rebound_deflection_m, color="tab:red", ls="--", lw=0.8,
+                           label="rebound stop")
+                ax.axvline(1e3 * self.stops.bump_deflection_m, color="tab:purple", ls="--", lw=0.8,
+                           label="bump stop")
+            ax.set_xlabel("compression from the installed state u (mm)")
+        ax_force.set_ylabel("force (kN)")
+        span = np.percentile(self.force_n - self.stop_force_n, [0, 100]) / 1e3
+        ax_force.set_ylim(min(span[0], 0.0) - 0.5 * (span[1] - span[0]),
+                          span[1] + 0.5 * (span[1] - span[0]))
+        ax_force.set_title("HSLDS mount over its whole travel")
+        ax_stiff.set_ylabel("tangent stiffness (kN/m)")
+        ax_stiff.set_title("stops stiffen the mount at both ends")
+        ax_force.legend(fontsize=7)
+        ax_stiff.legend(fontsize=7)
+        fig.tight_layout()
+        return fig
 
+
+
+def _brentq():
+    """:func:`scipy.optimize.brentq`, imported on first use (only the equilibrium and range
+    searches need scipy.optimize; the commands that never design a mount should not import it)."""
+    from scipy.optimize import brentq
+
+    return brentq
 
 class HSLDSIsolator:
     """Rubber of stiffness k_z in parallel with a pre-compressed disc stack.
@@ -557,7 +582,7 @@ class HSLDSIsolator:
             elif f_right == 0.0:
                 candidate = right
             elif f_left * f_right < 0.0:
-                candidate = brentq(lambda u: float(self.force_law(u)) - load, left, right,
+                candidate = _brentq()(lambda u: float(self.force_law(u)) - load, left, right,
                                    xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
             else:
                 continue
@@ -719,7 +744,7 @@ class HSLDSIsolator:
         if bounds[0] <= k_end <= bounds[1]:
             return end
         bound = bounds[1] if k_end > bounds[1] else bounds[0]
-        return brentq(lambda u: float(self.tangent_stiffness(u)) - bound, u_eq, end,
+        return _brentq()(lambda u: float(self.tangent_stiffness(u)) - bound, u_eq, end,
                       xtol=1e-12, maxiter=200)
 
     def working_amplitude(self, load_n, tolerance=0.2, reference_stiffness_n_per_m=None) -> float:

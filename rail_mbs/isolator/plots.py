@@ -11,13 +11,13 @@ import math
 
 import numpy as np
 
-from .disc_spring import QUASI_ZERO_ALPHA, DiscSpring
 from ..errors import IsolatorDesignError
-from .design import design_hslds_mounts, design_isolator
 from ..plotting import new_figure
-from ..vehicle.definition import GRAVITY
+from ..vehicle.definition import GRAVITY, Vehicle
+from .design import design_hslds_mounts, design_isolator
+from .disc_spring import DiscSpring, QUASI_ZERO_ALPHA
 
-__all__ = ["plot_fig9", "plot_fig12", "plot_fig13", "plot_mount_curve", "DEFAULT_ALPHAS",
+__all__ = ["plot_fig9", "plot_fig12", "plot_fig13", "DEFAULT_ALPHAS",
            "ABSORBER_MASS_KG", "ABSORBER_MOUNTS"]
 
 #: h₀/t values of Fig. 9.
@@ -95,57 +95,8 @@ def plot_fig12(design=None, span_factor: float = 2.5, points: int = 601):
         Abscissa: v = u − u_eq (mm), positive in compression.
     """
     if design is None:
-        from ..vehicle.definition import Vehicle
-
         design = design_hslds_mounts(Vehicle.load())
-    iso = design.isolator
-    u_eq = design.static_deflection_m
-    span = span_factor * design.requested_working_range_m
-    u = np.linspace(max(0.0, u_eq - span), min(iso.travel_m, u_eq + span), points)
-    v_mm = (u - u_eq) * 1e3
-    k_opt = design.target_stiffness_n_per_m
-    lo, hi = design.working_interval_m
-    fig, axes = new_figure(1, 2, width=11.0, height=4.2)
-    ax_f, ax_k = axes.flat
-
-    ax_f.plot(v_mm, iso.force(u) / 1e3, label="isolator")
-    ax_f.plot(v_mm, iso.stack_force(u) / 1e3, ls="--", label="disc stack")
-    ax_f.plot(v_mm, iso.rubber_force(u) / 1e3, ls="-.", label="rubber")
-    ax_f.axhline(design.static_load_n / 1e3, color="0.3", lw=0.8, ls=":",
-                 label=f"static load {design.static_load_n / 1e3:.4g} kN")
-    if u[0] == 0.0:  # the plotted span reaches the installed state: mark the preload stop
-        for ax in (ax_f, ax_k):
-            ax.axvline(-u_eq * 1e3, color="0.2", lw=1.0, ls="-.")
-        ax_f.annotate("installed state u = 0\n(preload stop)",
-                      xy=(-u_eq * 1e3 + 1.0, 0.5 * design.static_load_n / 1e3), fontsize=7)
-    ax_f.set_xlabel(r"displacement from equilibrium $u - u_{eq}$ (mm, + = compression)")
-    ax_f.set_ylabel("force (kN)")
-    ax_f.set_title("Isolator force")
-    ax_f.legend(fontsize=8)
-
-    ax_k.plot(v_mm, iso.tangent_stiffness(u) / 1e3, label=r"isolator $k_a$")
-    ax_k.axhline(k_opt / 1e3, color="C3", lw=1.2,
-                 label=rf"$k_{{a,opt}}$ = {k_opt / 1e3:.4g} kN/m")
-    for factor in (1.0 - design.tolerance, 1.0 + design.tolerance):
-        ax_k.axhline(factor * k_opt / 1e3, color="C3", lw=0.8, ls="--")
-    ax_k.axvspan((lo - u_eq) * 1e3, (hi - u_eq) * 1e3, color="C2", alpha=0.15,
-                 label=f"working range ±{design.working_range_m * 1e3:.3g} mm "
-                       f"(±{design.tolerance:.0%})")
-    ax_k.set_ylim(0.0, max(2.0 * k_opt, 1.1 * float(np.max(iso.tangent_stiffness(u)))) / 1e3)
-    ax_k.set_xlabel(r"displacement from equilibrium $u - u_{eq}$ (mm, + = compression)")
-    ax_k.set_ylabel("tangent stiffness (kN/m)")
-    disc, stack = design.disc, design.stack
-    ax_k.set_title(f"{stack.series}×{stack.parallel} discs {disc.outer_diameter_m * 1e3:.4g}/"
-                   f"{disc.inner_diameter_m * 1e3:.4g}×{disc.thickness_m * 1e3:.4g} mm, "
-                   f"h0/t = {disc.alpha:.3g}, k_z = {iso.rubber_stiffness_n_per_m / 1e3:.4g} kN/m",
-                   fontsize=9)
-    ax_k.legend(fontsize=8, loc="upper center")
-    fig.suptitle(f"HSLDS isolator, {design.mass_kg:.4g} kg on {design.mounts} mounts: static "
-                 f"deflection {design.static_deflection_m * 1e3:.3g} mm vs "
-                 f"{design.linear_static_deflection_m * 1e3:.4g} mm linear", fontsize=10)
-    fig.tight_layout()
-    return fig
-
+    return design.plot(span_factor=span_factor, points=points)
 
 def plot_fig13(mass_kg: float = ABSORBER_MASS_KG, mounts: int = ABSORBER_MOUNTS,
                frequencies_hz=None, working_range_m: float = 0.015):
@@ -203,48 +154,5 @@ def plot_fig13(mass_kg: float = ABSORBER_MASS_KG, mounts: int = ABSORBER_MOUNTS,
     ax_n.set_ylabel("discs per mount")
     ax_n.set_xlabel("suspension frequency f (Hz)")
     ax_n.set_ylim(bottom=0)
-    fig.tight_layout()
-    return fig
-
-
-def plot_mount_curve(curve):
-    """One mount's force and tangent stiffness over its whole travel, stops marked.
-
-    Parameters
-    ----------
-    curve : rail_mbs.isolator.MountCurve
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        Left: force (kN) vs compression (mm); right: tangent stiffness (kN/m, log scale).
-    """
-    fig, axes = new_figure(1, 2, width=12.0, height=4.4)
-    ax_force, ax_stiff = axes.flat
-    u_mm = 1e3 * curve.deflection_m
-    ax_force.plot(u_mm, curve.force_n / 1e3, label="mount force (rubber + stack + stops)")
-    ax_force.plot(u_mm, (curve.force_n - curve.stop_force_n) / 1e3, "--", lw=0.9,
-                  label="rubber + stack alone")
-    ax_force.axhline(curve.static_load_n / 1e3, color="0.5", lw=0.8, ls=":",
-                     label=f"static load {curve.static_load_n / 1e3:.4g} kN")
-    ax_stiff.semilogy(u_mm, curve.tangent_stiffness_n_per_m / 1e3, label="tangent stiffness")
-    for ax in (ax_force, ax_stiff):
-        ax.axvline(1e3 * curve.static_deflection_m, color="k", lw=0.8,
-                   label=f"equilibrium u_eq = {1e3 * curve.static_deflection_m:.4g} mm")
-        if curve.stops is not None:
-            ax.axvline(1e3 * curve.stops.rebound_deflection_m, color="tab:red", ls="--", lw=0.8,
-                       label="rebound stop")
-            ax.axvline(1e3 * curve.stops.bump_deflection_m, color="tab:purple", ls="--", lw=0.8,
-                       label="bump stop")
-        ax.set_xlabel("compression from the installed state u (mm)")
-    ax_force.set_ylabel("force (kN)")
-    span = np.percentile(curve.force_n - curve.stop_force_n, [0, 100]) / 1e3
-    ax_force.set_ylim(min(span[0], 0.0) - 0.5 * (span[1] - span[0]),
-                      span[1] + 0.5 * (span[1] - span[0]))
-    ax_force.set_title("HSLDS mount over its whole travel")
-    ax_stiff.set_ylabel("tangent stiffness (kN/m)")
-    ax_stiff.set_title("stops stiffen the mount at both ends")
-    ax_force.legend(fontsize=7)
-    ax_stiff.legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -1,4 +1,4 @@
-"""Covariance (Lyapunov) route to the weighted RMS and the Sperling index (SPEC §4).
+"""Covariance (Lyapunov) route to the weighted RMS and the Sperling index (docs/theory.md §4).
 
 The whole chain is one linear state-space model driven by unit-intensity white noise w:
 
@@ -30,12 +30,12 @@ from dataclasses import dataclass
 from math import factorial
 
 import numpy as np
-from scipy import linalg, signal
+from scipy import linalg
 
 from ..errors import InputError
+from ..ride.indices import sperling_from_sigma, weighting_sections
 from .model import LinearModel
 from .pem import wheel_time_lags
-from ..ride.indices import sperling_from_sigma, weighting_sections
 
 __all__ = ["CovarianceResult", "pade_delay", "track_shaping_filter", "weighted_variance",
            "sperling_covariance"]
@@ -52,6 +52,32 @@ class CovarianceResult:
     n_states: int
 
 
+def tf_to_ss(num, den):
+    """Controllable canonical state-space ``(A, B, C, D)`` of a proper SISO transfer function.
+
+    ``num`` and ``den`` are polynomial coefficients in s, highest power first (the convention
+    of :func:`scipy.signal.tf2ss`, whose realisation this is; written here so that the
+    frequency-domain routes do not import :mod:`scipy.signal`).
+    """
+    den = np.trim_zeros(np.atleast_1d(np.asarray(den, dtype=float)), "f")
+    num = np.trim_zeros(np.atleast_1d(np.asarray(num, dtype=float)), "f")
+    n = den.size - 1
+    if num.size > den.size:
+        raise ValueError("tf_to_ss: improper transfer function (numerator of higher order)")
+    num = np.concatenate([np.zeros(den.size - num.size), num]) / den[0]
+    den = den / den[0]
+    d = num[0]
+    if n == 0:
+        return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[d]])
+    A = np.zeros((n, n))
+    A[0, :] = -den[1:]
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    C = (num[1:] - d * den[1:]).reshape(1, n)
+    return A, B, C, np.array([[d]])
+
+
 def pade_delay(delay_s: float, order: int = 2):
     """State-space ``(A, B, C, D)`` of the [order/order] Pade approximant of ``exp(-s T)``.
 
@@ -64,7 +90,7 @@ def pade_delay(delay_s: float, order: int = 2):
          (factorial(2 * order) * factorial(k) * factorial(order - k)) for k in range(order + 1)]
     den = np.array([c[k] for k in range(order, -1, -1)])
     num = np.array([(-1) ** k * c[k] for k in range(order, -1, -1)])
-    A, B, C, D = signal.tf2ss(num, den)
+    A, B, C, D = tf_to_ss(num, den)
     return A / delay_s, B / delay_s, C, D
 
 
@@ -110,7 +136,7 @@ def _weighting_ss(weighting: str):
             blocks.append((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)),
                            np.array([[num[-1] / den[-1]]])))
         else:
-            blocks.append(signal.tf2ss(num, den))
+            blocks.append(tf_to_ss(num, den))
     return _cascade(blocks)
 
 
@@ -124,7 +150,7 @@ def weighted_variance(model: LinearModel, spectrum, speed_m_s: float, weighting:
     model : linear vehicle model.
     spectrum : German (rational) spectrum, vertical.
     speed_m_s : speed in m/s.
-    weighting : "sperling" (B(s), SPEC §4) or "wb" (EN 12299 W_b).
+    weighting : "sperling" (B(s), docs/theory.md §4) or "wb" (EN 12299 W_b).
     pade_order, section_delay_s : each wheel lag is a cascade of ceil(T/section_delay_s)
         [pade_order/pade_order] sections (section_delay_s in s).
     outputs : names of ``model.outputs`` to evaluate (:data:`rail_mbs.linear.model.OUTPUTS` and the

@@ -1,4 +1,4 @@
-"""Modal analysis of a damped vehicle model with physically named modes (SPEC §1).
+"""Modal analysis of a damped vehicle model with physically named modes (docs/theory.md §1).
 
 Eigenvalues of the first-order system; damped frequency ``Im(lambda)/2pi``, natural frequency
 ``|lambda|/2pi``, damping ratio ``-Re(lambda)/|lambda|``. Each mode is named from its normalised
@@ -31,7 +31,7 @@ _CATEGORY.update({f"q_b{k}": f"car body {ordinal} bending"
 
 @dataclass
 class Mode:
-    """One damped mode: name (SPEC §1 rules), frequencies in Hz, damping ratio, eigenvalue
+    """One damped mode: name (docs/theory.md §1 rules), frequencies in Hz, damping ratio, eigenvalue
     (1/s), complex displacement shape and kinetic-energy share per DOF."""
 
     name: str

@@ -1,4 +1,4 @@
-"""Linear vertical vehicle model assembled from the element list (SPEC §1).
+"""Linear vertical vehicle model assembled from the element list (docs/theory.md §1).
 
 ``M Z'' + C Z' + K Z = K_w z_w + C_w z_w'``, Z in the public DOF order, z_w the four wheelset
 inputs (front to back). State space: X = [Z; Z'], X' = A X + B u, u = [z_w; z_w'].
@@ -17,25 +17,9 @@ import numpy as np
 from ..errors import InputError
 from ..vehicle.definition import Vehicle
 from ..vehicle.elements import bodies, dof_names, dof_slices, force_elements, point_gradient
+from ..vehicle.outputs import OUTPUTS, floor_point_name
 
-__all__ = ["LinearModel", "OUTPUTS", "OUTPUT_UNITS", "state_matrix", "floor_point_name",
-           "output_unit", "check_floor_points"]
-
-# Car-body outputs: bounce z_b'', pitch th_b'' (the rigid coordinates), and the vertical
-# acceleration of the floor at x = 0, +l_b, -l_b (with the bending of a flexible body).
-OUTPUTS = ("bounce", "pitch", "centre", "leading", "trailing")
-OUTPUT_UNITS = {"bounce": "m/s^2", "pitch": "rad/s^2", "centre": "m/s^2", "leading": "m/s^2",
-                "trailing": "m/s^2"}
-
-
-def floor_point_name(x_m: float) -> str:
-    """Output name of the extra car-body floor point at body-local x (m), e.g. ``floor_x+3.5``."""
-    return f"floor_x{float(x_m):+g}"
-
-
-def output_unit(name: str) -> str:
-    """Unit of an output's acceleration: rad/s^2 for pitch, m/s^2 for every floor point."""
-    return OUTPUT_UNITS.get(name, "m/s^2")
+__all__ = ["LinearModel", "state_matrix", "check_floor_points"]
 
 
 def check_floor_points(vehicle: Vehicle, points) -> tuple:
@@ -97,7 +81,7 @@ class LinearModel:
 
     @classmethod
     def from_vehicle(cls, vehicle: Vehicle, points=()) -> "LinearModel":
-        """Assemble the matrices from the vehicle's element list (SPEC §1)."""
+        """Assemble the matrices from the vehicle's element list (docs/theory.md §1)."""
         body_list = bodies(vehicle)
         points = check_floor_points(vehicle, points)
         n = sum(2 + b.n_bending for b in body_list)

@@ -1,4 +1,4 @@
-"""Pseudo excitation method (SPEC §3): car-body acceleration PSDs of the linear model.
+"""Pseudo excitation method (docs/theory.md §3): car-body acceleration PSDs of the linear model.
 
 For a stationary, fully coherent track input with wheel time lags t_i, the pseudo excitation
 ``z_w(w) = sqrt(S_z(f)) [exp(-i w t_1) ... exp(-i w t_4)]`` gives the response Z(w) = H(w) z_w,
@@ -25,7 +25,7 @@ def kmh(speed_kmh: float) -> float:
 
 def default_frequency_grid(f_min: float = 0.1, f_max: float = 40.0, fine_step: float = 0.005,
                            coarse_step: float = 0.02, f_fine_max: float = 5.0) -> np.ndarray:
-    """SPEC §3 grid in Hz: ``fine_step`` up to ``f_fine_max`` (narrow car-body peaks), then coarse."""
+    """docs/theory.md §3 grid in Hz: ``fine_step`` up to ``f_fine_max`` (narrow car-body peaks), then coarse."""
     fine = np.arange(f_min, f_fine_max, fine_step)
     coarse = np.arange(f_fine_max, f_max + 0.5 * coarse_step, coarse_step)
     return np.concatenate([fine, coarse])
@@ -90,7 +90,8 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
     psd = np.abs(response) ** 2 * s_z[:, None]
     return PSDResult(f_hz, {name: psd[:, i] for i, name in enumerate(model.outputs)},
                      speed_kmh=float(speed_kmh), spectrum=spectrum.name,
-                     label=label or f"PEM {speed_kmh:g} km/h")
+                     label=label or f"PEM {speed_kmh:g} km/h",
+                     meta={"vehicle": model.vehicle.name, "vehicle_digest": model.vehicle.digest})
 
 
 def pem_psd_speeds(model: LinearModel, spectrum, speeds_kmh, f_hz=None) -> list[PSDResult]:

@@ -1,4 +1,4 @@
-"""The nonlinear Exudyn multibody model: modes, runs and the studies built on it (SPEC §7, §8).
+"""The nonlinear Exudyn multibody model: modes, runs and the studies built on it (docs/theory.md §7, §8).
 
 This module is the public face of the Exudyn side (SIMPACK's role in the source paper):
 
@@ -25,31 +25,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError, IsolatorDesignError
-from ..checks import check_choice
-from .build import build_exudyn_vehicle, design_hslds_mounts
-from ..linear.model import OUTPUTS, LinearModel
+from ..errors import InputError
 from ..linear.modal import Mode, modal_analysis
+from ..linear.model import LinearModel
 from ..linear.pem import pem_psd
-from ..ride.psd import PSDResult, band_rms
-from .simulation import (BANDS_HZ, POINTS, Scenario, SimulationResult, load_scenario,
-                         scenario_from_dict, simulate)
+from ..ride.psd import PSDResult
+from ..scenario import Scenario
+from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
+from ..vehicle.elements import dof_names
+from ..vehicle.outputs import BANDS_HZ, OUTPUTS, band_label
+from .build import build_exudyn_vehicle
+from .plots import plot_amplitude_study, plot_pem_comparison
+from .simulation import SimulationResult, simulate
 
 __all__ = [
-    "simulate", "Scenario", "SimulationResult", "load_scenario", "scenario_from_dict",
-    "build_exudyn_vehicle",
     "ExudynLinearization", "exudyn_linearization", "exudyn_modes", "compare_modes",
     "format_mode_comparison",
     "PemComparison", "compare_with_pem", "band_ratios", "pooled_comparison",
-    "equipment_stiffness_case", "equipment_stiffness_study", "EquipmentStiffnessStudy",
     "amplitude_case", "amplitude_study", "AmplitudeStudy",
-    "evaluate_case", "METRICS", "BANDS_HZ",
+    "BANDS_HZ",
 ]
-
-
-def _band_key(lo: float, hi: float) -> str:
-    return f"{lo:g}-{hi:g} Hz"
 
 
 def _vehicle(model=None, absorber: bool = True) -> Vehicle:
@@ -102,7 +98,6 @@ def exudyn_linearization(vehicle: Vehicle | None = None, isolator: str = "linear
     -------
     ExudynLinearization
     """
-    from ..vehicle.elements import dof_names
 
     vehicle = Vehicle.load() if vehicle is None else vehicle
     with build_exudyn_vehicle(vehicle, isolator, user_function=user_function,
@@ -219,7 +214,7 @@ def band_ratios(welch: PSDResult, pem: PSDResult, bands=BANDS_HZ) -> dict:
         out[o] = {}
         for lo, hi in bands:
             ref = pem.band_rms(o, lo, hi)
-            out[o][_band_key(lo, hi)] = welch.band_rms(o, lo, hi) / ref if ref > 0 else math.nan
+            out[o][band_label(lo, hi)] = welch.band_rms(o, lo, hi) / ref if ref > 0 else math.nan
     return out
 
 
@@ -247,7 +242,7 @@ class PemComparison:
 
     def rms(self) -> dict:
         """Band RMS of both estimates: ``{output: {band: {"welch": .., "pem": ..}}}``."""
-        return {o: {_band_key(lo, hi): {"welch": self.welch.band_rms(o, lo, hi),
+        return {o: {band_label(lo, hi): {"welch": self.welch.band_rms(o, lo, hi),
                                         "pem": self.pem.band_rms(o, lo, hi)}
                     for lo, hi in self.bands} for o in OUTPUTS}
 
@@ -262,7 +257,6 @@ class PemComparison:
 
     def plot(self):
         """Fig. 15 (a matplotlib Figure); see :func:`rail_mbs.mbs.plots.plot_pem_comparison`."""
-        from .plots import plot_pem_comparison
 
         return plot_pem_comparison(self)
 
@@ -270,7 +264,7 @@ class PemComparison:
 def compare_with_pem(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *,
                      isolator: str | None = None, user_function: str = "symbolic",
                      result: SimulationResult | None = None, discard_s: float | None = None,
-                     segment_s: float = 20.0, quiet: bool = True) -> PemComparison:
+                     segment_s: float | None = None, quiet: bool = True) -> PemComparison:
     """Run the Exudyn model (or take ``result``) and compare its Welch PSD with PEM.
 
     Parameters
@@ -283,16 +277,19 @@ def compare_with_pem(vehicle: Vehicle | None = None, scenario: Scenario | None =
     isolator, user_function, quiet
         Passed to :func:`simulate`.
     result : SimulationResult, optional
-        An existing run to compare instead of simulating.
-    discard_s, segment_s : float
-        Run-in and Welch segment, s.
+        An existing run to compare instead of simulating; the PEM side is built from the
+        result's own vehicle (a ``vehicle`` passed as well must be the same vehicle).
+    discard_s, segment_s : float, optional
+        Run-in and Welch segment, s (default: the run's own rules,
+        :meth:`SimulationResult.default_discard_s` and :meth:`SimulationResult.default_segment_s`).
 
     Returns
     -------
     PemComparison
     """
-    from ..track.spectra import load_spectrum
 
+    if result is not None:
+        vehicle = _result_vehicle(result, vehicle)
     vehicle = Vehicle.load() if vehicle is None else vehicle
     if result is None:
         result = simulate(vehicle, scenario, isolator=isolator, user_function=user_function,
@@ -306,6 +303,28 @@ def compare_with_pem(vehicle: Vehicle | None = None, scenario: Scenario | None =
                         pem.speed_kmh, pem.spectrum, pem.label + f" x{scenario.scale:g}")
     return PemComparison(welch, pem, band_ratios(welch, pem), result.summary(discard_s,
                                                                               segment_s))
+
+
+def _result_vehicle(result: SimulationResult, vehicle: Vehicle | None) -> Vehicle:
+    """The vehicle of ``result``, checked against an explicitly passed one."""
+    own = result.vehicle
+    if own is None:
+        if vehicle is None:
+            raise InputError(f"compare_with_pem: the result of vehicle '{result.vehicle_name}' "
+                             "does not carry its vehicle; pass vehicle= explicitly")
+        if vehicle.name != result.vehicle_name:
+            raise InputError(f"compare_with_pem: the result is of vehicle "
+                             f"'{result.vehicle_name}', not '{vehicle.name}'")
+        return vehicle
+    # the isolator kind may differ: an HSLDS mount linearises to the file's stiffness by design
+    kind = vehicle.absorber.isolator if vehicle is not None and vehicle.absorber else None
+    same = vehicle is None or (own.with_isolator(kind) if kind else own).digest == vehicle.digest
+    if not same:
+        raise InputError(f"compare_with_pem: the result was computed for vehicle '{own.name}' "
+                         f"(digest {own.digest[:12]}), not for the vehicle passed "
+                         f"('{vehicle.name}', digest {vehicle.digest[:12]}); leave vehicle "
+                         "out to compare with the result's own")
+    return own
 
 
 def pooled_comparison(comparisons) -> PemComparison:
@@ -327,242 +346,6 @@ def pooled_comparison(comparisons) -> PemComparison:
     summary["simulated_time_s"] = float(sum(c.summary.get("simulated_time_s", 0.0)
                                             for c in comparisons))
     return PemComparison(welch, first.pem, band_ratios(welch, first.pem), summary, first.bands)
-
-
-# ------------------------------------------------------------------------------ Fig. 16
-#: Criteria the equipment-stiffness optimum can minimise.
-STIFFNESS_CRITERIA = {
-    "bounce_rms": "car body bounce acceleration RMS in 0.3-3 Hz (PEM), m/s^2",
-    "sperling_centre": "Sperling index W_z at the car body centre (PEM, RMS route)",
-}
-
-
-def _mount_vehicle(vehicle: Vehicle, mount_stiffness: float, mounts: int) -> Vehicle:
-    return vehicle.with_overrides({"absorber.mounts": int(mounts),
-                                   "absorber.stiffness_per_side":
-                                       float(mount_stiffness) * (int(mounts) // 2)})
-
-
-def equipment_stiffness_case(mount_stiffness_n_per_m: float, *, model=None,
-                             speed_kmh: float = 350.0, spectrum: str = "german-high",
-                             mounts: int = 4, f_hz=None) -> dict:
-    """One point of the Fig. 16 sweep (linear model, PEM): mounts of the given stiffness.
-
-    Parameters
-    ----------
-    mount_stiffness_n_per_m : float
-        Stiffness of one mount, N/m; a support carries ``mounts/2`` of them.
-    model : str or Vehicle, optional
-        Vehicle name/path (default the paper's vehicle); absorber damping and geometry kept.
-    speed_kmh : float
-    spectrum : str
-    mounts : int
-        Mounts in all (default 4).
-    f_hz : array_like, optional
-        PEM frequency grid (default :func:`rail_mbs.linear.pem.default_frequency_grid`).
-
-    Returns
-    -------
-    dict
-        ``mount_stiffness_n_per_m``, ``support_stiffness_n_per_m``,
-        ``absorber_bounce_frequency_hz`` (√(n k/m_e)/2π), ``bounce_rms_0.3_3`` (m/s²),
-        ``sperling`` {centre, leading, trailing}, ``f_hz`` and ``bounce_psd`` (arrays).
-    """
-    from ..ride.indices import sperling_from_psd
-    from ..track.spectra import load_spectrum
-
-    base = _vehicle(model)
-    if base.absorber is None:
-        raise InputError("equipment stiffness study: the vehicle has no absorber")
-    k = float(mount_stiffness_n_per_m)
-    if not (k > 0 and math.isfinite(k)):
-        raise InputError(f"mount_stiffness_n_per_m = {mount_stiffness_n_per_m!r}: must be positive")
-    vehicle = _mount_vehicle(base, k, mounts)
-    psd = pem_psd(LinearModel.from_vehicle(vehicle), load_spectrum(spectrum), speed_kmh, f_hz)
-    return {
-        "mount_stiffness_n_per_m": k,
-        "support_stiffness_n_per_m": vehicle.absorber.stiffness_per_side,
-        "absorber_bounce_frequency_hz":
-            math.sqrt(mounts * k / vehicle.absorber.mass) / (2 * math.pi),
-        "bounce_rms_0.3_3": psd.band_rms("bounce", 0.3, 3.0),
-        "sperling": {p: float(sperling_from_psd(psd.f_hz, psd[p])) for p in POINTS},
-        "f_hz": psd.f_hz,
-        "bounce_psd": psd["bounce"],
-    }
-
-
-def _criterion(case: dict, criterion: str) -> float:
-    return case["bounce_rms_0.3_3"] if criterion == "bounce_rms" else case["sperling"]["centre"]
-
-
-@dataclass
-class EquipmentStiffnessStudy:
-    """Fig. 16: car body bounce PSD over the mount stiffness (linear PEM), and the optimum.
-
-    Attributes
-    ----------
-    mount_stiffness_n_per_m : ndarray
-        Swept stiffness of one mount, N/m.
-    f_hz : ndarray
-    bounce_psd : ndarray, shape (len(stiffness), len(f))
-        Car body bounce acceleration PSD, (m/s²)²/Hz.
-    criterion_name : str
-        Key of :data:`STIFFNESS_CRITERIA` minimised.
-    criterion : ndarray
-        Its value at each swept stiffness.
-    sperling_centre : ndarray
-    optimum_stiffness_n_per_m, optimum_criterion : float
-        The minimum (bounded scalar search on log k around the best grid point).
-    file_stiffness_n_per_m : float
-        The vehicle file's mount stiffness (k_e/(mounts/2)), N/m.
-    file_criterion, no_absorber_criterion : float
-    exudyn_check : dict or None
-        An Exudyn HSLDS run at the optimum: Welch/PEM bounce band-RMS ratio and the run's
-        ride indices (None if not requested; ``{"error": ...}`` if no mount could be
-        designed).
-    speed_kmh, spectrum, mounts
-    """
-
-    mount_stiffness_n_per_m: np.ndarray
-    f_hz: np.ndarray
-    bounce_psd: np.ndarray
-    criterion_name: str
-    criterion: np.ndarray
-    sperling_centre: np.ndarray
-    optimum_stiffness_n_per_m: float
-    optimum_criterion: float
-    file_stiffness_n_per_m: float
-    file_criterion: float
-    no_absorber_criterion: float
-    exudyn_check: dict | None
-    speed_kmh: float
-    spectrum: str
-    mounts: int
-
-    def to_json(self) -> dict:
-        return {
-            "criterion": self.criterion_name,
-            "criterion_meaning": STIFFNESS_CRITERIA[self.criterion_name],
-            "speed_kmh": self.speed_kmh, "spectrum": self.spectrum, "mounts": self.mounts,
-            "mount_stiffness_n_per_m": self.mount_stiffness_n_per_m.tolist(),
-            "criterion_values": self.criterion.tolist(),
-            "sperling_centre": self.sperling_centre.tolist(),
-            "optimum_stiffness_n_per_m": self.optimum_stiffness_n_per_m,
-            "optimum_criterion": self.optimum_criterion,
-            "file_stiffness_n_per_m": self.file_stiffness_n_per_m,
-            "file_criterion": self.file_criterion,
-            "no_absorber_criterion": self.no_absorber_criterion,
-            "exudyn_check": self.exudyn_check,
-        }
-
-    def plot(self):
-        from .plots import plot_equipment_stiffness
-
-        return plot_equipment_stiffness(self)
-
-
-def equipment_stiffness_study(stiffnesses_n_per_m=None, *, model=None, speed_kmh: float = 350.0,
-                              spectrum: str = "german-high", mounts: int = 4,
-                              criterion: str = "bounce_rms", exudyn_check: bool = True,
-                              check_duration_s: float = 120.0, seed: int = 0,
-                              quiet: bool = True) -> EquipmentStiffnessStudy:
-    """Fig. 16: sweep the mount stiffness with the linear PEM, find the optimum, check it.
-
-    The sweep uses the linear model (PEM; the HSLDS mount linearises to the same stiffness,
-    so at small amplitude the two agree); the optimum is refined by a bounded scalar search
-    on log10 k; ``exudyn_check`` then designs HSLDS mounts for the optimum, runs the Exudyn
-    model over a synthesised track and reports its Welch/PEM ratio for the bounce band.
-
-    Parameters
-    ----------
-    stiffnesses_n_per_m : array_like, optional
-        Mount stiffnesses, N/m; default 25 values log-spaced over 0.2 … 5 × the file's.
-    model : str or Vehicle, optional
-    speed_kmh, spectrum, mounts
-    criterion : {"bounce_rms", "sperling_centre"}
-        What is minimised (:data:`STIFFNESS_CRITERIA`); default the car body bounce
-        acceleration RMS in 0.3–3 Hz, the band of the car-body bounce mode the absorber acts
-        on.
-    exudyn_check : bool
-    check_duration_s : float
-        Simulated time of the Exudyn check, s.
-    seed : int
-        Track seed of the check.
-
-    Returns
-    -------
-    EquipmentStiffnessStudy
-    """
-    from scipy.optimize import minimize_scalar
-
-    from ..track.spectra import load_spectrum
-
-    check_choice("criterion", criterion, STIFFNESS_CRITERIA)
-    base = _vehicle(model)
-    if base.absorber is None:
-        raise InputError("equipment stiffness study: the vehicle has no absorber")
-    k_file = base.absorber.stiffness_per_side / (base.absorber.mounts // 2)
-    if stiffnesses_n_per_m is None:
-        stiffnesses_n_per_m = k_file * np.logspace(math.log10(0.2), math.log10(5.0), 25)
-    ks = np.asarray(stiffnesses_n_per_m, dtype=float)
-    cases = [equipment_stiffness_case(k, model=base, speed_kmh=speed_kmh, spectrum=spectrum,
-                                      mounts=mounts) for k in ks]
-    values = np.array([_criterion(c, criterion) for c in cases])
-    i = int(np.argmin(values))
-    lo = math.log10(ks[max(i - 1, 0)])
-    hi = math.log10(ks[min(i + 1, ks.size - 1)])
-    if hi > lo:
-        search = minimize_scalar(
-            lambda x: _criterion(equipment_stiffness_case(10 ** x, model=base,
-                                                          speed_kmh=speed_kmh,
-                                                          spectrum=spectrum, mounts=mounts),
-                                 criterion),
-            bounds=(lo, hi), method="bounded", options={"xatol": 1e-4})
-        k_opt, c_opt = float(10 ** search.x), float(search.fun)
-        if c_opt > values[i]:
-            k_opt, c_opt = float(ks[i]), float(values[i])
-    else:
-        k_opt, c_opt = float(ks[i]), float(values[i])
-    file_case = equipment_stiffness_case(k_file, model=base, speed_kmh=speed_kmh,
-                                         spectrum=spectrum, mounts=mounts)
-    bare = pem_psd(LinearModel.from_vehicle(base.without_absorber()), load_spectrum(spectrum),
-                   speed_kmh)
-    if criterion == "bounce_rms":
-        bare_value = bare.band_rms("bounce", 0.3, 3.0)
-    else:
-        from ..ride.indices import sperling_from_psd
-
-        bare_value = float(sperling_from_psd(bare.f_hz, bare["centre"]))
-    check = None
-    if exudyn_check:
-        check = _exudyn_check(base, k_opt, mounts, speed_kmh, spectrum, check_duration_s, seed,
-                              quiet)
-    return EquipmentStiffnessStudy(
-        mount_stiffness_n_per_m=ks, f_hz=cases[0]["f_hz"],
-        bounce_psd=np.array([c["bounce_psd"] for c in cases]), criterion_name=criterion,
-        criterion=values, sperling_centre=np.array([c["sperling"]["centre"] for c in cases]),
-        optimum_stiffness_n_per_m=k_opt, optimum_criterion=c_opt,
-        file_stiffness_n_per_m=float(k_file), file_criterion=_criterion(file_case, criterion),
-        no_absorber_criterion=float(bare_value), exudyn_check=check,
-        speed_kmh=float(speed_kmh), spectrum=spectrum, mounts=int(mounts))
-
-
-def _exudyn_check(base, k_opt, mounts, speed_kmh, spectrum, duration_s, seed, quiet) -> dict:
-    vehicle = _mount_vehicle(base, k_opt, mounts).with_isolator("hslds")
-    scenario = Scenario(speed_kmh=speed_kmh, spectrum=spectrum, seed=seed, duration_s=duration_s)
-    try:
-        design = design_hslds_mounts(vehicle)
-    except IsolatorDesignError as exc:
-        return {"mount_stiffness_n_per_m": k_opt, "error": str(exc)}
-    comparison = compare_with_pem(vehicle, scenario, isolator="hslds", quiet=quiet)
-    summary = comparison.summary
-    return {"mount_stiffness_n_per_m": k_opt, "isolator": "hslds",
-            "simulated_time_s": summary["simulated_time_s"], "seed": seed,
-            "bounce_ratio_0.3_3": comparison.ratios["bounce"][_band_key(0.3, 3.0)],
-            "centre_ratio_0.3_3": comparison.ratios["centre"][_band_key(0.3, 3.0)],
-            "sperling": summary.get("sperling"),
-            "hslds_static_deflection_m": design.static_deflection_m,
-            "linear_static_deflection_m": design.linear_static_deflection_m}
 
 
 # ------------------------------------------------------------------------------ amplitude
@@ -587,7 +370,7 @@ def amplitude_case(scale: float, *, isolator: str = "hslds", model=None,
     welch = result.welch(segment_s=segment_s)
     summary = result.summary(segment_s=segment_s)
     return {"scale": float(scale), "isolator": result.isolator,
-            "band_rms": {o: {_band_key(lo, hi): welch.band_rms(o, lo, hi)
+            "band_rms": {o: {band_label(lo, hi): welch.band_rms(o, lo, hi)
                              for lo, hi in BANDS_HZ} for o in OUTPUTS},
             "rms": summary["rms_outputs"], "sperling": summary.get("sperling"),
             "isolators": summary["isolators"], "f_hz": welch.f_hz,
@@ -615,7 +398,7 @@ class AmplitudeStudy:
 
     def ratio(self, output: str = "centre", band=(0.3, 3.0)) -> np.ndarray:
         """HSLDS/linear band-RMS ratio per scale (1 where the nonlinearity does not act)."""
-        key = _band_key(*band)
+        key = band_label(*band)
         return np.array([h["band_rms"][output][key] / l["band_rms"][output][key]
                          for h, l in zip(self.hslds, self.linear)])
 
@@ -665,13 +448,12 @@ class AmplitudeStudy:
                "ratio_hslds_over_linear": {}}
         for o in OUTPUTS:
             out["ratio_hslds_over_linear"][o] = {
-                _band_key(lo, hi): self.ratio(o, (lo, hi)).tolist() for lo, hi in BANDS_HZ}
+                band_label(lo, hi): self.ratio(o, (lo, hi)).tolist() for lo, hi in BANDS_HZ}
         out["sperling_hslds"] = [h["sperling"] for h in self.hslds]
         out["sperling_linear"] = [lin["sperling"] for lin in self.linear]
         return out
 
     def plot(self):
-        from .plots import plot_amplitude_study
 
         return plot_amplitude_study(self)
 
@@ -699,58 +481,3 @@ def amplitude_study(scales=(0.5, 1.0, 2.0, 4.0), *, model=None, speed_kmh: float
         linear.append(amplitude_case(s, isolator="linear", **kwargs))
     return AmplitudeStudy(list(scales), hslds, linear, float(speed_kmh), spectrum, int(seed),
                           float(duration_s))
-
-
-# ------------------------------------------------------------------------------ sweep engine
-METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sperling_gbt5599",
-                                               "wb_rms", "nmv_z", "rms_acceleration")
-                for point in POINTS) + tuple(
-    f"band_rms.{o}_{band}" for o in OUTPUTS for band in ("0.3_3", "3_20")) + (
-    "isolator.amplitude_m", "isolator.working_range_used")
-CASE_KEYS = {"model", "absorber", "spectrum", "speed_kmh", "seed", "isolator", "duration", "dt",
-              "scale", "window_s", "mass_ratio", "inertia_ratio", "user_function"}
-
-
-def evaluate_case(params: dict) -> dict:
-    """One Exudyn case for :mod:`rail_mbs.sweep.run` (engine ``"exudyn"``).
-
-    ``params``: ``model`` (name or path), ``absorber`` (bool, default True), ``isolator``
-    (default the file's), ``spectrum`` (default german-high), ``speed_kmh`` (required),
-    ``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``window_s`` (frequency-line Sperling),
-    ``mass_ratio``/``inertia_ratio`` (re-tuned absorber), ``user_function``, and any vehicle
-    parameter by dotted key, applied last. Returns nested metrics (:data:`METRICS` once
-    flattened); no timings, so results are identical whatever runs them.
-    """
-    from ..studies.linear import case_vehicle
-
-    vehicle = case_vehicle(params, CASE_KEYS, "exudyn")
-    defaults = Scenario()
-    scenario = Scenario(speed_kmh=float(params["speed_kmh"]),
-                        spectrum=params.get("spectrum", defaults.spectrum),
-                        seed=int(params.get("seed", defaults.seed)),
-                        duration_s=float(params.get("duration", defaults.duration_s)),
-                        dt_s=float(params.get("dt", defaults.dt_s)),
-                        scale=float(params.get("scale", defaults.scale)))
-    result = simulate(vehicle, scenario, isolator=params.get("isolator"),
-                      user_function=params.get("user_function", "symbolic"))
-    window = float(params.get("window_s", 5.0))
-    ride = result.ride(window_s=window)
-    psd = result.welch()
-    rms = result.rms()
-    out = {
-        "sperling": {p: float(ride[p].sperling) for p in POINTS},
-        "sperling_cubic": {p: float(ride[p].sperling_cubic) for p in POINTS},
-        "sperling_gbt5599": {p: float(ride[p].sperling_gbt5599) for p in POINTS},
-        "wb_rms": {p: float(ride[p].wb_rms) for p in POINTS},
-        "nmv_z": {p: float(ride[p].nmv_z) for p in POINTS},
-        "rms_acceleration": {p: rms[p] for p in POINTS},
-        "band_rms": {f"{o}_{lo:g}_{hi:g}": band_rms(psd.f_hz, psd[o], lo, hi)
-                     for o in OUTPUTS for lo, hi in BANDS_HZ},
-    }
-    motion = result.isolator_motion()
-    out["isolator"] = {
-        "amplitude_m": max((m["amplitude_m"] for m in motion), default=math.nan),
-        "working_range_used": max((m.get("working_range_used", math.nan) for m in motion),
-                                  default=math.nan),
-    }
-    return out

@@ -1,4 +1,4 @@
-"""Build the planar Exudyn multibody model of a vehicle from the element list (SPEC §7).
+"""Build the planar Exudyn multibody model of a vehicle from the element list (docs/theory.md §7).
 
 One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehicle:
 
@@ -66,10 +66,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..checks import check_choice
-from ..errors import InputError, SnapThroughError
+from ..errors import InputError, SimulationDivergedError, SnapThroughError
 from ..isolator.design import design_hslds_mounts
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
+from ..vehicle.outputs import POINT_SIDES
 
 __all__ = [
     "ExudynVehicle",
@@ -103,7 +104,6 @@ STATIC_POSITION_TOLERANCE_M = 1e-6
 WHEEL_FORCE_VARIABLES = tuple(f"rail_mbs_wheel_force_{i + 1}" for i in range(4))
 
 # Output sensors (name -> what); units: m/s^2, rad/s^2, m, rad, N.
-_CAR_POINTS = (("centre", 0.0), ("leading", +1.0), ("trailing", -1.0))
 
 
 def _exudyn():
@@ -131,7 +131,7 @@ def solver_settings(dt_s: float = 1e-3, end_time_s: float = 1.0, spectral_radius
     Parameters
     ----------
     dt_s : float
-        Time step, s (default 1 ms: PSD error ~0.6 % up to 30 Hz, EXUDYN_NOTES).
+        Time step, s (default 1 ms: PSD error ~0.6 % up to 30 Hz, measured against a 0.1 ms reference).
     end_time_s : float
         End time of the dynamic run, s.
     spectral_radius : float
@@ -327,7 +327,6 @@ class ExudynVehicle:
         rail_mbs.errors.SimulationDivergedError
             The static solver failed.
         """
-        from ..errors import SimulationDivergedError
 
         self._check_open()
         exu = _exudyn()
@@ -810,7 +809,7 @@ def _add_sensors(model: ExudynVehicle, ii, exu) -> None:
     elif "car_body" in model.objects:
         lb = model.vehicle.car_body.bogie_half_spacing if model.vehicle is not None else None
         car = model.objects["car_body"]
-        for name, side in _CAR_POINTS:
+        for name, side in POINT_SIDES.items():
             if lb is None and side != 0.0:
                 continue
             s = mbs.AddSensor(ii.SensorBody(bodyNumber=car,
@@ -863,7 +862,7 @@ def _add_modal_body_sensors(model: ExudynVehicle, ii, exu, body) -> None:
                                     outputVariableType=exu.OutputVariableType.Coordinates_tt))
     lb = model.vehicle.car_body.bogie_half_spacing if model.vehicle is not None else None
     iz, ith, iq = dof_slices(model.body_list)[body.name]
-    for name, side in _CAR_POINTS:   # same signals, same order as for the rigid body
+    for name, side in POINT_SIDES.items():   # same signals, same order as for the rigid body
         if lb is None and side != 0.0:
             continue
         row = point_gradient(model.body_list, body.name, side * (lb or 0.0))

@@ -20,11 +20,12 @@ import time
 
 import numpy as np
 
-from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 from ..checks import check_choice
-from .build import design_hslds_mounts, small_angle_equilibrium
-from .simulation import Scenario, SimulationResult, track_inputs
+from ..scenario import Scenario
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
+from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
+from .build import design_hslds_mounts, small_angle_equilibrium
+from .simulation import SimulationResult, track_inputs
 
 __all__ = ["solve_ivp_reference"]
 
@@ -165,7 +166,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
             signals[f"isolator_{side}_deflection"] = v @ q
     return SimulationResult(
         time_s=t_eval, signals={k: np.ascontiguousarray(v) for k, v in signals.items()},
-        fs_hz=1.0 / dt, scenario=scenario, vehicle_name=vehicle.name,
+        fs_hz=1.0 / dt, scenario=scenario, vehicle_name=vehicle.name, vehicle=vehicle,
         isolator="hslds" if hslds else ("linear" if vehicle.absorber else "none"),
         user_function=f"solve_ivp {method}", wall_time_s=time.perf_counter() - started,
         integration_wall_time_s=wall, steps=int(solution.t.size - 1),

@@ -9,10 +9,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from ..linear.model import OUTPUT_UNITS, OUTPUTS
 from ..plotting import new_figure
+from ..vehicle.outputs import OUTPUT_UNITS, OUTPUTS
+from .signals import SIGNAL_UNITS
 
-__all__ = ["plot_pem_comparison", "plot_equipment_stiffness", "plot_amplitude_study",
+__all__ = ["plot_pem_comparison", "plot_amplitude_study",
            "plot_time_history", "plot_simulation", "plot_runs"]
 
 _ISOLATOR_LABELS = {"hslds": "HSLDS isolators", "linear": "linear isolators",
@@ -83,53 +84,6 @@ def plot_pem_comparison(comparison, f_min: float = 0.2, f_max: float = 40.0):
     return fig
 
 
-def plot_equipment_stiffness(study, n_curves: int = 7):
-    """Fig. 16: car body bounce PSD for several mount stiffnesses, and the criterion.
-
-    Parameters
-    ----------
-    study : rail_mbs.mbs.analysis.EquipmentStiffnessStudy
-    n_curves : int
-        PSD curves drawn (evenly picked from the sweep).
-    """
-    import matplotlib
-
-    fig, axes = new_figure(1, 2, width=13.0, height=4.8)
-    ax_psd, ax_crit = np.ravel(axes)
-    ks = study.mount_stiffness_n_per_m
-    picks = np.unique(np.linspace(0, ks.size - 1, min(n_curves, ks.size)).round().astype(int))
-    cmap = matplotlib.colormaps["viridis"]
-    keep = (study.f_hz >= 0.2) & (study.f_hz <= 20.0)
-    for n, i in enumerate(picks):
-        ax_psd.loglog(study.f_hz[keep], study.bounce_psd[i][keep],
-                      color=cmap(n / max(len(picks) - 1, 1)), lw=1.0,
-                      label=f"{ks[i] / 1e3:.3g} kN/m")
-    ax_psd.set_xlabel("frequency (Hz)")
-    ax_psd.set_ylabel("car body bounce PSD ((m/s$^2$)$^2$/Hz)")
-    ax_psd.set_title(f"bounce PSD vs mount stiffness ({study.mounts} mounts, "
-                     f"{study.speed_kmh:g} km/h)")
-    ax_psd.legend(fontsize=7, title="per mount", title_fontsize=7)
-    ax_crit.semilogx(ks, study.criterion, "o-", ms=3, label=study.criterion_name)
-    ax_crit.axvline(study.optimum_stiffness_n_per_m, color="tab:red", ls="--",
-                    label=f"optimum {study.optimum_stiffness_n_per_m / 1e3:.3g} kN/m")
-    ax_crit.axvline(study.file_stiffness_n_per_m, color="0.4", ls=":",
-                    label=f"vehicle file {study.file_stiffness_n_per_m / 1e3:.3g} kN/m")
-    ax_crit.axhline(study.no_absorber_criterion, color="k", lw=0.8, label="no absorber")
-    ax_crit.set_xlabel("mount stiffness (N/m)")
-    ylabel = ("bounce RMS 0.3-3 Hz (m/s$^2$)" if study.criterion_name == "bounce_rms"
-              else "Sperling W_z at centre")
-    ax_crit.set_ylabel(ylabel)
-    check = study.exudyn_check
-    if check and "bounce_ratio_0.3_3" in check:
-        ax_crit.set_title(f"criterion; Exudyn HSLDS check at optimum: Welch/PEM "
-                          f"{check['bounce_ratio_0.3_3']:.3f}")
-    else:
-        ax_crit.set_title("criterion (linear PEM)")
-    ax_crit.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
-
-
 def plot_amplitude_study(study, output: str = "centre"):
     """Isolator deflection vs working range, and the HSLDS/linear PSD ratio per scale.
 
@@ -187,7 +141,6 @@ def plot_amplitude_study(study, output: str = "centre"):
 def plot_time_history(result, signals=("car_body_acc_centre", "isolator_front_deflection"),
                       t_max: float | None = None):
     """A few signals of a :class:`rail_mbs.mbs.simulation.SimulationResult` against time."""
-    from .simulation import SIGNAL_UNITS
 
     present = [s for s in signals if s in result.signals]
     fig, axes = new_figure(len(present), 1, width=10.0, height=2.4 * max(len(present), 1))

@@ -1,4 +1,4 @@
-"""Time-domain runs of the Exudyn vehicle model on a synthesised track (SPEC §7).
+"""Time-domain runs of the Exudyn vehicle model on a synthesised track (docs/theory.md §7).
 
 :func:`simulate` builds the model (:mod:`rail_mbs.mbs.build`), finds the static
 equilibrium with the track input off, synthesises the track (:mod:`rail_mbs.track.profile`: seeded,
@@ -27,24 +27,26 @@ import math
 import signal
 import threading
 import time
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
 
-from ..checks import check_choice
-from ..errors import InputError, ProfileError, RunInterrupted, SimulationDivergedError, closest
-from .build import build_exudyn_vehicle, quiet_console, solver_settings
+from ..errors import InputError, ProfileError, RunInterrupted, SimulationDivergedError
+from ..io import save_npz, write_csv, write_json
 from ..isolator.model import MountStops
-from ..linear.model import OUTPUTS
 from ..linear.pem import kmh
 from ..progress import Progress, nested_progress_wanted
+from ..ride.indices import ride_indices, welch_psd
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms
-from ..track.events import events_from_list
-from ..track.profile import (X_UNITS, Z_UNITS, WheelInputs, level_profile, load_profile_csv,
-                             parse_columns, synthesize_profile)
+from ..scenario import Scenario
+from ..track.profile import WheelInputs, level_profile, load_profile_csv, synthesize_profile
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
+from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
+from .build import WHEEL_FORCE_VARIABLES, build_exudyn_vehicle, quiet_console, solver_settings
+from .plots import plot_simulation
+from .signals import HISTORY_CHANNEL_UNITS, OUTPUT_SIGNALS, SIGNAL_UNITS
 
 __all__ = [
     "Scenario",
@@ -55,9 +57,6 @@ __all__ = [
     "track_inputs",
     "integrate_model",
     "RunRecord",
-    "load_scenario",
-    "scenario_from_dict",
-    "SCENARIO_FILE_KEYS",
     "OUTPUT_SIGNALS",
     "SIGNAL_UNITS",
     "stop_force_signals",
@@ -71,6 +70,8 @@ __all__ = [
 
 #: Run-in discarded before PSDs and ride indices, s (capped at a fifth of the record).
 DEFAULT_DISCARD_S = 10.0
+#: Welch segment, s (shortened to the record after the run-in where that is shorter).
+DEFAULT_SEGMENT_S = 20.0
 #: A body acceleration above this (m/s², ~100 g) means the integration has diverged.
 ABSURD_ACCELERATION_M_S2 = 1.0e3
 #: A body moving this far (m) from its static equilibrium means the integration has diverged.
@@ -80,8 +81,6 @@ NO_SPECTRUM = "none"
 #: The car body has settled after the last event once its centre acceleration stays within
 #: this fraction of its peak.
 SETTLING_FRACTION = 0.05
-#: Bands of the band-RMS comparison, Hz.
-BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
 #: Largest time step accepted, s.
 MAX_TIME_STEP_S = 0.01
 #: Highest frequency written to psd.csv, Hz.
@@ -89,239 +88,9 @@ PSD_CSV_MAX_HZ = 100.0
 _CHECK_INTERVAL_S = 0.5
 _PROGRESS_MIN_STEPS = 100_000   # a bar for runs of more than ~2 s wall time
 
-#: PSD output name -> signal name.
-OUTPUT_SIGNALS = {"bounce": "car_body_acc_bounce", "pitch": "car_body_acc_pitch",
-                  "centre": "car_body_acc_centre", "leading": "car_body_acc_leading",
-                  "trailing": "car_body_acc_trailing"}
-#: Signal name -> unit (displacements from the static equilibrium; isolator deflection from the
-#: installed state, i.e. the mount's compression u; pitch nose-down positive).
-SIGNAL_UNITS = {
-    "car_body_acc_centre": "m/s^2", "car_body_acc_leading": "m/s^2",
-    "car_body_acc_trailing": "m/s^2", "car_body_acc_bounce": "m/s^2",
-    "car_body_acc_pitch": "rad/s^2", "absorber_z": "m", "absorber_theta": "rad",
-    "absorber_acc_z": "m/s^2", "absorber_acc_theta": "rad/s^2",
-    "isolator_front_deflection": "m", "isolator_front_force": "N",
-    "isolator_rear_deflection": "m", "isolator_rear_force": "N",
-    "isolator_front_stop_force": "N", "isolator_rear_stop_force": "N",
-}
-#: Channels of the force elements, bogies and wheel inputs (written to history.npz beside the
-#: sensors above). Forces are the load an element carries, N, positive in the sense of its
-#: static load: a primary or secondary spring-damper pushing its ends apart, an absorber mount
-#: carrying the equipment (so at rest the primary axle-box forces sum to the vehicle's weight).
-#: ``isolator_{front,rear}_force`` above is the whole support (all its mounts);
-#: ``isolator_{front,rear}_mount_force`` is one mount. Bogie displacements are from the static
-#: equilibrium (pitch nose-down positive); wheel inputs are the track under each wheelset.
-HISTORY_CHANNEL_UNITS = {
-    "isolator_front_mount_force": "N", "isolator_rear_mount_force": "N",
-    "secondary_leading_side_force": "N", "secondary_trailing_side_force": "N",
-    **{f"primary_w{i}_axle_box_force": "N" for i in range(1, 5)},
-    "bogie_leading_z": "m", "bogie_leading_theta": "rad",
-    "bogie_trailing_z": "m", "bogie_trailing_theta": "rad",
-    **{f"wheel_{i}_z": "m" for i in range(1, 5)},
-}
-SIGNAL_UNITS.update(HISTORY_CHANNEL_UNITS)
 #: Version of the history.npz layout written by :meth:`SimulationResult.save`.
 HISTORY_FORMAT = 1
-POINTS = ("centre", "leading", "trailing")
 
-
-# ------------------------------------------------------------------------------ scenario
-@dataclass(frozen=True)
-class Scenario:
-    """What to run: track, speed, record length and step (SI, speed in km/h).
-
-    Attributes
-    ----------
-    speed_kmh : float
-        Vehicle speed, km/h (> 0).
-    spectrum : str
-        Track spectrum name or TOML path (:func:`rail_mbs.track.spectra.load_spectrum`).
-    seed : int
-        Seed of the synthesised track (same seed, same run, bit for bit).
-    duration_s : float
-        Simulated time, s.
-    dt_s : float
-        Integration (and sampling) step, s.
-    scale : float
-        Factor on the irregularity amplitude.
-    fade_in_m : float
-        Cosine fade-in at the start of the track (synthesised or measured), m.
-    profile : str or None
-        A measured profile CSV (:func:`rail_mbs.track.profile.load_profile_csv`) to run over instead
-        of a synthesised track; the leading wheelset starts at its first chainage and the run
-        must end inside it. ``spectrum`` is then not used for the track (``compare`` still
-        uses it for the PEM).
-    profile_columns : tuple of str or None
-        Header names (X, Z) or (X, ZL, ZR) of the profile (None: ``x_m``, ``z_m``).
-    profile_z_unit, profile_x_unit : str
-        Units of the profile's heights ("m" | "mm") and chainage ("m" | "km").
-    events : tuple of TrackEvent
-        Discrete events superposed on the track (:mod:`rail_mbs.track.events`); mappings and
-        ``kind:key=value`` strings are converted.
-
-    ``spectrum = "none"`` gives level track (events alone).
-    """
-
-    speed_kmh: float = 350.0
-    spectrum: str = "german-high"
-    seed: int = 0
-    duration_s: float = 120.0
-    dt_s: float = 1e-3
-    scale: float = 1.0
-    fade_in_m: float = 50.0
-    profile: str | None = None
-    profile_columns: tuple | None = None
-    profile_z_unit: str = "m"
-    profile_x_unit: str = "m"
-    events: tuple = ()
-
-    def __post_init__(self):
-        for name in ("speed_kmh", "duration_s", "dt_s"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not (value > 0 and math.isfinite(value)):
-                raise InputError(f"scenario {name} = {value!r}: must be a positive number")
-        if isinstance(self.scale, bool) or not isinstance(self.scale, (int, float)) \
-                or not math.isfinite(self.scale):
-            raise InputError(f"scenario scale = {self.scale!r}: must be a finite number")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise InputError(f"scenario seed = {self.seed!r}: must be a non-negative integer")
-        if not isinstance(self.spectrum, str) or not self.spectrum:
-            raise InputError(f"scenario spectrum = {self.spectrum!r}: must be a name or path")
-        if self.dt_s > MAX_TIME_STEP_S:
-            raise InputError(f"scenario dt_s = {self.dt_s:g} s: at most {MAX_TIME_STEP_S:g} s "
-                             "(the sensors sample every step; PSDs and ride indices need "
-                             "at least 100 Hz, and the PSD error is ~15 % already at 5 ms)")
-        if self.dt_s > self.duration_s:
-            raise InputError(f"scenario dt_s = {self.dt_s:g} s is longer than duration_s = "
-                             f"{self.duration_s:g} s")
-        if isinstance(self.fade_in_m, bool) or not isinstance(self.fade_in_m, (int, float)) \
-                or not (self.fade_in_m >= 0 and math.isfinite(self.fade_in_m)):
-            raise InputError(f"scenario fade_in_m = {self.fade_in_m!r}: must be a number >= 0 (m)")
-        if self.profile is not None:
-            if not isinstance(self.profile, (str, Path)) or not str(self.profile):
-                raise InputError(f"scenario profile = {self.profile!r}: must be a CSV file path")
-            object.__setattr__(self, "profile", str(self.profile))
-        object.__setattr__(self, "profile_columns",
-                           parse_columns(self.profile_columns, "scenario profile_columns"))
-        check_choice("scenario profile_z_unit", self.profile_z_unit, tuple(Z_UNITS))
-        check_choice("scenario profile_x_unit", self.profile_x_unit, tuple(X_UNITS))
-        object.__setattr__(self, "events", events_from_list(self.events or (), "scenario events"))
-
-    @property
-    def steps(self) -> int:
-        """Number of integration steps."""
-        return max(1, int(round(self.duration_s / self.dt_s)))
-
-    def to_dict(self) -> dict:
-        out = asdict(self)
-        out["events"] = [event.to_dict() for event in self.events]
-        out["profile_columns"] = list(self.profile_columns) if self.profile_columns else None
-        return out
-
-
-#: Keys of a scenario TOML file (the ``simulate`` flags) -> Scenario field or vehicle choice.
-SCENARIO_FILE_KEYS = {
-    "speed": "speed_kmh", "speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
-    "duration": "duration_s", "dt": "dt_s", "scale": "scale", "fade_in": "fade_in_m",
-    "profile": "profile", "profile_columns": "profile_columns",
-    "profile_z_unit": "profile_z_unit", "profile_x_unit": "profile_x_unit", "track": "events",
-    "isolator": None, "model": None, "absorber": None,
-}
-#: Keys of a scenario file's ``[track]`` table.
-TRACK_TABLE_KEYS = ("events",)
-
-
-def scenario_from_dict(data: dict, origin: str = "<scenario>") -> tuple[dict, dict]:
-    """Validate a scenario mapping; split it into Scenario fields and vehicle choices.
-
-    Keys (same names as the ``rail-mbs simulate`` flags): ``speed`` (km/h; ``speed_kmh`` is
-    accepted too, as in sweep files), ``spectrum``, ``seed``, ``duration`` (s), ``dt`` (s),
-    ``scale``, ``fade_in`` (m), the measured track ``profile`` (CSV path),
-    ``profile_columns`` ("X,Z" / "X,ZL,ZR" or a list), ``profile_z_unit`` ("m" | "mm"),
-    ``profile_x_unit`` ("m" | "km"), discrete events as ``[[track.events]]`` tables
-    (``kind = "cosine"``, ``depth``, ``length``, ``at``, ... in m; see
-    :mod:`rail_mbs.track.events`), and the vehicle choices ``model``, ``absorber`` (bool),
-    ``isolator`` ("linear" | "hslds").
-
-    Returns
-    -------
-    (scenario_fields, vehicle_choices) : tuple of dict
-
-    Raises
-    ------
-    InputError
-        Unknown keys (with the closest valid key suggested), both ``speed`` and ``speed_kmh``,
-        or a value of the wrong type; all problems are reported together.
-    """
-    if not isinstance(data, dict):
-        raise InputError(f"{origin}: a scenario must be a TOML table of keys")
-    errors = []
-    for key in data:
-        if key not in SCENARIO_FILE_KEYS:
-            errors.append(f"{origin}: unknown key '{key}'{closest(str(key), SCENARIO_FILE_KEYS)}"
-                          f"; valid keys: {', '.join(SCENARIO_FILE_KEYS)}")
-    if "speed" in data and "speed_kmh" in data:
-        errors.append(f"{origin}: give 'speed' or 'speed_kmh', not both")
-    if "absorber" in data and not isinstance(data["absorber"], bool):
-        errors.append(f"{origin}: absorber = {data['absorber']!r}: must be true or false")
-    for key in ("model", "isolator", "spectrum", "profile", "profile_z_unit", "profile_x_unit"):
-        if key in data and not isinstance(data[key], str):
-            errors.append(f"{origin}: {key} = {data[key]!r}: must be a string")
-    for key in ("speed", "speed_kmh", "duration", "dt", "scale", "fade_in"):
-        if key in data and (isinstance(data[key], bool)
-                            or not isinstance(data[key], (int, float))):
-            errors.append(f"{origin}: {key} = {data[key]!r}: must be a number")
-    if "seed" in data and (isinstance(data["seed"], bool) or not isinstance(data["seed"], int)):
-        errors.append(f"{origin}: seed = {data['seed']!r}: must be an integer")
-    events = ()
-    track = data.get("track")
-    if track is not None:
-        if not isinstance(track, dict):
-            errors.append(f"{origin}: track must be a table ([track] or [[track.events]])")
-        else:
-            for key in track:
-                if key not in TRACK_TABLE_KEYS:
-                    errors.append(f"{origin}: unknown key 'track.{key}'"
-                                  f"{closest(str(key), TRACK_TABLE_KEYS)}; valid: track.events")
-            try:
-                events = events_from_list(track.get("events", []), f"{origin}: track.events")
-            except InputError as exc:
-                errors.append(str(exc))
-    if "profile_columns" in data:
-        try:
-            parse_columns(data["profile_columns"], f"{origin}: profile_columns")
-        except InputError as exc:
-            errors.append(str(exc))
-    if errors:
-        raise InputError("; ".join(errors))
-    scenario = {}
-    vehicle_choices = {}
-    for key, value in data.items():
-        target = SCENARIO_FILE_KEYS[key]
-        if target is None:
-            vehicle_choices[key] = value
-        elif target == "events":
-            scenario[target] = events
-        elif target in ("seed", "spectrum", "profile", "profile_columns", "profile_z_unit",
-                        "profile_x_unit"):
-            scenario[target] = value
-        else:
-            scenario[target] = float(value)
-    return scenario, vehicle_choices
-
-
-def load_scenario(path) -> tuple[dict, dict]:
-    """Read a scenario TOML file: see :func:`scenario_from_dict`. A relative ``profile`` path
-    is relative to the scenario file."""
-    from ..data import load_toml
-
-    path = Path(path)
-    scenario, choices = scenario_from_dict(load_toml(path, InputError), origin=str(path))
-    if scenario.get("profile") is not None:
-        profile = Path(scenario["profile"]).expanduser()
-        scenario["profile"] = str(profile if profile.is_absolute() else path.parent / profile)
-    return scenario, choices
 
 
 # ------------------------------------------------------------------------------ result
@@ -370,6 +139,8 @@ class SimulationResult:
     events : list of dict
         The discrete events with the times the vehicle meets them
         (:meth:`rail_mbs.track.profile.WheelInputs.event_schedule`).
+    vehicle : Vehicle
+        The vehicle that was run (its absorber's isolator kind as run).
     """
 
     time_s: np.ndarray
@@ -392,6 +163,12 @@ class SimulationResult:
     profile: dict | None = None
     events: list = field(default_factory=list)
     interrupted: bool = False
+    vehicle: Vehicle | None = field(default=None, repr=False)
+
+    @property
+    def vehicle_digest(self) -> str:
+        """:attr:`Vehicle.digest` of the vehicle run ("" if the result does not carry it)."""
+        return self.vehicle.digest if self.vehicle is not None else ""
 
     # ---------------------------------------------------------------- basics
     @property
@@ -478,24 +255,33 @@ class SimulationResult:
         return out
 
     # ---------------------------------------------------------------- analyses
-    def welch(self, discard_s: float | None = None, segment_s: float = 20.0) -> PSDResult:
+    def default_segment_s(self, discard_s: float | None = None) -> float:
+        """Welch segment by default: :data:`DEFAULT_SEGMENT_S`, shortened to the record after
+        the run-in (the one rule every path uses: ``simulate``, ``compare``, the sweep
+        engines and the studies)."""
+        return min(DEFAULT_SEGMENT_S, self.simulated_time_s - self._discard(discard_s))
+
+    def welch(self, discard_s: float | None = None,
+              segment_s: float | None = None) -> PSDResult:
         """Welch PSDs of the five car-body outputs (:data:`rail_mbs.linear.model.OUTPUTS`).
 
         Parameters
         ----------
         discard_s : float, optional
             Run-in discarded, s (default :meth:`default_discard_s`).
-        segment_s : float
-            Welch segment length, s (Hann, 50 % overlap; resolution 1/segment_s Hz).
+        segment_s : float, optional
+            Welch segment length, s (Hann, 50 % overlap; resolution 1/segment_s Hz); default
+            :meth:`default_segment_s`.
 
         Returns
         -------
         PSDResult
             (m/s²)²/Hz, pitch (rad/s²)²/Hz, on 0 … fs/2 Hz.
         """
-        from ..ride.indices import welch_psd
 
         discard = self._discard(discard_s)
+        if segment_s is None:
+            segment_s = self.default_segment_s(discard)
         psd = {}
         f = None
         for output, signal in OUTPUT_SIGNALS.items():
@@ -504,7 +290,8 @@ class SimulationResult:
         return PSDResult(f, psd, speed_kmh=self.scenario.speed_kmh,
                          spectrum=self.scenario.spectrum,
                          label=f"Exudyn {self.isolator} (Welch)",
-                         meta={"discard_s": discard, "segment_s": float(segment_s),
+                         meta={"vehicle": self.vehicle_name,
+                               "vehicle_digest": self.vehicle_digest, "discard_s": discard, "segment_s": float(segment_s),
                                "seed": self.scenario.seed, "scale": self.scenario.scale})
 
     def ride(self, discard_s: float | None = None, window_s: float = 5.0) -> dict:
@@ -516,7 +303,6 @@ class SimulationResult:
             From the time histories after the run-in (Sperling RMS and frequency-line with
             ``window_s`` windows, W_b RMS, N_MV,z = 6 a_ZP95).
         """
-        from ..ride.indices import ride_indices
 
         discard = self._discard(discard_s)
         return {point: ride_indices(acceleration=self.signals[OUTPUT_SIGNALS[point]],
@@ -600,13 +386,14 @@ class SimulationResult:
                 out["stop_force_max_n"] = float(np.max(np.abs(f)))
         return out
 
-    def _output_welch(self, discard: float, segment_s: float) -> PSDResult | None:
+    def _output_welch(self, discard: float, segment_s: float | None) -> PSDResult | None:
         """Welch PSD of summary.json and psd.csv: ``segment_s`` segments, shortened to the
         record after the run-in when that is shorter; None below a second (partial runs)."""
-        segment = min(segment_s, self.simulated_time_s - discard)
+        segment = self.default_segment_s(discard) if segment_s is None else min(
+            segment_s, self.simulated_time_s - discard)
         return self.welch(discard, segment) if segment > 1.0 else None
 
-    def summary(self, discard_s: float | None = None, segment_s: float = 20.0) -> dict:
+    def summary(self, discard_s: float | None = None, segment_s: float | None = None) -> dict:
         """The ``summary.json`` document (SI; speeds in km/h).
 
         Contract keys: ``simulated_time_s``, ``wall_time_s``, ``time_step_s``, ``steps``,
@@ -631,6 +418,7 @@ class SimulationResult:
             "scale": sc.scale,
             "fade_in_m": sc.fade_in_m,
             "vehicle": self.vehicle_name,
+            "vehicle_digest": self.vehicle_digest,
             "isolator": self.isolator,
             "user_function": self.user_function,
             "completed": self.completed,
@@ -676,7 +464,8 @@ class SimulationResult:
         out["units"] = dict(SIGNAL_UNITS)
         return out
 
-    def save(self, directory, discard_s: float | None = None, segment_s: float = 20.0) -> Path:
+    def save(self, directory, discard_s: float | None = None,
+             segment_s: float | None = None) -> Path:
         """Write ``summary.json``, ``psd.csv`` (Welch, ≤ 100 Hz) and ``history.npz`` (atomic).
 
         A partial (failed) run writes what its record allows: always ``history.npz`` and
@@ -687,7 +476,6 @@ class SimulationResult:
         Path
             The directory.
         """
-        from ..io import save_npz, write_csv, write_json
 
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
@@ -718,7 +506,8 @@ class SimulationResult:
             if f.name in ("time_s", "signals"):
                 continue
             value = getattr(self, f.name)
-            out[f.name] = value.to_dict() if f.name == "scenario" else value
+            out[f.name] = value.to_dict() if f.name == "scenario" else (
+                value.to_dict() if f.name == "vehicle" and value is not None else value)
         return out
 
     @property
@@ -738,7 +527,6 @@ class SimulationResult:
 
         Returns a matplotlib Figure (:func:`rail_mbs.mbs.plots.plot_simulation`).
         """
-        from .plots import plot_simulation
 
         return plot_simulation(self, t_max=t_max)
 
@@ -755,7 +543,6 @@ class SimulationResult:
 
     def to_csv(self, path, discard_s: float | None = None) -> Path:
         """Write the history as CSV: ``time_s`` and every signal, one column each (atomic)."""
-        from ..io import write_csv
 
         return write_csv(path, ["time_s"] + list(self.signals),
                          [self.time_s] + list(self.signals.values()), fmt="%.17g")
@@ -822,6 +609,8 @@ def load_simulation(directory) -> SimulationResult:
     if missing:
         raise InputError(f"{path}: channels listed but absent: {', '.join(missing)}")
     scenario = _scenario_from_json(meta.pop("scenario"), path)
+    if meta.get("vehicle") is not None:
+        meta["vehicle"] = Vehicle.from_dict(meta["vehicle"], origin=f"{path} (vehicle)")
     known = {f.name for f in fields(SimulationResult)}
     unknown = sorted(set(meta) - known)
     if unknown:
@@ -952,6 +741,7 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
                                                                         scenario.dt_s)},
         fs_hz=1.0 / scenario.dt_s, scenario=scenario,
         vehicle_name=vehicle.name, isolator=model.isolator,
+        vehicle=vehicle if isolator is None else vehicle.with_isolator(isolator),
         user_function=user_function if model.isolator == "hslds" else "built-in",
         wall_time_s=time.perf_counter() - started,
         integration_wall_time_s=run.wall_time_s, steps=run.steps,
@@ -1201,7 +991,6 @@ def _pre_step_function(inputs, table, dt, n_steps, k, c, monitor, interrupt):
     only for the time integration (:func:`integrate_model`), so the static solve never sees it.
     Returns False (the solver stops) on a failed check or once ``interrupt.requested``.
     """
-    from .build import WHEEL_FORCE_VARIABLES
 
     set_variable = __import__("exudyn").symbolic.variables.Set
     v0, v1, v2, v3 = WHEEL_FORCE_VARIABLES

@@ -1,4 +1,4 @@
-"""The reproduction report: every study of SPEC §8, and those beyond the paper, in one run.
+"""The reproduction report: every study of docs/theory.md §8, and those beyond the paper, in one run.
 
 :func:`reproduce` runs each item of :data:`ITEMS` in turn — the same library functions the
 ``scripts/figNN_*.py`` call — and writes into ``out_dir``:
@@ -41,19 +41,40 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import InputError
-from ..studies.linear import linear_modes
-from ..sweep.studies import _md_table
+from ..absorber import theory as absorber
+from ..absorber.plots import plot_fig2
+from ..errors import InputError, closest
+from ..io import save_figure, write_json, write_text
+from ..isolator.design import design_hslds_mounts, design_isolator
+from ..isolator.disc_spring import QUASI_ZERO_ALPHA
+from ..isolator.plots import DEFAULT_ALPHAS, plot_fig12, plot_fig13, plot_fig9
+from ..linear.modal import modes_to_json
+from ..linear.model import LinearModel
+from ..linear.pem import pem_psd
+from ..mbs.analysis import amplitude_study, compare_modes, compare_with_pem, exudyn_modes
+from ..scenario import Scenario
+from ..studies.linear import (
+    DEFAULT_SPEEDS_KMH, linear_modes, modal_table_markdown, peak_reduction, plot_fig5, plot_fig6,
+    plot_fig8, ride_vs_speed,
+)
+from ..sweep.run import open_executor
+from ..sweep.studies import (
+    BENDING_FREQUENCIES_HZ, EQUIPMENT_FREQUENCIES_HZ, _md_table, bending_frequency_study,
+    equipment_frequency_study, equipment_stiffness_study, monte_carlo_study, optimise_absorber,
+    ratio_study, speed_study,
+)
+from ..track.check import plot_fig4
+from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
 from . import paper
-from .page import render_html
 from .labels import readable_label, readable_pair, readable_range, readable_value
+from .page import render_html
 
 __all__ = ["Settings", "QUICK", "FULL", "Item", "ITEMS", "ItemOutcome", "Report", "reproduce",
-           "SPEC_ITEMS"]
+           "PAPER_ITEMS"]
 
-#: The SPEC §8 items, in the SPEC's order; the report names each.
-SPEC_ITEMS = ("Fig. 2", "Table 2/3 (linear)", "Fig. 4", "Fig. 5", "Fig. 6", "Fig. 7", "Fig. 8",
+#: The docs/theory.md §8 items, in the paper's order; the report names each.
+PAPER_ITEMS = ("Fig. 2", "Table 2/3 (linear)", "Fig. 4", "Fig. 5", "Fig. 6", "Fig. 7", "Fig. 8",
               "Fig. 9", "Fig. 12", "Fig. 13", "Fig. 15", "Table 3", "Fig. 16")
 
 
@@ -107,7 +128,6 @@ class _Out:
     provenance: dict = field(default_factory=dict)
 
     def figure(self, fig, name: str, caption: str = "") -> None:
-        from ..io import save_figure
 
         # 100 dpi and a 256-colour palette: sharp on screen, and the page embedding all the
         # figures stays small (about 0.6 MB instead of 2.7 MB)
@@ -131,7 +151,7 @@ class _Out:
 class Item:
     key: str
     title: str
-    spec: str | None          # the SPEC §8 item it reproduces (None: beyond the paper)
+    spec: str | None          # the docs/theory.md §8 item it reproduces (None: beyond the paper)
     shows: str                # what it shows
     run: object               # f(ctx, out) -> None
 
@@ -177,7 +197,6 @@ class _Context:
     def executor(self):
         """One process pool (or Dask client) for every sweep-based item, opened on first use."""
         if self._executor is None:
-            from ..sweep.run import open_executor
 
             self._executor = self._stack.enter_context(
                 open_executor(self.workers, self.dask_address))
@@ -192,7 +211,6 @@ class _Context:
 
     @property
     def spectrum(self):
-        from ..track.spectra import load_spectrum
 
         return load_spectrum("german-high")
 
@@ -219,8 +237,6 @@ def _fmt(x, digits: int = 4) -> str:
 
 # -- Fig. 2
 def _fig02(ctx, out):
-    from ..absorber import theory as absorber
-    from ..absorber.plots import plot_fig2
 
     # The paper draws mu = 0.1; another vehicle is shown at its own mass ratio m_e/m_b.
     v = ctx.vehicle
@@ -247,8 +263,6 @@ def _fig02(ctx, out):
 
 # -- Table 2/3 (linear)
 def _table2(ctx, out):
-    from ..studies.linear import linear_modes, modal_table_markdown
-    from ..linear.modal import modes_to_json
 
     v = ctx.vehicle
     out.table(modal_table_markdown(v))
@@ -263,7 +277,6 @@ def _table2(ctx, out):
 
 # -- Fig. 4
 def _fig04(ctx, out):
-    from ..track.check import plot_fig4
 
     s = ctx.spectrum
     out.figure(plot_fig4("german-high", speed_kmh=350.0), "fig04_track_spectrum.png",
@@ -280,9 +293,6 @@ def _fig04(ctx, out):
 
 
 def _peak_rows(outputs, speed_kmh, ctx):
-    from ..linear.model import LinearModel
-    from ..studies.linear import peak_reduction
-    from ..linear.pem import pem_psd
 
     v, s = ctx.vehicle, ctx.spectrum
     w = pem_psd(LinearModel.from_vehicle(v), s, speed_kmh)
@@ -306,7 +316,6 @@ def _peak_rows(outputs, speed_kmh, ctx):
 
 # -- Fig. 5 / 6
 def _fig05(ctx, out):
-    from ..studies.linear import plot_fig5
 
     out.figure(plot_fig5(ctx.vehicle, speed_kmh=350.0), "fig05_body_psd.png",
                "Car body bounce and pitch acceleration PSD, 350 km/h")
@@ -321,7 +330,6 @@ def _fig05(ctx, out):
 
 
 def _fig06(ctx, out):
-    from ..studies.linear import plot_fig6
 
     out.figure(plot_fig6(ctx.vehicle, speed_kmh=350.0), "fig06_bogie_psd.png",
                "Vertical acceleration PSD above the leading and trailing bogie, 350 km/h")
@@ -334,8 +342,6 @@ def _fig06(ctx, out):
 
 # -- Fig. 7
 def _fig07(ctx, out):
-    from ..studies.linear import DEFAULT_SPEEDS_KMH, ride_vs_speed
-    from ..sweep.studies import speed_study
 
     step = ctx.settings.speed_step_kmh
     speeds = [200.0 + step * i for i in range(int(round(200 / step)) + 1)]
@@ -354,7 +360,7 @@ def _fig07(ctx, out):
     ctx.shared["sperling"] = {"speeds_kmh": doc["speeds_kmh"],
                               "with_absorber": doc["with_absorber"],
                               "without_absorber": doc["without_absorber"],
-                              "method": "linear model, PEM, RMS route (SPEC §4), german-high"}
+                              "method": "linear model, PEM, RMS route (docs/theory.md §4), german-high"}
     out.numbers.update(doc)
     out.numbers["max_difference_vs_ride_vs_speed"] = max_diff
     r = study.result
@@ -381,8 +387,6 @@ def _fig07(ctx, out):
 
 # -- Fig. 8
 def _fig08(ctx, out):
-    from ..studies.linear import plot_fig8
-    from ..sweep.studies import ratio_study
 
     v = ctx.vehicle
     if ctx.is_paper:
@@ -418,8 +422,6 @@ def _fig08(ctx, out):
 
 # -- Fig. 9, 12, 13
 def _fig09(ctx, out):
-    from ..isolator.disc_spring import QUASI_ZERO_ALPHA
-    from ..isolator.plots import DEFAULT_ALPHAS, plot_fig9
 
     out.figure(plot_fig9(), "fig09_disc_spring.png",
                "Disc spring force and stiffness vs deflection for several h₀/t")
@@ -433,12 +435,10 @@ def _fig09(ctx, out):
     out.table(_md_table(["α = h₀/t", "k_d(h₀) / (κ/t) = 1 − α²/2", "character"], rows))
     out.numbers["alphas"] = list(DEFAULT_ALPHAS)
     out.how("`rail_mbs.isolator.plots.plot_fig9()` (as `scripts/fig09_disc_spring.py`): "
-            "Almen–László law (SPEC §6), E = 206 GPa, ν = 0.3.")
+            "Almen–László law (docs/theory.md §6), E = 206 GPa, ν = 0.3.")
 
 
 def _fig12(ctx, out):
-    from ..isolator.design import design_hslds_mounts
-    from ..isolator.plots import plot_fig12
 
     design = design_hslds_mounts(ctx.vehicle)
     a = ctx.vehicle.absorber
@@ -455,8 +455,6 @@ def _fig12(ctx, out):
 
 
 def _fig13(ctx, out):
-    from ..isolator.design import design_isolator
-    from ..isolator.plots import plot_fig13
 
     a = ctx.vehicle.absorber
     out.figure(plot_fig13(a.mass, a.mounts), "fig13_static_deflection.png",
@@ -485,7 +483,6 @@ def _fig13(ctx, out):
 
 # -- Fig. 15
 def _fig15(ctx, out):
-    from ..mbs.analysis import Scenario, compare_with_pem
 
     st = ctx.settings
     scenario = Scenario(speed_kmh=350.0, spectrum="german-high", seed=st.fig15_seed,
@@ -513,8 +510,6 @@ def _fig15(ctx, out):
 
 # -- Table 3
 def _table3(ctx, out):
-    from ..mbs.analysis import compare_modes, exudyn_modes
-    from ..linear.modal import modes_to_json
 
     v = ctx.vehicle
     kind = v.absorber.isolator if v.absorber else "linear"
@@ -573,12 +568,12 @@ def _table3(ctx, out):
 
 # -- Fig. 16
 def _fig16(ctx, out):
-    from ..mbs.analysis import equipment_stiffness_study
 
     st = ctx.settings
-    study = equipment_stiffness_study(model=ctx.vehicle, mounts=ctx.vehicle.absorber.mounts,
-                                      exudyn_check=True,
-                                      check_duration_s=st.fig16_check_duration_s, seed=1)
+    study = equipment_stiffness_study("linear", model=ctx.vehicle,
+                                      mounts=ctx.vehicle.absorber.mounts, exudyn_check=True,
+                                      check_duration_s=st.fig16_check_duration_s, seed=1,
+                                      progress=False)
     doc = study.to_json()
     k = study.optimum_stiffness_n_per_m
     rows = [["optimum (minimum of the criterion)", f"{k / 1e3:.2f}",
@@ -607,15 +602,14 @@ def _fig16(ctx, out):
     out.provenance.update({"check_seed": 1, "check_duration_s": st.fig16_check_duration_s})
     out.figure(study.plot(), "fig16_equipment_stiffness.png",
                "Car body bounce PSD vs equipment suspension stiffness (4 mounts), and the optimum")
-    out.how("`rail_mbs.mbs.analysis.equipment_stiffness_study` (as the Fig. 16 script): PEM "
-            "sweep of the mount stiffness (4 mounts, 2 per support), optimum by a bounded scalar "
+    out.how("`rail_mbs.sweep.studies.equipment_stiffness_study('linear')` (as the Fig. 16 script): "
+            "linear-model sweep of the mount stiffness (4 mounts, 2 per support), optimum by a bounded scalar "
             "search in log k, then HSLDS mounts designed for the optimum and checked in the "
             f"Exudyn model ({st.fig16_check_duration_s:g} s, seed 1).")
 
 
 # -- beyond the paper
 def _amplitude(ctx, out):
-    from ..mbs.analysis import amplitude_study
 
     st = ctx.settings
     study = amplitude_study(st.amplitude_scales, model=ctx.vehicle,
@@ -645,7 +639,6 @@ def _amplitude(ctx, out):
 
 
 def _sweep16(ctx, out):
-    from ..sweep.studies import equipment_stiffness_study
 
     st = ctx.settings
     # the grid is drawn around the paper's 23.5 kN/m per mount; another vehicle: around its own
@@ -671,7 +664,6 @@ def _sweep16(ctx, out):
 
 
 def _optimise(ctx, out):
-    from ..sweep.studies import optimise_absorber
 
     st = ctx.settings
     opt = optimise_absorber(ctx.model, speeds_kmh=st.optimise_speeds_kmh,
@@ -692,7 +684,6 @@ def _optimise(ctx, out):
 def _flexible_models(ctx) -> tuple[str, str]:
     """(rigid, flexible) vehicles of the flexible-body items: the report's vehicle beside the
     shipped crh-trailer-flexible, or crh-trailer beside the report's if that is flexible."""
-    from ..vehicle.definition import Vehicle
 
     if Vehicle.load(ctx.model).car_body.is_flexible:
         return "crh-trailer", ctx.model
@@ -700,7 +691,6 @@ def _flexible_models(ctx) -> tuple[str, str]:
 
 
 def _bending(ctx, out):
-    from ..sweep.studies import BENDING_FREQUENCIES_HZ, bending_frequency_study
 
     _, flexible = _flexible_models(ctx)
     freqs = (BENDING_FREQUENCIES_HZ if ctx.settings.name != "quick"
@@ -721,7 +711,6 @@ def _bending(ctx, out):
 
 
 def _equipment_frequency(ctx, out):
-    from ..sweep.studies import EQUIPMENT_FREQUENCIES_HZ, equipment_frequency_study
 
     rigid, flexible = _flexible_models(ctx)
     freqs = (EQUIPMENT_FREQUENCIES_HZ if ctx.settings.name != "quick"
@@ -743,7 +732,6 @@ def _equipment_frequency(ctx, out):
 
 
 def _monte_carlo(ctx, out):
-    from ..sweep.studies import monte_carlo_study
 
     st = ctx.settings
     study = monte_carlo_study(seeds=st.monte_carlo_seeds, model=ctx.model,
@@ -904,7 +892,6 @@ class Report:
         return _render_html(self)
 
     def write(self) -> None:
-        from ..io import write_json, write_text
 
         write_json(self.out_dir / "results.json", _clean(self.results()))
         write_text(self.out_dir / "report.md", self.markdown())
@@ -971,7 +958,7 @@ def _blocks(report: Report) -> list:
               ("table", paper.comparison_table_markdown(comparison, _md_table,
                                                         with_item=True))]
     b += [("h2", "Summary"),
-         ("table", _md_table(["item", "SPEC §8", "status", "wall time (s)", "figures"],
+         ("table", _md_table(["item", "paper item", "status", "wall time (s)", "figures"],
                              [[o.title, o.spec or "beyond the paper", _status_cell(o),
                                f"{o.wall_time_s:.1f}", ", ".join(o.figures) or "–"]
                               for o in report.outcomes]))]
@@ -996,7 +983,7 @@ def _blocks(report: Report) -> list:
     b.append(("h2", "Items"))
     for o in report.outcomes:
         b.append(("h3", o.title))
-        b.append(("text", f"*{'SPEC §8 item ' + o.spec if o.spec else 'Beyond the paper'}:* "
+        b.append(("text", f"*{'docs/theory.md §8 item ' + o.spec if o.spec else 'Beyond the paper'}:* "
                           f"{o.shows}."))
         line = f"**Status:** {_status_cell(o)} · {o.wall_time_s:.1f} s"
         if o.error:
@@ -1091,7 +1078,6 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
         wanted = [k.strip() for k in (only.split(",") if isinstance(only, str) else only)]
         bad = [k for k in wanted if k not in known]
         if bad:
-            from ..errors import InputError, closest
 
             raise InputError(f"unknown report item '{bad[0]}'{closest(bad[0], known)}; items: "
                              f"{', '.join(i.key for i in ITEMS)}")
@@ -1133,7 +1119,6 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
                 missing = _missing_module(exc)
                 outcome.status = "missing" if missing else "failed"
                 outcome.error = missing or f"{type(exc).__name__}: {' '.join(str(exc).split())}"
-                from ..io import write_text
 
                 write_text(out_dir / "logs" / f"{item.key}.txt", traceback.format_exc())
             finally:

@@ -11,7 +11,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..io import write_csv
-from ..linear.model import OUTPUTS, output_unit
+from ..plotting import new_figure
+from ..vehicle.outputs import OUTPUTS, output_unit
+from .indices import band_rms_from_psd
 
 __all__ = ["PSDResult", "CSV_HEADER", "read_psd_csv", "band_rms", "energy_band_limits"]
 
@@ -80,7 +82,6 @@ class PSDResult:
         -------
         Figure
         """
-        from ..plotting import new_figure
 
         if axes is None:
             ncols = min(len(outputs), 3)
@@ -141,7 +142,6 @@ def energy_band_limits(f_hz, psd, share: float = 0.99, decades: float = 5.0):
 
 def band_rms(f_hz, psd, f_lo: float, f_hi: float) -> float:
     """RMS in [f_lo, f_hi] Hz of a one-sided PSD: :func:`rail_mbs.ride.indices.band_rms_from_psd`."""
-    from .indices import band_rms_from_psd
 
     return band_rms_from_psd(f_hz, psd, f_lo, f_hi)
 

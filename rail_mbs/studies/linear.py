@@ -13,12 +13,15 @@ import numpy as np
 
 from ..absorber import theory as absorber_theory
 from ..errors import InputError, closest
-from ..linear.model import OUTPUTS, LinearModel
+from ..linear.covariance import sperling_covariance
 from ..linear.modal import modal_analysis
+from ..linear.model import LinearModel
 from ..linear.pem import default_frequency_grid, kmh, pem_psd, pem_psd_speeds
+from ..plotting import new_figure
 from ..ride.indices import ride_indices
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
+from ..vehicle.outputs import OUTPUTS
 
 __all__ = ["POINTS", "RideTable", "ride_vs_speed", "ride_report", "linear_modes",
            "main_system_frequencies", "retune_absorber", "case_vehicle", "evaluate_case",
@@ -91,7 +94,7 @@ def linear_modes(vehicle: Vehicle):
 
 def main_system_frequencies(vehicle: Vehicle) -> tuple[float, float]:
     """Undamped car-body bounce and pitch natural frequencies (Hz) of the vehicle without
-    absorber: the "main system" the absorber is tuned to (SPEC §5)."""
+    absorber: the "main system" the absorber is tuned to (docs/theory.md §5)."""
     model = LinearModel.from_vehicle(vehicle.without_absorber())
     modes = modal_analysis(model.M, np.zeros_like(model.C), model.K, model.dofs)
     by_name = {m.name: m.natural_frequency_hz for m in modes}
@@ -101,7 +104,7 @@ def main_system_frequencies(vehicle: Vehicle) -> tuple[float, float]:
 def retune_absorber(vehicle: Vehicle, mass_ratio: float | None = None,
                     inertia_ratio: float | None = None) -> Vehicle:
     """Re-size and re-tune the absorber for mass ratio mu_m = m_e/m_b and inertia ratio
-    mu_J = J_e/J_b (SPEC §5; defaults: the vehicle's own ratios).
+    mu_J = J_e/J_b (docs/theory.md §5; defaults: the vehicle's own ratios).
 
     Bounce: the two supports together give k = m_e (beta_m w_b)^2 and c = 2 zeta_m m_e w_b with
     the fixed-point optimum (beta, zeta) for mu_m and w_b the car-body bounce frequency of the
@@ -167,7 +170,7 @@ def evaluate_case(params: dict) -> dict:
 
     ``params``: ``model`` (name or path), ``absorber`` (bool, default True), ``spectrum``
     (default german-high), ``speed_kmh`` (required), ``window_s`` (frequency-line Sperling,
-    default 5), optional ``mass_ratio``/``inertia_ratio`` (re-tuned absorber, SPEC §5), and any
+    default 5), optional ``mass_ratio``/``inertia_ratio`` (re-tuned absorber, docs/theory.md §5), and any
     vehicle parameter by dotted key (``absorber.stiffness_per_side`` ...), applied last.
     Returns nested metrics ``{"sperling": {point: W}, ..., "band_rms": {...}}``.
     """
@@ -201,7 +204,6 @@ def _with_without(vehicle, spectrum, speed_kmh):
 
 
 def _psd_pair_figure(vehicle, spectrum, speed_kmh, outputs, title):
-    from ..plotting import new_figure
 
     with_, without = _with_without(vehicle, spectrum, speed_kmh)
     fig, axes = new_figure(1, 2, width=11, height=4.2)
@@ -234,7 +236,6 @@ def plot_fig6(vehicle=None, spectrum=None, speed_kmh: float = 350.0):
 
 def plot_fig7(with_table: RideTable, without_table: RideTable, key: str = "sperling"):
     """Fig. 7: Sperling index at the three points vs speed, with / without absorber."""
-    from ..plotting import new_figure
 
     fig, axes = new_figure(1, 3, width=13, height=4.0, sharey=True)
     for ax, point in zip(axes.ravel(), POINTS):
@@ -259,7 +260,6 @@ def plot_fig8(vehicle=None, spectrum=None, speed_kmh: float = 350.0,
               mass_ratios=(0.05, 0.1, 0.154, 0.2), inertia_ratios=(0.01, 0.027, 0.05, 0.1)):
     """Fig. 8: bounce PSD for several mass ratios, pitch PSD for several inertia ratios; each
     absorber re-tuned (:func:`retune_absorber`)."""
-    from ..plotting import new_figure
 
     vehicle = vehicle or Vehicle.load()
     spectrum = spectrum or load_spectrum("german-high")
@@ -309,7 +309,6 @@ def ride_report(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH,
     5599-2019 Annex E under ``sperling_gbt5599``, the covariance (Lyapunov) route under
     ``sperling_covariance`` (German spectra only), W_b RMS and stationary N_MV,z; each keyed by
     point (:data:`POINTS`, then the extra floor points ``floor_x+3.5`` ...)."""
-    from ..linear.covariance import sperling_covariance
 
     doc = ride_vs_speed(vehicle, spectrum, speeds_kmh, window_s=window_s,
                         floor_points=floor_points).to_json()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..plotting import new_figure
 from ..vehicle.elements import bodies
 
 __all__ = ["normalised_shape", "shape_to_json", "plot_mode_shapes"]
@@ -41,7 +42,6 @@ def plot_mode_shapes(vehicle, modes, title: str = ""):
     z − x θ (the real part of the normalised shape), scaled so the largest point motion is
     0.35 m on the drawing. Returns a matplotlib Figure.
     """
-    from ..plotting import new_figure
 
     body_list = bodies(vehicle)
     lb, lw = vehicle.car_body.bogie_half_spacing, vehicle.bogie.half_wheelbase

@@ -22,9 +22,9 @@ import numpy as np
 from ..absorber import theory as absorber_theory
 from ..errors import InputError, IsolatorDesignError, RunError, SnapThroughError
 from ..isolator.design import design_hslds_mounts
-from ..mbs.build import build_exudyn_vehicle
 from ..linear.modal import modal_analysis
 from ..linear.model import LinearModel
+from ..mbs.build import build_exudyn_vehicle
 from ..vehicle.definition import GRAVITY, Vehicle
 from ..vehicle.elements import bodies, force_elements
 from .linear import main_system_frequencies

@@ -17,7 +17,7 @@ both, every explicit case is combined with every grid point (cases outer, grid i
 order: cases in file order, then the grid with its last key varying fastest.
 
 Engines (:data:`ENGINES`): ``linear`` — :func:`rail_mbs.studies.linear.evaluate_case` (PEM and
-ride indices of the linear model); ``exudyn`` — :func:`rail_mbs.mbs.analysis.evaluate_case` (a
+ride indices of the linear model); ``exudyn`` — :func:`rail_mbs.studies.exudyn.evaluate_case` (a
 nonlinear time-domain run); ``exudyn-pem`` — :func:`evaluate_pem_comparison_case` (a run
 against the PEM PSD, with the Welch PSD kept in the case record).
 
@@ -64,8 +64,17 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import __version__
 from ..data import load_toml
 from ..errors import InputError, RunError, closest
+from ..io import _json_default, save_figure, write_text
+from ..mbs.analysis import compare_with_pem
+from ..plotting import new_figure
+from ..progress import Progress
+from ..scenario import Scenario, key_names, scenario_from_mapping
+from ..studies.linear import case_vehicle
+from ..vehicle.definition import SCHEMA, resolve_model_path
+from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS, band_suffix
 
 __all__ = [
     "ENGINES",
@@ -97,7 +106,7 @@ __all__ = [
 #: (:func:`rail_mbs.mbs.analysis.compare_with_pem`): Welch/PEM band-RMS ratios and the Welch PSD
 #: itself kept in the case record (the Monte Carlo study uses it).
 ENGINES = ("linear", "exudyn", "exudyn-pem")
-_ENGINE_MODULES = {"linear": "rail_mbs.studies.linear", "exudyn": "rail_mbs.mbs.analysis"}
+_ENGINE_MODULES = {"linear": "rail_mbs.studies.linear", "exudyn": "rail_mbs.studies.exudyn"}
 
 #: Known case keys (besides the vehicle's dotted keys) and what they mean; which an engine
 #: takes is its own business (see :func:`engine_keys`).
@@ -280,7 +289,6 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
 
 def _resolve_model(model: str, base_dir, origin: str, errors: list) -> str:
     """A shipped model name stays a name; a path becomes absolute (relative to the file)."""
-    from ..vehicle.definition import resolve_model_path
 
     text = model
     candidate = Path(model).expanduser()
@@ -319,7 +327,6 @@ def _flatten_dotted(table: dict, prefix: str = "") -> dict:
 
 
 def _vehicle_keys() -> list:
-    from ..vehicle.definition import SCHEMA
 
     return [f"{s}.{k}" for s, keys in SCHEMA.items() if s != "meta" for k in keys]
 
@@ -397,7 +404,6 @@ def _canonical(obj) -> str:
 
 
 def _model_digest(model: str) -> str:
-    from ..vehicle.definition import resolve_model_path
 
     return hashlib.sha256(resolve_model_path(model).read_bytes()).hexdigest()
 
@@ -407,7 +413,6 @@ def case_key(engine: str, model_digest: str, params: dict) -> str:
     parameters and the rail_mbs version, as canonical JSON (sorted keys). Different files with
     the same content share results; an edited model file does not reuse stale ones. A code
     change within one version is not seen: run with ``fresh=True`` (``--fresh``) then."""
-    from .. import __version__
 
     text = _canonical({"engine": engine, "model_sha256": model_digest, "params": params,
                        "rail_mbs": __version__})
@@ -456,19 +461,17 @@ def run_case(engine: str, params: dict) -> dict:
 
 
 # ------------------------------------------------------------------------------ exudyn engine
-_POINTS = ("centre", "leading", "trailing")
-_OUTPUTS = ("bounce", "pitch", "centre", "leading", "trailing")
-_BANDS = ((0.3, 3.0, "0.3_3"), (3.0, 20.0, "3_20"))
+_BANDS = tuple((lo, hi, band_suffix(lo, hi)) for lo, hi in BANDS_HZ)
 #: Highest frequency of the Welch PSD kept in a case record (``welch.f_hz``, ``welch.<output>``).
 WELCH_KEEP_MAX_HZ = 30.0
 
 PEM_METRICS = (
-    tuple(f"ratio.{o}_{b}" for o in _OUTPUTS for _, _, b in _BANDS)
-    + tuple(f"band_rms.{o}_{b}" for o in _OUTPUTS for _, _, b in _BANDS)
+    tuple(f"ratio.{o}_{b}" for o in OUTPUTS for _, _, b in _BANDS)
+    + tuple(f"band_rms.{o}_{b}" for o in OUTPUTS for _, _, b in _BANDS)
     + tuple(f"{kind}.{p}" for kind in ("sperling", "sperling_cubic", "wb_rms", "nmv_z")
-            for p in _POINTS))
-_PEM_CASE_KEYS = ("absorber", "spectrum", "speed_kmh", "seed", "isolator", "duration", "dt",
-                  "scale", "mass_ratio", "inertia_ratio", "user_function")
+            for p in POINTS))
+_PEM_CASE_KEYS = tuple(k for k in key_names(include_aliases=False) if k != "model") + (
+    "mass_ratio", "inertia_ratio")
 
 
 def evaluate_pem_comparison_case(params: dict) -> dict:
@@ -487,23 +490,16 @@ def evaluate_pem_comparison_case(params: dict) -> dict:
     """
     import numpy as np
 
-    from ..mbs.analysis import compare_with_pem
-    from ..studies.linear import case_vehicle
-    from ..mbs.simulation import Scenario
 
     vehicle = case_vehicle({"speed_kmh": Scenario.speed_kmh, **params},
                            (*_PEM_CASE_KEYS, "model"), "exudyn-pem")
-    fields = {"speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
-              "duration": "duration_s", "dt": "dt_s", "scale": "scale"}
-    scenario = Scenario(**{f: params[k] for k, f in fields.items() if k in params})
-    duration = scenario.duration_s
-    discard = min(10.0, 0.2 * duration)
-    comparison = compare_with_pem(vehicle, scenario, isolator=params.get("isolator"),
-                                  user_function=params.get("user_function", "symbolic"),
-                                  discard_s=discard, segment_s=min(20.0, duration - discard))
+    scenario, choices, _ = scenario_from_mapping(params, "exudyn-pem case",
+                                                 extra_keys=("mass_ratio", "inertia_ratio"))
+    comparison = compare_with_pem(vehicle, scenario, isolator=choices.isolator,
+                                  user_function=choices.user_function)
     welch, pem = comparison.welch, comparison.pem
     out = {"ratio": {}, "band_rms": {}}
-    for o in _OUTPUTS:
+    for o in OUTPUTS:
         for lo, hi, tag in _BANDS:
             ref = pem.band_rms(o, lo, hi)
             sim = welch.band_rms(o, lo, hi)
@@ -514,7 +510,7 @@ def evaluate_pem_comparison_case(params: dict) -> dict:
     out["wb_rms"] = dict(comparison.summary.get("wb_rms_m_s2", {}))
     keep = welch.f_hz <= WELCH_KEEP_MAX_HZ
     out["welch"] = {"f_hz": welch.f_hz[keep],
-                    **{o: np.asarray(welch.psd[o])[keep] for o in _OUTPUTS}}
+                    **{o: np.asarray(welch.psd[o])[keep] for o in OUTPUTS}}
     return out
 
 
@@ -779,7 +775,6 @@ def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> 
     when alone is recorded as failed."""
     from collections import deque
 
-    from ..progress import Progress
 
     result.executor = info.description
     model_param = {"model": sweep.model}
@@ -873,7 +868,6 @@ def _make_record(sweep: Sweep, case: Case, future, elapsed_s: float) -> dict:
 
 def _write_record(path: Path, record: dict) -> None:
     """Atomic (temp file + rename), compact JSON: PSD arrays make indented files large."""
-    from ..io import _json_default, write_text
 
     write_text(path, json.dumps(record, separators=(",", ":"), default=_json_default) + "\n")
 
@@ -935,7 +929,6 @@ def _csv_text(sweep: Sweep, cases, records) -> str:
 
 
 def _write_outputs(result: SweepResult, plot: bool) -> None:
-    from ..io import save_figure, write_text
 
     write_text(result.out_dir / "results.csv", result.csv_text())
     if plot and len(result.sweep.shape()) in (1, 2) and result.n_finished:
@@ -1001,7 +994,6 @@ def plot_sweep(result: SweepResult, x_key: str | None = None):
     """
     import numpy as np
 
-    from ..plotting import new_figure
 
     dims = result.sweep.shape()
     metrics = list(result.sweep.metrics)

@@ -29,16 +29,27 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
-from ..errors import InputError
-from ..studies.linear import ride_vs_speed
+from ..checks import check_choice
+from ..errors import InputError, IsolatorDesignError
+from ..isolator.design import design_hslds_mounts
+from ..linear.model import LinearModel
+from ..linear.pem import default_frequency_grid, pem_psd, pem_psd_speeds
+from ..mbs.analysis import compare_with_pem
+from ..plotting import new_figure, pyplot
+from ..ride.indices import sperling_from_psd
+from ..scenario import Scenario
+from ..studies.linear import RideTable, evaluate_case, plot_fig7, retune_absorber, ride_vs_speed
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
 from ..vehicle.elements import bodies
-from .run import SweepResult, run_sweep, sweep_from_dict
+from ..vehicle.outputs import POINT_TITLES, POINTS, RIGID_BAND_HZ, band_label
+from .run import SweepResult, _flatten_metrics, run_sweep, sweep_from_dict
 
 __all__ = [
     "POINTS",
@@ -68,10 +79,7 @@ __all__ = [
     "EquipmentFrequencyStudy",
 ]
 
-POINTS = ("centre", "leading", "trailing")
 FIG7_SPEEDS_KMH = tuple(float(v) for v in range(200, 401, 10))
-_POINT_TITLES = {"centre": "car body centre", "leading": "above leading bogie",
-                 "trailing": "above trailing bogie"}
 BOUNCE_BAND = "band_rms.bounce_0.3_3"
 PITCH_BAND = "band_rms.pitch_0.3_3"
 
@@ -121,7 +129,6 @@ class SpeedStudy:
 
     def plot(self, key: str = "sperling"):
         """Fig. 7 (:func:`rail_mbs.studies.linear.plot_fig7`)."""
-        from ..studies.linear import plot_fig7
 
         return plot_fig7(self.with_absorber, self.without_absorber, key=key)
 
@@ -145,7 +152,7 @@ class SpeedStudy:
                 w0 = self.without_absorber.sperling[p][i]
                 row += [f"{w0:.3f}", f"{w1:.3f}", f"{w1 - w0:+.3f}"]
             rows.append(row)
-        header = ["speed (km/h)"] + [f"{_POINT_TITLES[p]}: {c}" for p in POINTS
+        header = ["speed (km/h)"] + [f"{POINT_TITLES[p]}: {c}" for p in POINTS
                                      for c in ("without", "with", "Δ")]
         return _md_table(header, rows)
 
@@ -154,7 +161,6 @@ def speed_study(model: str = "crh-trailer", spectrum: str = "german-high",
                 speeds_kmh=FIG7_SPEEDS_KMH, *, out_dir=None, executor=None,
                 progress: bool = True, workers=None, fresh: bool = False) -> SpeedStudy:
     """Fig. 7 on the sweep machinery; see :func:`speed_sweep`."""
-    from ..studies.linear import RideTable
 
     sweep = speed_sweep(model, spectrum, speeds_kmh)
     result = _run(sweep, out_dir, executor, progress, workers, fresh)
@@ -208,7 +214,6 @@ class RatioStudy:
         return [100.0 * (1 - v / ref) for v in values]
 
     def plot(self):
-        from ..plotting import new_figure
 
         fig, axes = new_figure(1, 2, width=11, height=4.0)
         ax_b, ax_p = axes.ravel()
@@ -255,9 +260,6 @@ def ratio_study(model: str = "crh-trailer", spectrum: str = "german-high",
                 inertia_ratios=FIG8_INERTIA_RATIOS, *, out_dir=None, executor=None,
                 progress: bool = True, workers=None, fresh: bool = False) -> RatioStudy:
     """Fig. 8 on the sweep machinery; see :func:`ratio_sweeps`."""
-    from ..studies.linear import evaluate_case
-    from .run import _flatten_metrics
-    from ..vehicle.definition import Vehicle
 
     mass, inertia = ratio_sweeps(model, spectrum, speed_kmh, mass_ratios, inertia_ratios)
     r_mass = _run(mass, out_dir, executor, progress, workers, fresh)
@@ -279,7 +281,7 @@ FIG16_STIFFNESS_PER_MOUNT = tuple(float(k) for k in
                                   (8e3, 12e3, 16e3, 20e3, 23.5e3, 27e3, 32e3, 40e3, 50e3, 65e3))
 
 
-def equipment_stiffness_sweep(engine: str = "exudyn-pem", model: str = "crh-trailer",
+def equipment_stiffness_sweep(engine: str = "linear", model: str = "crh-trailer",
                               stiffness_per_mount=FIG16_STIFFNESS_PER_MOUNT, mounts: int = 4,
                               speed_kmh: float = 350.0, spectrum: str = "german-high",
                               isolator: str = "linear", duration_s: float = 120.0,
@@ -301,82 +303,165 @@ def equipment_stiffness_sweep(engine: str = "exudyn-pem", model: str = "crh-trai
                            origin=f"fig16_equipment_stiffness_{engine}.toml")
 
 
+#: Criteria the equipment-stiffness optimum can minimise, and the sweep metric of each.
+STIFFNESS_CRITERIA = {
+    "bounce_rms": "car body bounce acceleration RMS in 0.3-3 Hz, m/s^2",
+    "sperling_centre": "Sperling index W_z at the car body centre (RMS route)",
+}
+_CRITERION_METRIC = {"bounce_rms": BOUNCE_BAND, "sperling_centre": "sperling.centre"}
+
+
 @dataclass
 class EquipmentStiffnessStudy:
+    """Fig. 16: the car body's response over the equipment suspension stiffness per mount.
+
+    Attributes
+    ----------
+    engine : str
+        Sweep engine that evaluated the grid: "linear" (PEM) or "exudyn-pem" (Exudyn runs,
+        Welch).
+    stiffness_per_mount : list
+        Swept stiffness of one mount, N/m (``mounts/2`` mounts per support).
+    mounts : int
+    bounce_rms : list
+        Car-body bounce acceleration RMS in 0.3–3 Hz per grid point, m/s².
+    sperling_centre : list
+        W_z at the car body centre per grid point.
+    criterion_name : str
+        Key of :data:`STIFFNESS_CRITERIA` minimised; ``criterion`` its values on the grid.
+    optimum_per_mount, optimum_criterion : float
+        The optimum, N/m, and the criterion there: for the linear engine a bounded scalar
+        search in log k around the grid minimum (each evaluation one linear sweep case); for
+        the Exudyn engine a parabola in log k through the grid minimum.
+    grid_optimum_per_mount : float
+        The grid point with the smallest criterion, N/m.
+    design_per_mount, file_criterion : float
+        The vehicle file's mount stiffness (N/m) and the criterion there (linear engine; NaN
+        for the Exudyn engine).
+    fixed_point_per_mount : float
+        The fixed-point tuning of the absorber theory (docs/theory.md §5), N/m.
+    no_absorber_criterion : float
+        The criterion of the vehicle without the absorber (PEM).
+    exudyn_check : dict or None
+        An Exudyn run with HSLDS mounts designed for the optimum: Welch/PEM band-RMS ratios and
+        its ride indices (None if not asked for; ``{"error": ...}`` if no mount exists).
+    psd_f_hz, psd_bounce, psd_label
+        Car-body bounce PSD per grid point ((m/s²)²/Hz; PEM or Welch).
+    speed_kmh, spectrum : float, str
+    result : SweepResult
+    """
+
     engine: str
-    stiffness_per_mount: list     # N/m
+    stiffness_per_mount: list
     mounts: int
-    bounce_rms: list              # m/s², car-body bounce acceleration RMS, 0.3–3 Hz
+    bounce_rms: list
     sperling_centre: list
-    optimum_per_mount: float      # N/m, parabola through the grid minimum (log k)
+    criterion_name: str
+    criterion: list
+    optimum_per_mount: float
+    optimum_criterion: float
     grid_optimum_per_mount: float
-    design_per_mount: float       # the vehicle file's
-    fixed_point_per_mount: float  # SPEC §5 fixed-point tuning
+    design_per_mount: float
+    file_criterion: float
+    fixed_point_per_mount: float
+    no_absorber_criterion: float
+    exudyn_check: dict | None = None
     psd_f_hz: np.ndarray = field(repr=False, default=None)
     psd_bounce: list = field(repr=False, default_factory=list)
     psd_label: str = ""
     speed_kmh: float = 350.0
+    spectrum: str = "german-high"
     result: SweepResult = field(repr=False, default=None)
 
-    def plot(self):
-        from ..plotting import new_figure
+    # names of the earlier linear-only study, kept for scripts written against it
+    @property
+    def optimum_stiffness_n_per_m(self) -> float:
+        return self.optimum_per_mount
 
-        fig, axes = new_figure(1, 2, width=12, height=4.3)
+    @property
+    def file_stiffness_n_per_m(self) -> float:
+        return self.design_per_mount
+
+    def plot(self, n_curves: int = 7):
+        """Left: bounce PSD for up to ``n_curves`` grid points; right: the criterion over the
+        stiffness with the optimum, the vehicle file's, the fixed-point tuning and the vehicle
+        without absorber."""
+        fig, axes = new_figure(1, 2, width=13.0, height=4.8)
         ax_psd, ax_k = axes.ravel()
-        cmap = __import__("matplotlib").colormaps["viridis"]
-        n = len(self.stiffness_per_mount)
-        for i, (k, psd) in enumerate(zip(self.stiffness_per_mount, self.psd_bounce)):
-            if psd is None:
-                continue
-            ax_psd.plot(self.psd_f_hz, psd, color=cmap(i / max(n - 1, 1)), lw=1.0,
-                        label=f"{k / 1e3:g} kN/m")
-        ax_psd.set_xlim(0.2, 3.0)
-        ax_psd.set_ylim(bottom=0)
+        cmap = pyplot().colormaps["viridis"]
+        ks = np.asarray(self.stiffness_per_mount, dtype=float)
+        drawn = [i for i, p in enumerate(self.psd_bounce) if p is not None]
+        picks = [drawn[j] for j in np.unique(np.linspace(0, len(drawn) - 1, min(
+            n_curves, len(drawn))).round().astype(int))] if drawn else []
+        for n, i in enumerate(picks):
+            keep = (self.psd_f_hz >= 0.2) & (self.psd_f_hz <= 20.0)
+            ax_psd.loglog(self.psd_f_hz[keep], np.asarray(self.psd_bounce[i])[keep],
+                          color=cmap(n / max(len(picks) - 1, 1)), lw=1.0,
+                          label=f"{ks[i] / 1e3:.3g} kN/m")
         ax_psd.set_xlabel("frequency (Hz)")
-        ax_psd.set_ylabel("car body bounce PSD ((m/s²)²/Hz)")
+        ax_psd.set_ylabel("car body bounce PSD ((m/s$^2$)$^2$/Hz)")
         ax_psd.set_title(f"bounce PSD per mount stiffness ({self.psd_label})", fontsize=9)
-        ax_psd.legend(fontsize=6, ncol=2)
-        k = np.asarray(self.stiffness_per_mount) / 1e3
-        ax_k.plot(k, self.bounce_rms, "o-", label="bounce RMS 0.3–3 Hz")
+        ax_psd.legend(fontsize=7, title="per mount", title_fontsize=7)
+        ax_k.semilogx(ks / 1e3, self.criterion, "o-", ms=3,
+                      label=STIFFNESS_CRITERIA[self.criterion_name].split(",")[0])
         if math.isfinite(self.optimum_per_mount):
-            ax_k.axvline(self.optimum_per_mount / 1e3, color="tab:red",
-                         label=f"optimum {self.optimum_per_mount / 1e3:.1f} kN/m")
-        ax_k.axvline(self.design_per_mount / 1e3, color="grey", ls="--",
-                     label=f"vehicle file {self.design_per_mount / 1e3:.1f} kN/m")
-        ax_k.axvline(self.fixed_point_per_mount / 1e3, color="tab:green", ls=":",
-                     label=f"fixed-point {self.fixed_point_per_mount / 1e3:.1f} kN/m")
-        ax_k.set_xscale("log")
+            ax_k.axvline(self.optimum_per_mount / 1e3, color="tab:red", ls="--",
+                         label=f"optimum {self.optimum_per_mount / 1e3:.3g} kN/m")
+        ax_k.axvline(self.design_per_mount / 1e3, color="0.4", ls=":",
+                     label=f"vehicle file {self.design_per_mount / 1e3:.3g} kN/m")
+        ax_k.axvline(self.fixed_point_per_mount / 1e3, color="tab:green", ls="-.",
+                     label=f"fixed-point tuning {self.fixed_point_per_mount / 1e3:.3g} kN/m")
+        ax_k.axhline(self.no_absorber_criterion, color="k", lw=0.8, label="no absorber")
         ax_k.set_xlabel(f"equipment stiffness per mount (kN/m), {self.mounts} mounts")
-        ax_k.set_ylabel("car body bounce acc. RMS 0.3–3 Hz (m/s²)")
+        ax_k.set_ylabel("bounce RMS 0.3-3 Hz (m/s$^2$)" if self.criterion_name == "bounce_rms"
+                        else "Sperling W_z at centre")
+        check = self.exudyn_check or {}
+        ax_k.set_title(f"{self.engine} engine, {self.speed_kmh:g} km/h" + (
+            f"; Exudyn HSLDS at the optimum: Welch/PEM {check['bounce_ratio_0.3_3']:.3f}"
+            if "bounce_ratio_0.3_3" in check else ""), fontsize=9)
         ax_k.legend(fontsize=7)
-        fig.suptitle(f"Equipment suspension stiffness — {self.engine} engine, "
-                     f"{self.speed_kmh:g} km/h", fontsize=10)
         fig.tight_layout()
         return fig
 
     def to_json(self) -> dict:
-        return {"engine": self.engine, "mounts": self.mounts,
-                "stiffness_per_mount_n_per_m": self.stiffness_per_mount,
-                "bounce_rms_0.3_3_m_s2": self.bounce_rms,
-                "sperling_centre": self.sperling_centre,
-                "optimum_stiffness_per_mount_n_per_m": self.optimum_per_mount,
-                "grid_optimum_stiffness_per_mount_n_per_m": self.grid_optimum_per_mount,
-                "design_stiffness_per_mount_n_per_m": self.design_per_mount,
-                "fixed_point_stiffness_per_mount_n_per_m": self.fixed_point_per_mount,
-                "status": self.result.status() if self.result is not None else []}
+        return {
+            "engine": self.engine, "mounts": self.mounts, "speed_kmh": self.speed_kmh,
+            "spectrum": self.spectrum, "criterion": self.criterion_name,
+            "criterion_meaning": STIFFNESS_CRITERIA[self.criterion_name],
+            "stiffness_per_mount_n_per_m": list(self.stiffness_per_mount),
+            "mount_stiffness_n_per_m": list(self.stiffness_per_mount),
+            "bounce_rms_0.3_3_m_s2": list(self.bounce_rms),
+            "sperling_centre": list(self.sperling_centre),
+            "criterion_values": list(self.criterion),
+            "optimum_stiffness_per_mount_n_per_m": self.optimum_per_mount,
+            "optimum_stiffness_n_per_m": self.optimum_per_mount,
+            "optimum_criterion": self.optimum_criterion,
+            "grid_optimum_stiffness_per_mount_n_per_m": self.grid_optimum_per_mount,
+            "design_stiffness_per_mount_n_per_m": self.design_per_mount,
+            "file_stiffness_n_per_m": self.design_per_mount,
+            "file_criterion": self.file_criterion,
+            "fixed_point_stiffness_per_mount_n_per_m": self.fixed_point_per_mount,
+            "no_absorber_criterion": self.no_absorber_criterion,
+            "exudyn_check": self.exudyn_check,
+            "status": self.result.status() if self.result is not None else [],
+        }
 
     def table_markdown(self) -> str:
+        status = self.result.status() if self.result is not None else ["ok"] * len(self.bounce_rms)
         rows = [[f"{k / 1e3:g}", f"{b:.4g}", f"{w:.3f}", s]
                 for k, b, w, s in zip(self.stiffness_per_mount, self.bounce_rms,
-                                      self.sperling_centre, self.result.status())]
+                                      self.sperling_centre, status)]
         table = _md_table(["k per mount (kN/m)", "bounce RMS 0.3–3 Hz (m/s²)",
                            "W_z centre", "status"], rows)
-        summary = _md_table(["", "k per mount (kN/m)"], [
-            ["optimum (parabola in log k through the grid minimum)",
-             f"{self.optimum_per_mount / 1e3:.2f}"],
-            ["grid minimum", f"{self.grid_optimum_per_mount / 1e3:.2f}"],
-            ["vehicle file (paper design)", f"{self.design_per_mount / 1e3:.2f}"],
-            ["fixed-point tuning (SPEC §5)", f"{self.fixed_point_per_mount / 1e3:.2f}"]])
+        summary = _md_table(["design", "k per mount (kN/m)",
+                             f"criterion: {STIFFNESS_CRITERIA[self.criterion_name]}"], [
+            ["optimum", f"{self.optimum_per_mount / 1e3:.2f}", f"{self.optimum_criterion:.4g}"],
+            ["grid minimum", f"{self.grid_optimum_per_mount / 1e3:.2f}", ""],
+            ["vehicle file (paper design)", f"{self.design_per_mount / 1e3:.2f}",
+             f"{self.file_criterion:.4g}" if math.isfinite(self.file_criterion) else "–"],
+            ["fixed-point tuning (docs/theory.md §5)", f"{self.fixed_point_per_mount / 1e3:.2f}",
+             ""],
+            ["without absorber", "–", f"{self.no_absorber_criterion:.4g}"]])
         return table + "\n\n" + summary
 
 
@@ -399,33 +484,96 @@ def _parabolic_minimum(x, y) -> tuple[float, float]:
     return float(np.exp(np.clip(-b / (2 * a), u[0], u[2]))), grid
 
 
-def equipment_stiffness_study(engine: str = "exudyn-pem", model: str = "crh-trailer",
-                              stiffness_per_mount=FIG16_STIFFNESS_PER_MOUNT, mounts: int = 4,
+def equipment_stiffness_study(engine: str = "linear", model: str = "crh-trailer",
+                              stiffness_per_mount=None, mounts: int = 4,
                               speed_kmh: float = 350.0, spectrum: str = "german-high",
                               isolator: str = "linear", duration_s: float = 120.0,
-                              seed: int = 1, *, out_dir=None, executor=None,
-                              progress: bool = True, workers=None,
+                              seed: int = 1, *, criterion: str = "bounce_rms",
+                              exudyn_check: bool = False, check_duration_s: float = 120.0,
+                              out_dir=None, executor=None, progress: bool = True, workers=None,
                               fresh: bool = False) -> EquipmentStiffnessStudy:
-    """Fig. 16 on the sweep machinery (see :func:`equipment_stiffness_sweep`): the car-body
-    bounce acceleration RMS in 0.3–3 Hz per mount stiffness, its optimum, and the bounce PSD
-    per stiffness (Welch from the Exudyn runs, or PEM for the linear engine)."""
-    from ..linear.model import LinearModel
-    from ..studies.linear import retune_absorber
-    from ..linear.pem import default_frequency_grid, pem_psd
-    from ..track.spectra import load_spectrum
-    from ..vehicle.definition import Vehicle
+    """Fig. 16 on the sweep machinery, with the engine as an option.
 
-    sweep = equipment_stiffness_sweep(engine, model, stiffness_per_mount, mounts, speed_kmh,
-                                      spectrum, isolator, duration_s, seed)
-    result = _run(sweep, out_dir, executor, progress, workers, fresh)
-    ks = [float(k) for k in stiffness_per_mount]
-    bounce = result.values(BOUNCE_BAND)
-    optimum, grid_opt = _parabolic_minimum(ks, bounce)
+    Parameters
+    ----------
+    engine : {"linear", "exudyn-pem"}
+        "linear": each grid point a linear-model case (PEM); the optimum refined by a bounded
+        scalar search in log k, each evaluation one more linear case. "exudyn-pem": each grid
+        point an Exudyn run (``isolator``, ``duration_s``, ``seed``), Welch band RMS; the
+        optimum by a parabola in log k through the grid minimum.
+    model : str
+        Vehicle name or path.
+    stiffness_per_mount : sequence of float, optional
+        Grid, N/m. Default: 25 values log-spaced over 0.2–5 × the file's for the linear engine,
+        :data:`FIG16_STIFFNESS_PER_MOUNT` for the Exudyn one.
+    mounts : int
+        Mounts in all, half at each support.
+    criterion : {"bounce_rms", "sperling_centre"}
+        What is minimised (:data:`STIFFNESS_CRITERIA`).
+    exudyn_check : bool
+        Design HSLDS mounts for the optimum and run the Exudyn model (``check_duration_s``,
+        ``seed``) against the PEM.
+    out_dir, executor, progress, workers, fresh
+        As :func:`rail_mbs.sweep.run.run_sweep`.
+    """
+    check_choice("engine", engine, ("linear", "exudyn-pem"))
+    check_choice("criterion", criterion, STIFFNESS_CRITERIA)
+    model = _model_file(model)
     vehicle = Vehicle.load(model)
-    per_mount = 2.0 / mounts
-    design = vehicle.absorber.stiffness_per_side * per_mount
+    if vehicle.absorber is None:
+        raise InputError("equipment stiffness study: the vehicle has no absorber")
+    per_mount = 2.0 / mounts          # mounts per support = mounts/2
+    file_per_mount = vehicle.absorber.stiffness_per_side * 2.0 / vehicle.absorber.mounts
+    if stiffness_per_mount is None:
+        stiffness_per_mount = (file_per_mount * np.geomspace(0.2, 5.0, 25) if engine == "linear"
+                               else FIG16_STIFFNESS_PER_MOUNT)
+    ks = [float(k) for k in stiffness_per_mount]
+    sweep = equipment_stiffness_sweep(engine, model, ks, mounts, speed_kmh, spectrum, isolator,
+                                      duration_s, seed)
+    result = _run(sweep, out_dir, executor, progress, workers, fresh)
+    metric = _CRITERION_METRIC[criterion]
+    values = np.asarray(result.values(metric), dtype=float)
+    spec = load_spectrum(spectrum)
+
+    first = sweep.expand()[0].params | {"model": model}
+
+    def linear_case(k):   # the sweep's own case function, at any stiffness
+        case = first | {"absorber.stiffness_per_side": k / per_mount}
+        return _flatten_metrics(evaluate_case(case))[metric]
+
+    finite = np.isfinite(values)
+    grid_opt = float(ks[int(np.nanargmin(np.where(finite, values, np.nan)))]) \
+        if finite.any() else math.nan
+    if engine == "linear" and finite.any():
+        i = int(np.nanargmin(values))
+        lo, hi = math.log10(ks[max(i - 1, 0)]), math.log10(ks[min(i + 1, len(ks) - 1)])
+        k_opt, c_opt = ks[i], float(values[i])
+        if hi > lo:
+            search = minimize_scalar(lambda x: linear_case(10 ** x), bounds=(lo, hi),
+                                     method="bounded", options={"xatol": 1e-4})
+            if float(search.fun) <= c_opt:
+                k_opt, c_opt = float(10 ** search.x), float(search.fun)
+    else:
+        k_opt, _ = _parabolic_minimum(ks, values)
+        c_opt = float(np.interp(math.log(k_opt), np.log(ks), values)) \
+            if math.isfinite(k_opt) else math.nan
+    if engine == "linear":
+        file_case = first | {"absorber.stiffness_per_side": vehicle.absorber.stiffness_per_side,
+                             "absorber.mounts": vehicle.absorber.mounts}
+        file_value = _flatten_metrics(evaluate_case(file_case))[metric]
+    else:   # one more Exudyn run is not worth it: the grid brackets the file's value
+        file_value = math.nan
+    bare = pem_psd(LinearModel.from_vehicle(vehicle.without_absorber()), spec, speed_kmh)
+    bare_value = (bare.band_rms("bounce", 0.3, 3.0) if criterion == "bounce_rms"
+                  else float(sperling_from_psd(bare.f_hz, bare["centre"])))
     fixed = retune_absorber(vehicle).absorber.stiffness_per_side * per_mount
-    if engine != "linear":
+    if engine == "linear":
+        f_hz = default_frequency_grid(f_max=20.0)
+        curves = [pem_psd(LinearModel.from_vehicle(vehicle.with_overrides(
+            {"absorber.mounts": int(mounts), "absorber.stiffness_per_side": k / per_mount})),
+            spec, speed_kmh, f_hz)["bounce"] for k in ks]
+        label = "linear model, PEM"
+    else:
         f_hz, curves = None, []
         for record in result.records:
             metrics = record["metrics"] if record and record["status"] == "ok" else {}
@@ -435,16 +583,53 @@ def equipment_stiffness_study(engine: str = "exudyn-pem", model: str = "crh-trai
             else:
                 curves.append(None)
         label = f"Exudyn, {isolator} isolators, Welch, {duration_s:g} s"
-    else:
-        f_hz = default_frequency_grid(f_max=5.0)
-        spec = load_spectrum(spectrum)
-        curves = [pem_psd(LinearModel.from_vehicle(vehicle.with_overrides(
-            {"absorber.stiffness_per_side": k / per_mount})), spec, speed_kmh, f_hz)["bounce"]
-            for k in ks]
-        label = "linear model, PEM"
-    return EquipmentStiffnessStudy(engine, ks, int(mounts), bounce,
-                                   result.values("sperling.centre"), optimum, grid_opt, design,
-                                   fixed, f_hz, curves, label, float(speed_kmh), result)
+    check = None
+    if exudyn_check and math.isfinite(k_opt):
+        check = _exudyn_check(vehicle, k_opt, mounts, speed_kmh, spectrum, check_duration_s,
+                              seed)
+    return EquipmentStiffnessStudy(
+        engine=engine, stiffness_per_mount=ks, mounts=int(mounts),
+        bounce_rms=result.values(BOUNCE_BAND), sperling_centre=result.values("sperling.centre"),
+        criterion_name=criterion, criterion=values.tolist(), optimum_per_mount=float(k_opt),
+        optimum_criterion=float(c_opt), grid_optimum_per_mount=grid_opt,
+        design_per_mount=float(file_per_mount), file_criterion=float(file_value),
+        fixed_point_per_mount=float(fixed), no_absorber_criterion=float(bare_value),
+        exudyn_check=check, psd_f_hz=f_hz, psd_bounce=curves, psd_label=label,
+        speed_kmh=float(speed_kmh), spectrum=spectrum, result=result)
+
+
+def _model_file(model) -> str:
+    """A vehicle name or path for the sweep cases; a :class:`Vehicle` must be its own file's
+    (sweep cases load the vehicle in the worker, by name or path)."""
+    if not isinstance(model, Vehicle):
+        return model
+    path = Path(model.path) if model.path else None
+    if path is None or not path.is_file() or Vehicle.load(path).digest != model.digest:
+        raise InputError(f"vehicle '{model.name}': a sweep needs a vehicle file; this one was "
+                         "changed after loading (write it to a TOML file first)")
+    return str(path)
+
+
+def _exudyn_check(vehicle, k_opt, mounts, speed_kmh, spectrum, duration_s, seed) -> dict:
+    """HSLDS mounts designed for ``k_opt`` per mount, run in the Exudyn model against PEM."""
+    tuned = vehicle.with_overrides({"absorber.mounts": int(mounts),
+                                    "absorber.stiffness_per_side": k_opt * mounts / 2.0})
+    tuned = tuned.with_isolator("hslds")
+    try:
+        design = design_hslds_mounts(tuned)
+    except IsolatorDesignError as exc:
+        return {"mount_stiffness_n_per_m": k_opt, "error": str(exc)}
+    scenario = Scenario(speed_kmh=speed_kmh, spectrum=spectrum, seed=seed, duration_s=duration_s)
+    comparison = compare_with_pem(tuned, scenario, isolator="hslds")
+    summary = comparison.summary
+    rigid = band_label(*RIGID_BAND_HZ)
+    return {"mount_stiffness_n_per_m": k_opt, "isolator": "hslds",
+            "simulated_time_s": summary["simulated_time_s"], "seed": seed,
+            "bounce_ratio_0.3_3": comparison.ratios["bounce"][rigid],
+            "centre_ratio_0.3_3": comparison.ratios["centre"][rigid],
+            "sperling": summary.get("sperling"),
+            "hslds_static_deflection_m": design.static_deflection_m,
+            "linear_static_deflection_m": design.linear_static_deflection_m}
 
 
 # ------------------------------------------------------------------------------ Monte Carlo
@@ -490,7 +675,6 @@ class MonteCarloStudy:
         return out
 
     def plot(self, outputs=("bounce", "pitch", "centre", "trailing")):
-        from ..plotting import new_figure
 
         fig, axes = new_figure(2, 2, width=11.5, height=7.5)
         for ax, o in zip(np.asarray(axes).ravel(), outputs):
@@ -539,7 +723,7 @@ class MonteCarloStudy:
         for p in POINTS:
             v = np.asarray([x for x in self.sperling.get(p, []) if math.isfinite(x)])
             spread = v.std(ddof=1) if v.size > 1 else 0.0
-            rows.append([_POINT_TITLES[p], f"{v.mean():.3f} ± {spread:.3f}" if v.size else "–",
+            rows.append([POINT_TITLES[p], f"{v.mean():.3f} ± {spread:.3f}" if v.size else "–",
                          f"{self.sperling_pem.get(p, math.nan):.3f}"])
         return table + "\n\n" + _md_table(["point", "W_z Exudyn (mean ± σ over seeds)",
                                            "W_z PEM"], rows)
@@ -551,11 +735,6 @@ def monte_carlo_study(seeds=tuple(range(1, 17)), model: str = "crh-trailer",
                       executor=None, progress: bool = True, workers=None,
                       fresh: bool = False) -> MonteCarloStudy:
     """Mean and spread over track seeds of the Exudyn Welch PSD against the PEM PSD."""
-    from ..linear.model import LinearModel
-    from ..linear.pem import pem_psd
-    from ..ride.indices import sperling_from_psd
-    from ..track.spectra import load_spectrum
-    from ..vehicle.definition import Vehicle
 
     sweep = monte_carlo_sweep(seeds, model, speed_kmh, spectrum, isolator, duration_s)
     result = _run(sweep, out_dir, executor, progress, workers, fresh)
@@ -585,9 +764,6 @@ def worst_sperling(vehicle, spectrum, speeds_kmh=OPTIMISATION_SPEEDS_KMH, points
                    f_hz=None) -> tuple[float, dict]:
     """The largest Sperling index (RMS route) over ``points`` and ``speeds_kmh``, and the
     index per point and speed. One receptance solve serves every speed."""
-    from ..linear.model import LinearModel
-    from ..linear.pem import pem_psd_speeds
-    from ..ride.indices import sperling_from_psd
 
     model = LinearModel.from_vehicle(vehicle)
     table = {p: [] for p in points}
@@ -621,7 +797,6 @@ class AbsorberOptimum:
         return self.designs["optimised"]
 
     def plot(self):
-        from ..plotting import new_figure
 
         fig, axes = new_figure(1, 3, width=13, height=4.0, sharey=True)
         styles = {"without absorber": ("k", "--"), "vehicle file (paper)": ("tab:blue", "-"),
@@ -631,7 +806,7 @@ class AbsorberOptimum:
                 color, ls = styles.get(name, (None, "-"))
                 ax.plot(self.speeds_kmh, d["sperling"][p], ls, color=color, marker="o", ms=3,
                         label=f"{name} (worst {d['worst_sperling']:.3f})")
-            ax.set_title(_POINT_TITLES[p], fontsize=9)
+            ax.set_title(POINT_TITLES[p], fontsize=9)
             ax.set_xlabel("speed (km/h)")
         np.asarray(axes).ravel()[0].set_ylabel("Sperling index W_z")
         np.asarray(axes).ravel()[0].legend(fontsize=7)
@@ -686,10 +861,6 @@ def optimise_absorber(model: str = "crh-trailer", spectrum: str = "german-high",
     """
     from scipy.optimize import minimize
 
-    from ..studies.linear import retune_absorber
-    from ..linear.pem import default_frequency_grid
-    from ..track.spectra import load_spectrum
-    from ..vehicle.definition import Vehicle
 
     started = time.perf_counter()
     vehicle = Vehicle.load(model)
@@ -723,7 +894,6 @@ def optimise_absorber(model: str = "crh-trailer", spectrum: str = "german-high",
     fixed = retune_absorber(vehicle)
     starts = {"vehicle": vehicle, "fixed-point": fixed}
     if start not in (*starts, "both"):
-        from ..errors import InputError
 
         raise InputError(f"start = {start!r}: must be 'vehicle', 'fixed-point' or 'both'")
     runs = []
@@ -809,7 +979,6 @@ class BendingFrequencyStudy:
     result: SweepResult = field(repr=False, default=None)
 
     def plot(self):
-        from ..plotting import new_figure
 
         fig, axes = new_figure(1, 3, width=13, height=4.0)
         for ax, p in zip(np.atleast_1d(axes).ravel(), POINTS):
@@ -824,7 +993,7 @@ class BendingFrequencyStudy:
                        label=f"vehicle file {self.model_frequency_hz:.1f} Hz")
             ax.set_xlabel("car body first bending frequency, free-free (Hz)")
             ax.set_ylabel("Sperling W_z")
-            ax.set_title(_POINT_TITLES[p], fontsize=9)
+            ax.set_title(POINT_TITLES[p], fontsize=9)
         np.atleast_1d(axes).ravel()[0].legend(fontsize=7)
         fig.suptitle(f"Sperling index vs car body bending frequency, {self.speed_kmh:g} km/h",
                      fontsize=10)
@@ -847,7 +1016,7 @@ class BendingFrequencyStudy:
             rows.append(row)
         rows.append(["rigid"] + [f"{self.rigid[v][p]:.3f}" for p in POINTS
                                  for v in ("without_absorber", "with_absorber")])
-        header = ["f_1 (Hz)"] + [f"{_POINT_TITLES[p]}: {c}" for p in POINTS
+        header = ["f_1 (Hz)"] + [f"{POINT_TITLES[p]}: {c}" for p in POINTS
                                  for c in ("without", "with")]
         return _md_table(header, rows)
 
@@ -916,13 +1085,12 @@ class EquipmentFrequencyStudy:
     results: list = field(repr=False, default_factory=list)
 
     def plot(self):
-        from ..plotting import new_figure
 
         fig, axes = new_figure(1, 2, width=12, height=4.3)
         for ax, body in zip(np.atleast_1d(axes).ravel(), ("rigid", "flexible")):
             for p in POINTS:
                 ax.plot(self.frequencies_hz, self.sperling[body][p], "o-", ms=3,
-                        label=_POINT_TITLES[p])
+                        label=POINT_TITLES[p])
             ax.axvline(self.best[body]["frequency_hz"], color="tab:red",
                        label=f"best {self.best[body]['frequency_hz']:.2f} Hz")
             ax.axvline(self.design[body]["frequency_hz"], color="grey", ls="--",
@@ -953,7 +1121,7 @@ class EquipmentFrequencyStudy:
                 rows.append([body, what, f"{entry['frequency_hz']:.2f}"]
                             + [f"{entry['sperling'][p]:.3f}" for p in POINTS])
         return _md_table(["car body", "equipment suspension", "f (Hz)"]
-                         + [f"W_z {_POINT_TITLES[p]}" for p in POINTS], rows)
+                         + [f"W_z {POINT_TITLES[p]}" for p in POINTS], rows)
 
 
 def equipment_frequency_study(rigid_model: str = "crh-trailer",

@@ -17,12 +17,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
 
 from ..checks import positive
 from ..errors import ProfileError
-from .spectra import Spectrum, load_spectrum
+from ..plotting import new_figure
 from .profile import TrackProfile
+from .spectra import Spectrum, load_spectrum
 
 __all__ = [
     "estimate_spatial_psd",
@@ -85,6 +85,8 @@ def estimate_spatial_psd(profile: TrackProfile, segment_m: float | None = None,
     if not segment > 0:
         raise ProfileError(f"segment_m must be positive, got {segment_m!r}")
     nperseg = _nperseg(z.size, segment, profile.dx_m)
+    import scipy.signal  # only here: the Welch check is the one user of scipy.signal
+
     n, S_n = scipy.signal.welch(z, fs=1.0 / profile.dx_m, window="hann", nperseg=nperseg,
                                 noverlap=nperseg // 2, detrend=detrend, scaling="density")
     return _TWO_PI * n, S_n / _TWO_PI
@@ -277,7 +279,6 @@ def plot_check(profile: TrackProfile, spectrum, segment_m: float | None = None,
     -------
     matplotlib.figure.Figure
     """
-    from ..plotting import new_figure
 
     spectrum = load_spectrum(spectrum)
     ratios = band_ratios(profile, spectrum, segment_m=segment_m, start_m=start_m)
@@ -341,7 +342,6 @@ def plot_fig4(spectrum="german-high", speed_kmh: float = 350.0, profile: TrackPr
     -------
     matplotlib.figure.Figure
     """
-    from ..plotting import new_figure
 
     spectra = ([spectrum] if isinstance(spectrum, (str, Spectrum)) or not hasattr(spectrum, "__iter__")
                else list(spectrum))

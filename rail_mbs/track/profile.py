@@ -1,7 +1,7 @@
 """Track profiles: seeded synthesis from a spectrum, measured profiles, and wheel inputs.
 
 A :class:`TrackProfile` is a vertical irregularity z(x) with its exact slope dz/dx on a uniform
-grid that starts at x = 0. It comes from :func:`synthesize_profile` (SPEC section 2: harmonic
+grid that starts at x = 0. It comes from :func:`synthesize_profile` (docs/theory.md §2: harmonic
 superposition with random phases, evaluated by inverse FFT) or from :func:`load_profile_csv`
 (measured data, any spacing, resampled). :class:`WheelInputs` turns a profile, the wheelset
 positions and a speed into the displacement and velocity under each wheelset as functions of
@@ -14,7 +14,7 @@ Conventions
   cosine over the first ``fade_in_m`` metres, so z(0) = 0 and dz/dx(0) = 0 and the wheels run
   from level track onto the profile without a step.
 - Wheel i, at distance d_i = x_w1 - x_wi behind wheel 1, sees z_wi(t) = z(x0 + V t - d_i) and
-  ż_wi(t) = V dz/dx(x0 + V t - d_i) (SPEC section 2).
+  ż_wi(t) = V dz/dx(x0 + V t - d_i) (docs/theory.md §2).
 
 Examples
 --------
@@ -44,8 +44,8 @@ import scipy.fft
 from ..checks import non_negative, positive
 from ..errors import InputError, ProfileError, closest
 from ..io import write_csv
-from .spectra import load_spectrum
 from .events import evaluate_events, events_from_list
+from .spectra import load_spectrum
 
 __all__ = [
     "TrackProfile",
@@ -296,7 +296,7 @@ def _apply_fade_in(x, z, slope, fade):
 # --------------------------------------------------------------------------------------------
 def synthesize_profile(spectrum, length_m: float, dx_m: float | None = None, seed: int | None = 0,
                        fade_in_m: float = 50.0) -> TrackProfile:
-    """Synthesise a band-limited random profile with the given spectrum (SPEC section 2).
+    """Synthesise a band-limited random profile with the given spectrum (docs/theory.md §2).
 
     z(x) = Σ_k a_k cos(Ω_k x + φ_k) with Ω_k = k ΔΩ, phases φ_k ~ U(0, 2π) from
     ``numpy.random.default_rng(seed)``, evaluated at all grid points at once by an inverse real
@@ -305,7 +305,7 @@ def synthesize_profile(spectrum, length_m: float, dx_m: float | None = None, see
 
     The amplitude uses a_k² / 2 = the exact integral of S_Ω over the frequency cell of harmonic
     k (cells are the midpoints between neighbouring harmonics, the outer cells ending at the
-    band limits). For ΔΩ → 0 this is the SPEC's √(2 S_Ω(Ω_k) ΔΩ); for finite ΔΩ it makes the
+    band limits). For ΔΩ → 0 this is the textbook √(2 S_Ω(Ω_k) ΔΩ); for finite ΔΩ it makes the
     variance of a full period equal :meth:`Spectrum.band_variance` exactly, with no bias at the
     steep low-frequency end.
 
@@ -661,14 +661,14 @@ class WheelInputs:
 
     with s the ``scale`` factor. The track is level before x = 0 (z = 0, dz/dx = 0): with the
     default x0 = 0 all wheels start on level track, and each trailing wheel reaches the profile
-    d_i / V later than wheel 1 (its time lag t_i = d_i / V, SPEC section 3).
+    d_i / V later than wheel 1 (its time lag t_i = d_i / V, docs/theory.md §3).
 
     Parameters
     ----------
     profile : TrackProfile
         The irregularity.
     wheel_positions_m : sequence of float, or an object with a ``wheel_positions_m`` attribute
-        Wheelset positions in the car-body frame, x forward, front to back, m; for the SPEC's
+        Wheelset positions in the car-body frame, x forward, front to back, m; for the paper's
         vehicle [l_b + l_w, l_b - l_w, -l_b + l_w, -l_b - l_w]. A
         :class:`rail_mbs.vehicle.definition.Vehicle` may be passed directly.
     speed_m_s : float

@@ -2,7 +2,7 @@
 
 Every spectrum is a data file in ``irregularity/`` (one TOML each, with a ``[meta]`` block that
 names its source) or a TOML file anywhere on disk with the same layout. Four formula kinds are
-understood (rail_mbs SPEC section 2); all spectra are one-sided and spatial:
+understood (docs/theory.md §2); all spectra are one-sided and spatial:
 
 ``german``
     S_Ω(Ω) = A Ω_c² / ((Ω² + Ω_r²)(Ω² + Ω_c²)); A is the vertical-profile constant A_v or the

@@ -9,6 +9,8 @@ path and the rule broken. See ``docs/vehicle-schema.md`` for the same table in p
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -144,7 +146,7 @@ class Bogie:
 @dataclass(frozen=True)
 class Suspension:
     """A suspension stage; ``stiffness`` (N/m) and ``damping`` (N s/m) are per axle box
-    (primary) or per side (secondary), i.e. half the planar value (SPEC §1)."""
+    (primary) or per side (secondary), i.e. half the planar value (docs/theory.md §1)."""
 
     stiffness: float
     damping: float
@@ -234,6 +236,14 @@ class Vehicle:
         if self.absorber is not None:
             out["absorber"] = dataclasses.asdict(self.absorber)
         return out
+
+    @property
+    def digest(self) -> str:
+        """SHA-256 (hex) of the vehicle's physical data (every section but ``meta``): two
+        vehicles with the same digest give the same results, whatever their names."""
+        physical = {k: v for k, v in self.to_dict().items() if k != "meta"}
+        text = json.dumps(physical, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
     def with_overrides(self, overrides: dict) -> "Vehicle":
         """A copy with dotted keys replaced, e.g. ``{"absorber.stiffness_per_side": 5e4}``.

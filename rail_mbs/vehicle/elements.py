@@ -3,7 +3,7 @@
 The linear model assembles M, C, K, K_w, C_w from it; the Exudyn model creates one body per
 :class:`Body` and one spring-damper (or HSLDS isolator set) per :class:`SpringDamper`.
 
-Conventions (SPEC §1): x forward, z up; a point at body-local x has vertical displacement
+Conventions (docs/theory.md §1): x forward, z up; a point at body-local x has vertical displacement
 ``z - x*theta``. Body DOF order: ``[z_b, th_b, z_t1, th_t1, z_t2, th_t2, z_e, th_e]``, then
 the bending coordinates ``q_b1, q_b2, ...`` of a flexible car body.
 
@@ -186,7 +186,7 @@ def bodies(vehicle: Vehicle) -> list[Body]:
 
 
 def force_elements(vehicle: Vehicle) -> list[SpringDamper]:
-    """Every spring-damper of the vehicle, from its definition (SPEC §1).
+    """Every spring-damper of the vehicle, from its definition (docs/theory.md §1).
 
     Primary w1..w4 (2 k_p, 2 c_p per wheelset, N/m and N s/m), secondary leading/trailing
     (2 k_s, 2 c_s per bogie), then the absorber front/rear supports (k_e, c_e each at ±l_e).

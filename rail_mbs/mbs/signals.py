@@ -1,0 +1,41 @@
+"""The signals of an Exudyn run: names and units of every channel a run records.
+
+Shared by the run (:mod:`rail_mbs.mbs.simulation`), its plots and its loader, so a channel is
+named and given its unit in one place.
+"""
+
+from __future__ import annotations
+
+__all__ = ["OUTPUT_SIGNALS", "SIGNAL_UNITS", "HISTORY_CHANNEL_UNITS"]
+
+#: PSD output name -> signal name.
+OUTPUT_SIGNALS = {"bounce": "car_body_acc_bounce", "pitch": "car_body_acc_pitch",
+                  "centre": "car_body_acc_centre", "leading": "car_body_acc_leading",
+                  "trailing": "car_body_acc_trailing"}
+#: Signal name -> unit (displacements from the static equilibrium; isolator deflection from the
+#: installed state, i.e. the mount's compression u; pitch nose-down positive).
+SIGNAL_UNITS = {
+    "car_body_acc_centre": "m/s^2", "car_body_acc_leading": "m/s^2",
+    "car_body_acc_trailing": "m/s^2", "car_body_acc_bounce": "m/s^2",
+    "car_body_acc_pitch": "rad/s^2", "absorber_z": "m", "absorber_theta": "rad",
+    "absorber_acc_z": "m/s^2", "absorber_acc_theta": "rad/s^2",
+    "isolator_front_deflection": "m", "isolator_front_force": "N",
+    "isolator_rear_deflection": "m", "isolator_rear_force": "N",
+    "isolator_front_stop_force": "N", "isolator_rear_stop_force": "N",
+}
+#: Channels of the force elements, bogies and wheel inputs (written to history.npz beside the
+#: sensors above). Forces are the load an element carries, N, positive in the sense of its
+#: static load: a primary or secondary spring-damper pushing its ends apart, an absorber mount
+#: carrying the equipment (so at rest the primary axle-box forces sum to the vehicle's weight).
+#: ``isolator_{front,rear}_force`` above is the whole support (all its mounts);
+#: ``isolator_{front,rear}_mount_force`` is one mount. Bogie displacements are from the static
+#: equilibrium (pitch nose-down positive); wheel inputs are the track under each wheelset.
+HISTORY_CHANNEL_UNITS = {
+    "isolator_front_mount_force": "N", "isolator_rear_mount_force": "N",
+    "secondary_leading_side_force": "N", "secondary_trailing_side_force": "N",
+    **{f"primary_w{i}_axle_box_force": "N" for i in range(1, 5)},
+    "bogie_leading_z": "m", "bogie_leading_theta": "rad",
+    "bogie_trailing_z": "m", "bogie_trailing_theta": "rad",
+    **{f"wheel_{i}_z": "m" for i in range(1, 5)},
+}
+SIGNAL_UNITS.update(HISTORY_CHANNEL_UNITS)

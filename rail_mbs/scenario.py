@@ -1,0 +1,381 @@
+"""The one scenario definition: what to run, as a declarative table of keys.
+
+A *scenario* is everything about a run that is not the vehicle file: the speed, the track, the
+record length and step, and the choices made on the vehicle for this run (which model, with or
+without the absorber, which isolators). Every key is defined once, in :data:`SCENARIO_KEYS`, with
+its unit, its rule, its default and its meaning; from this table come
+
+- the :class:`Scenario` dataclass (its fields and their validation),
+- the ``rail-mbs simulate`` / ``compare`` options (:func:`add_scenario_options`, used by the CLI),
+- the keys of scenario files and of sweep files (:func:`scenario_from_mapping`),
+- the sweep engines' case evaluation (:func:`scenario_from_mapping` on the case parameters),
+- the provenance a result records (:meth:`Scenario.to_dict`).
+
+Keys are written in files and sweeps as ``key = value``; ``speed`` and ``speed_kmh`` are the
+same key (km/h). Paths in a file (``model``, ``spectrum`` when it is a path) are relative to that
+file.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+from .data import load_toml
+from .errors import InputError, closest
+from .track.events import events_from_list
+from .track.profile import X_UNITS, Z_UNITS, parse_columns
+
+__all__ = [
+    "ScenarioKey", "SCENARIO_KEYS", "Scenario", "RunChoices", "scenario_from_mapping",
+    "key_names", "load_scenario", "MAX_TIME_STEP_S",
+]
+
+#: Largest time step accepted, s: the sensors sample every step; PSDs and ride indices need at
+#: least 100 Hz, and the PSD error is ~15 % already at 5 ms.
+MAX_TIME_STEP_S = 0.01
+
+
+@dataclass(frozen=True)
+class ScenarioKey:
+    """One key of the scenario table.
+
+    Attributes
+    ----------
+    name : str
+        The key in scenario and sweep files (and the Python keyword).
+    field : str or None
+        The :class:`Scenario` field it sets; None for a run choice on the vehicle
+        (:class:`RunChoices`).
+    kind : {"number", "integer", "text", "bool", "choice", "path", "columns", "events"}
+    rule : str
+        For numbers: "positive", "non_negative" or "finite"; "" otherwise.
+    unit : str
+        SI unit (km/h for speeds), "" for none.
+    default : object
+        Default value (None: taken from the vehicle file, or required).
+    meaning : str
+        One line for help texts and documentation.
+    flag : str or None
+        The ``simulate``/``compare`` option (None: file and sweep only).
+    aliases : tuple of str
+        Other accepted spellings in files and sweeps.
+    choices : tuple of str
+        Allowed values of a "choice" key.
+    required : bool
+        Required on the command line (the Python default is then for library calls).
+    """
+
+    name: str
+    field: str | None
+    kind: str
+    rule: str
+    unit: str
+    default: object
+    meaning: str
+    flag: str | None = None
+    aliases: tuple = ()
+    choices: tuple = ()
+    required: bool = False
+
+    @property
+    def names(self) -> tuple:
+        return (self.name, *self.aliases)
+
+    def check(self, value, where: str) -> tuple[object, str | None]:
+        """(value converted, None) or (None, message naming ``where`` and the rule broken)."""
+        label = f"{where}{self.name} = {value!r}"
+        if self.kind in ("number", "integer"):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                return None, f"{label}: must be a number" + (f" ({self.unit})" if self.unit
+                                                             else "")
+            if self.kind == "integer" and (isinstance(value, float) and not value.is_integer()):
+                return None, f"{label}: must be an integer"
+            x = float(value)
+            if not math.isfinite(x):
+                return None, f"{label}: must be a finite number"
+            if self.rule == "positive" and not x > 0:
+                return None, f"{label}: must be positive"
+            if self.rule == "non_negative" and not x >= 0:
+                return None, f"{label}: must be >= 0"
+            return (int(x) if self.kind == "integer" else x), None
+        if self.kind == "bool":
+            if not isinstance(value, bool):
+                return None, f"{label}: must be true or false"
+            return value, None
+        if self.kind in ("text", "path"):
+            if isinstance(value, Path):
+                value = str(value)
+            if self.field is not None and value is None and self.default is None:
+                return None, None
+            if not isinstance(value, str) or not value:
+                return None, f"{label}: must be a non-empty string"
+            return value, None
+        if self.kind == "columns":
+            try:
+                return parse_columns(value, f"{where}{self.name}"), None
+            except InputError as exc:
+                return None, str(exc)
+        if self.kind == "events":
+            try:
+                return events_from_list(value if value is not None else (),
+                                        f"{where}{self.name}"), None
+            except InputError as exc:
+                return None, str(exc)
+        if self.kind == "choice":
+            if value not in self.choices:
+                return None, (f"{label}: must be one of {', '.join(self.choices)}"
+                              f"{closest(str(value), self.choices)}")
+            return value, None
+        raise AssertionError(self.kind)
+
+
+#: The scenario table. Order is the order of the options in ``--help``.
+SCENARIO_KEYS = (
+    ScenarioKey("model", None, "path", "", "", None,
+                "vehicle definition: a name in models/ or a TOML path (default crh-trailer)",
+                flag="--model"),
+    ScenarioKey("absorber", None, "bool", "", "", True,
+                "keep the under-frame absorber (false: the 6-DOF vehicle without it)"),
+    ScenarioKey("isolator", None, "choice", "", "", None,
+                "absorber isolators: built-in linear spring-dampers or nonlinear HSLDS mounts "
+                "(default: the vehicle file's)", flag="--isolator", choices=("linear", "hslds")),
+    ScenarioKey("speed_kmh", "speed_kmh", "number", "positive", "km/h", 350.0,
+                "vehicle speed", flag="--speed", aliases=("speed",), required=True),
+    ScenarioKey("spectrum", "spectrum", "text", "", "", "german-high",
+                "track irregularity spectrum: a name in irregularity/ or a TOML path; "
+                "'none' for level track (events alone)",
+                flag="--spectrum"),
+    ScenarioKey("seed", "seed", "integer", "non_negative", "", 0,
+                "seed of the synthesised track (same seed, same run, bit for bit)",
+                flag="--seed"),
+    ScenarioKey("duration", "duration_s", "number", "positive", "s", 120.0,
+                "simulated time", flag="--duration"),
+    ScenarioKey("dt", "dt_s", "number", "positive", "s", 1e-3,
+                "integration (and sampling) time step", flag="--dt"),
+    ScenarioKey("scale", "scale", "number", "non_negative", "", 1.0,
+                "factor on the irregularity amplitude", flag="--scale"),
+    ScenarioKey("fade_in", "fade_in_m", "number", "non_negative", "m", 50.0,
+                "cosine fade-in at the start of the track"),
+    ScenarioKey("profile", "profile", "path", "", "", None,
+                "run over a measured profile (CSV) instead of a synthesised track: the "
+                "leading wheelset starts at its first chainage, faded in like a synthesised "
+                "track; the run must end inside the file", flag="--profile"),
+    ScenarioKey("profile_columns", "profile_columns", "columns", "", "", None,
+                "header names of the profile's chainage and height columns, X,Z or X,ZL,ZR "
+                "(left and right rail, averaged); other columns are ignored (default x_m,z_m)",
+                flag="--columns"),
+    ScenarioKey("profile_z_unit", "profile_z_unit", "choice", "", "", "m",
+                "unit of the profile's height column(s)", flag="--z-unit",
+                choices=tuple(Z_UNITS)),
+    ScenarioKey("profile_x_unit", "profile_x_unit", "choice", "", "", "m",
+                "unit of the profile's chainage column", flag="--x-unit",
+                choices=tuple(X_UNITS)),
+    ScenarioKey("events", "events", "events", "", "", (),
+                "a discrete event on the track, repeatable, lengths in m: "
+                "cosine:depth=D,length=L,at=A; dipped-joint:depth=D,half_length=L,at=A; "
+                "step:height=H[,length=0.5],at=A (smoothed by a raised cosine over length); "
+                "ramp:height=H,length=L,at=A. Positive depth: the rail drops; positive "
+                "height: it rises. 'at' is the chainage where it starts (on a synthesised "
+                "track 0 is the leading wheelset at t = 0); in a scenario file "
+                "[[track.events]] tables", flag="--event"),
+    ScenarioKey("user_function", None, "choice", "", "", "symbolic",
+                "HSLDS force law as a compiled symbolic or a Python user function",
+                flag="--user-function", choices=("symbolic", "python")),
+)
+
+_BY_NAME = {n: k for k in SCENARIO_KEYS for n in k.names}
+
+
+def key_names(include_aliases: bool = True) -> tuple:
+    """Every key a scenario or sweep file may hold."""
+    return tuple(_BY_NAME) if include_aliases else tuple(k.name for k in SCENARIO_KEYS)
+
+
+def _key_of_field(field_name: str) -> ScenarioKey:
+    return next(k for k in SCENARIO_KEYS if k.field == field_name)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What to run: track, speed, record length and step (SI, speed in km/h).
+
+    Fields, units, rules and defaults are those of :data:`SCENARIO_KEYS`: ``speed_kmh``
+    (km/h, > 0), ``spectrum`` (name or TOML path), ``seed`` (≥ 0), ``duration_s`` (s, > 0),
+    ``dt_s`` (s, > 0, ≤ :data:`MAX_TIME_STEP_S`), ``scale`` (factor on the irregularity
+    amplitude), ``fade_in_m`` (m, ≥ 0), a measured ``profile`` (CSV path, read with
+    ``profile_columns``, ``profile_z_unit``, ``profile_x_unit``) instead of a synthesised
+    track, and discrete ``events`` (:mod:`rail_mbs.track.events`; mappings and
+    ``kind:key=value`` strings are converted). ``spectrum = "none"``: level track.
+    """
+
+    speed_kmh: float = 350.0
+    spectrum: str = "german-high"
+    seed: int = 0
+    duration_s: float = 120.0
+    dt_s: float = 1e-3
+    scale: float = 1.0
+    fade_in_m: float = 50.0
+    profile: str | None = None
+    profile_columns: tuple | None = None
+    profile_z_unit: str = "m"
+    profile_x_unit: str = "m"
+    events: tuple = ()
+
+    def __post_init__(self):
+        errors = []
+        for f in fields(self):
+            key = _key_of_field(f.name)
+            value = getattr(self, f.name)
+            if key.kind == "integer" and isinstance(value, float):
+                errors.append(f"scenario {key.name} = {value!r}: must be an integer")
+                continue
+            converted, error = key.check(value, "scenario ")
+            if error:
+                errors.append(error)
+            else:
+                object.__setattr__(self, f.name, converted)
+        if not errors and self.dt_s > MAX_TIME_STEP_S:
+            errors.append(f"scenario dt = {self.dt_s:g} s: at most {MAX_TIME_STEP_S:g} s (the "
+                          "sensors sample every step; PSDs and ride indices need at least "
+                          "100 Hz, and the PSD error is ~15 % already at 5 ms)")
+        if not errors and self.dt_s > self.duration_s:
+            errors.append(f"scenario dt = {self.dt_s:g} s is longer than duration = "
+                          f"{self.duration_s:g} s")
+        if errors:
+            raise InputError("; ".join(errors))
+
+    @property
+    def steps(self) -> int:
+        """Number of integration steps."""
+        return max(1, int(round(self.duration_s / self.dt_s)))
+
+    def to_dict(self) -> dict:
+        """The fields (Python names), as recorded in ``summary.json``."""
+        out = asdict(self)
+        out["events"] = [event.to_dict() for event in self.events]
+        out["profile_columns"] = list(self.profile_columns) if self.profile_columns else None
+        return out
+
+    def to_keys(self) -> dict:
+        """The scenario as file/sweep keys (``speed_kmh``, ``duration``, ``dt`` ...); keys at
+        their default are left out."""
+        out = {}
+        for name, value in self.to_dict().items():
+            key = _key_of_field(name)
+            if name in ("profile", "profile_columns", "events") and not value:
+                continue
+            out[key.name] = value
+        return out
+
+
+@dataclass(frozen=True)
+class RunChoices:
+    """The run's choices on the vehicle (keys of :data:`SCENARIO_KEYS` without a field)."""
+
+    model: str | None = None
+    absorber: bool = True
+    isolator: str | None = None
+    user_function: str = "symbolic"
+
+
+def scenario_from_mapping(data: dict, origin: str = "<scenario>", base_dir=None, *,
+                          extra_keys=(), defaults: dict | None = None):
+    """Validate a mapping of scenario keys; return ``(Scenario, RunChoices, extra)``.
+
+    Parameters
+    ----------
+    data : dict
+        Keys of :data:`SCENARIO_KEYS` (``speed`` or ``speed_kmh``, ``spectrum``, ``seed``,
+        ``duration``, ``dt``, ``scale``, ``fade_in``, ``model``, ``absorber``, ``isolator``,
+        ``user_function``), plus any of ``extra_keys`` (returned untouched in ``extra``).
+    origin : str
+        File (and table) named in messages.
+    base_dir : path, optional
+        Folder that relative paths (``model``, a ``spectrum`` ending in ``.toml``) are read
+        against: the folder of the file the keys came from.
+    extra_keys : iterable of str
+        Further keys the caller handles (e.g. dotted vehicle keys are always passed through).
+    defaults : dict, optional
+        Scenario keys to use where ``data`` has none (e.g. flags over a file).
+
+    Raises
+    ------
+    InputError
+        Every problem at once: unknown keys (with the closest valid key), a key given twice
+        under two spellings, a value of the wrong kind or out of its rule.
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"{origin}: a scenario must be a table of keys")
+    extra_keys = set(extra_keys)
+    errors, values, extra = [], dict(defaults or {}), {}
+    seen = {}
+    for raw_key, value in data.items():
+        key = str(raw_key)
+        if key == "track":          # [[track.events]] tables in a file
+            if not isinstance(value, dict):
+                errors.append(f"{origin}: track must be a table ([track] or [[track.events]])")
+                continue
+            for sub in value:
+                if sub != "events":
+                    errors.append(f"{origin}: unknown key 'track.{sub}'"
+                                  f"{closest(str(sub), ('events',))}; valid: track.events")
+            converted, error = _BY_NAME["events"].check(value.get("events", []),
+                                                        f"{origin}: track.")
+            if error:
+                errors.append(error)
+            else:
+                values["events"] = converted
+                seen["events"] = "track.events"
+            continue
+        if key in extra_keys or "." in key:
+            extra[key] = value
+            continue
+        entry = _BY_NAME.get(key)
+        if entry is None:
+            valid = key_names(include_aliases=False) + tuple(sorted(extra_keys))
+            spellings = key_names() + ("track",) + tuple(sorted(extra_keys))
+            errors.append(f"{origin}: unknown key '{key}'{closest(key, spellings)}; valid "
+                          f"keys: {', '.join(valid)}")
+            continue
+        if entry.name in seen:
+            errors.append(f"{origin}: give '{seen[entry.name]}' or '{key}', not both")
+            continue
+        seen[entry.name] = key
+        converted, error = entry.check(value, f"{origin}: ")
+        if error:
+            errors.append(error)
+            continue
+        values[entry.name] = converted
+    if errors:
+        raise InputError("; ".join(errors))
+    if base_dir is not None:
+        for name in ("model", "spectrum", "profile"):
+            text = values.get(name)
+            if isinstance(text, str) and (name == "profile" or text.endswith(".toml")
+                                          or "/" in text):
+                path = Path(text).expanduser()
+                values[name] = str(path if path.is_absolute() else Path(base_dir) / path)
+    scenario = Scenario(**{k.field: values[k.name] for k in SCENARIO_KEYS
+                           if k.field is not None and k.name in values})
+    choices = RunChoices(**{k.name: values[k.name] for k in SCENARIO_KEYS
+                            if k.field is None and k.name in values})
+    return scenario, choices, extra
+
+
+def load_scenario(path, overrides: dict | None = None, *, extra_keys=()):
+    """Read a scenario TOML file; keys in ``overrides`` (e.g. command-line flags) win.
+
+    Paths in the file are relative to the file; paths in ``overrides`` to the working
+    directory. Returns ``(Scenario, RunChoices, extra)`` as :func:`scenario_from_mapping`.
+    """
+    path = Path(path)
+    scenario, choices, extra = scenario_from_mapping(load_toml(path, InputError), str(path),
+                                                     base_dir=path.parent,
+                                                     extra_keys=extra_keys)
+    if not overrides:
+        return scenario, choices, extra
+    merged = scenario.to_keys() | {k: v for k, v in asdict(choices).items() if v is not None}
+    return scenario_from_mapping(merged | extra | dict(overrides), "command line",
+                                 extra_keys=extra_keys)

@@ -1,0 +1,67 @@
+"""The Exudyn study case: one time-domain run of the nonlinear model and its metrics.
+
+The case function of the sweep engine ``"exudyn"`` (the linear engine's is
+:func:`rail_mbs.studies.linear.evaluate_case`): the vehicle of the case
+(:func:`rail_mbs.studies.linear.case_vehicle`), the scenario read through the one scenario
+table (:func:`rail_mbs.scenario.scenario_from_mapping`), :func:`rail_mbs.mbs.simulation.simulate`,
+and the ride indices, band RMS and isolator motion of the record.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..mbs.simulation import simulate
+from ..ride.psd import band_rms
+from ..scenario import key_names, scenario_from_mapping
+from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
+from .linear import case_vehicle
+
+__all__ = ["METRICS", "CASE_KEYS", "evaluate_case"]
+
+METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sperling_gbt5599",
+                                               "wb_rms", "nmv_z", "rms_acceleration")
+                for point in POINTS) + tuple(
+    f"band_rms.{o}_{band}" for o in OUTPUTS for band in ("0.3_3", "3_20")) + (
+    "isolator.amplitude_m", "isolator.working_range_used")
+#: Case keys: the scenario table's, the frequency-line window and the re-tuned absorber ratios.
+CASE_KEYS = set(key_names(include_aliases=False)) | {"window_s", "mass_ratio", "inertia_ratio"}
+
+
+def evaluate_case(params: dict) -> dict:
+    """One Exudyn case for :mod:`rail_mbs.sweep.run` (engine ``"exudyn"``).
+
+    ``params``: ``model`` (name or path), ``absorber`` (bool, default True), ``isolator``
+    (default the file's), ``spectrum`` (default german-high), ``speed_kmh`` (required),
+    ``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``window_s`` (frequency-line Sperling),
+    ``mass_ratio``/``inertia_ratio`` (re-tuned absorber), ``user_function``, and any vehicle
+    parameter by dotted key, applied last. Returns nested metrics (:data:`METRICS` once
+    flattened); no timings, so results are identical whatever runs them.
+    """
+
+    vehicle = case_vehicle(params, CASE_KEYS, "exudyn")
+    scenario, choices, _ = scenario_from_mapping(params, "exudyn case",
+                                                 extra_keys=CASE_KEYS - set(key_names()))
+    result = simulate(vehicle, scenario, isolator=choices.isolator,
+                      user_function=choices.user_function)
+    window = float(params.get("window_s", 5.0))
+    ride = result.ride(window_s=window)
+    psd = result.welch()
+    rms = result.rms()
+    out = {
+        "sperling": {p: float(ride[p].sperling) for p in POINTS},
+        "sperling_cubic": {p: float(ride[p].sperling_cubic) for p in POINTS},
+        "sperling_gbt5599": {p: float(ride[p].sperling_gbt5599) for p in POINTS},
+        "wb_rms": {p: float(ride[p].wb_rms) for p in POINTS},
+        "nmv_z": {p: float(ride[p].nmv_z) for p in POINTS},
+        "rms_acceleration": {p: rms[p] for p in POINTS},
+        "band_rms": {f"{o}_{lo:g}_{hi:g}": band_rms(psd.f_hz, psd[o], lo, hi)
+                     for o in OUTPUTS for lo, hi in BANDS_HZ},
+    }
+    motion = result.isolator_motion()
+    out["isolator"] = {
+        "amplitude_m": max((m["amplitude_m"] for m in motion), default=math.nan),
+        "working_range_used": max((m.get("working_range_used", math.nan) for m in motion),
+                                  default=math.nan),
+    }
+    return out

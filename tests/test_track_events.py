@@ -404,10 +404,9 @@ def test_shipped_event_scenario_loads():
     from pathlib import Path
 
     path = Path(__file__).parent.parent / "scripts" / "scenarios" / "events_on_level_track.toml"
-    fields, choices = load_scenario(path)
-    scenario = Scenario(**fields)
+    scenario, choices, _ = load_scenario(path)
     assert [e.kind for e in scenario.events] == ["cosine", "dipped-joint", "ramp", "step"]
-    assert scenario.spectrum == "none" and choices == {"isolator": "hslds"}
+    assert scenario.spectrum == "none" and choices.isolator == "hslds"
     assert scenario.events[3].length_m == 0.5                    # the default smoothing
     # the vehicle meets every event inside the record
     inputs = track_inputs(Vehicle.load(), scenario)

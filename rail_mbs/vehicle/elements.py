@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .definition import Vehicle
 
@@ -48,6 +47,8 @@ def free_free_beta_l(k: int) -> float:
     """
     if k < 1:
         raise ValueError(f"bending mode number {k}: must be >= 1")
+    from scipy.optimize import brentq  # on first use: most vehicles have no bending modes
+
     guess = (k + 0.5) * math.pi
     # cos x - 1/cosh x, with 1/cosh x = 2 e^-x / (1 + e^-2x): no overflow for large x
     return brentq(lambda x: math.cos(x) - 2.0 * math.exp(-x) / (1.0 + math.exp(-2.0 * x)),

@@ -49,12 +49,18 @@ def test_static_deflection_per_level_is_m_g_over_k(variant):
     assert check.masses["total_mass_kg"] == pytest.approx(m_b + 2 * m_t + m_e)
 
 
-@pytest.mark.parametrize("isolator", ["linear", "hslds"])
-def test_exudyn_statics_agree_with_the_linear_model(isolator):
-    v = Vehicle.load().with_isolator(isolator)
+@pytest.mark.parametrize("model, isolator", [("crh-trailer", "linear"),
+                                             ("crh-trailer", "hslds"),
+                                             ("crh-trailer-flexible", "linear")])
+def test_exudyn_statics_agree_with_the_linear_model(model, isolator):
+    v = Vehicle.load(model).with_isolator(isolator)
     check = check_model(v)
     assert check.ok, check.errors
     assert check.exudyn["max_difference"] < 1e-9
+    # the comparison covers every DOF (a flexible body's bending coordinates too) and the
+    # bodies have really sagged: the car body by the two spring levels, ~0.62 m
+    assert len(check.exudyn["exudyn_m_rad"]) == len(LinearModel.from_vehicle(v).dofs)
+    assert check.sag["car_body"] > 0.5
     for support in check.exudyn["supports"]:
         assert support["static_deflection_m"] == pytest.approx(
             support["expected_deflection_m"], abs=1e-7)

@@ -26,7 +26,7 @@ from ..linear.modal import modal_analysis
 from ..linear.model import LinearModel
 from ..mbs.build import build_exudyn_vehicle
 from ..vehicle.definition import GRAVITY, Vehicle
-from ..vehicle.elements import bodies, force_elements
+from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 from .linear import main_system_frequencies
 
 __all__ = ["ModelCheck", "check_model", "static_equilibrium", "LEVEL_NAMES"]
@@ -154,7 +154,7 @@ class ModelCheck:
             e = self.exudyn
             out += ["", f"Exudyn static equilibrium ({e['isolator']} isolators) against the "
                         f"linear model: largest difference {e['max_difference']:.3g} "
-                        "(m, rad; car body and bogies)"]
+                        "(m, rad; every DOF but an HSLDS-mounted absorber's)"]
             for s in e.get("supports", []):
                 out.append(f"  {s['name']}: deflection {1e3 * s['static_deflection_m']:.3f} mm,"
                            f" expected {1e3 * s['expected_deflection_m']:.3f} mm")
@@ -187,10 +187,13 @@ class ModelCheck:
 def static_equilibrium(vehicle: Vehicle) -> tuple[np.ndarray, list]:
     """Small-angle static equilibrium under gravity and the load of every force element.
 
+    ``K Z = F_g`` with the linear model's K (bending coordinates of a flexible car body
+    included; gravity does no work on free-free bending modes, ∫φ_k = 0).
+
     Returns
     -------
     Z : ndarray
-        DOF displacements from the unloaded configuration (m, rad), DOF order.
+        DOF displacements from the unloaded configuration (m, rad), public DOF order.
     loads : list of (SpringDamper, elongation m, load N)
         Load ``−k e`` positive when the element carries weight (absorber supports: ``k e``,
         positive when carrying the hung equipment — the sense of the mount's compression).
@@ -202,29 +205,22 @@ def static_equilibrium(vehicle: Vehicle) -> tuple[np.ndarray, list]:
     """
     body_list = bodies(vehicle)
     elements = force_elements(vehicle)
-    index = {b.name: i for i, b in enumerate(body_list)}
-    n = 2 * len(body_list)
-    K = np.zeros((n, n))
-    gravity = np.zeros(n)
-    for i, body in enumerate(body_list):
-        gravity[2 * i] = -body.mass * GRAVITY
-    gradients = []
-    for element in elements:
-        v = np.zeros(n)
-        for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
-            if not attachment.is_wheel:
-                i = index[attachment.body]
-                v[2 * i] += sign
-                v[2 * i + 1] -= sign * attachment.x_m
-        gradients.append(v)
-        K += element.stiffness * np.outer(v, v)
     zero = sorted({e.stage for e in elements if not e.stiffness > 0})
     if zero:
         raise InputError(f"{vehicle.name}: no stiffness at the {', '.join(zero)} level: "
                          "the vehicle has no static equilibrium")
+    K = LinearModel.from_vehicle(vehicle).K
+    slices = dof_slices(body_list)
+    gravity = np.zeros(K.shape[0])
+    for body in body_list:
+        gravity[slices[body.name][0]] = -body.mass * GRAVITY
     Z = np.linalg.solve(K, gravity)
     loads = []
-    for element, v in zip(elements, gradients):
+    for element in elements:
+        v = np.zeros(K.shape[0])
+        for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
+            if not attachment.is_wheel:
+                v += sign * point_gradient(body_list, attachment.body, attachment.x_m)
         e = float(v @ Z)
         load = element.stiffness * e if element.stage == "absorber" else -element.stiffness * e
         loads.append((element, e, load))
@@ -272,8 +268,9 @@ def check_model(vehicle: Vehicle, *, exudyn: bool = True, n_modes: int = 8) -> M
     except InputError as exc:
         check.errors.append(str(exc))
         return check
-    for i, body in enumerate(body_list):
-        check.sag[body.name] = float(-Z[2 * i])
+    slices = dof_slices(body_list)
+    for body in body_list:
+        check.sag[body.name] = float(-Z[slices[body.name][0]])
     by_stage: dict[str, list] = {}
     for element, e, load in loads:
         by_stage.setdefault(element.stage, []).append((element, e, load))
@@ -388,9 +385,8 @@ def _check_exudyn(vehicle: Vehicle, Z: np.ndarray, check: ModelCheck) -> None:
         return   # already an error of the mount check
     try:
         q = model.solve_static()
-        idx = model.coordinate_indices()
-        sign = np.array([1.0, -1.0] * (len(idx) // 2))
-        z_exudyn = sign * q[idx]
+        # the project's DOFs from Exudyn's coordinates: q = T Z (exact for these constraints)
+        z_exudyn = np.linalg.lstsq(model.dof_transform(), q, rcond=None)[0]
         supports = [{"name": s.name, "static_deflection_m": float(s.static_deflection_m),
                      "expected_deflection_m": float(s.design_deflection_m)}
                     for s in model.supports]
@@ -399,14 +395,13 @@ def _check_exudyn(vehicle: Vehicle, Z: np.ndarray, check: ModelCheck) -> None:
         return
     finally:
         model.close()
-    # car body and bogies: the absorber supports carry m_e g / 2 each whatever the mount law,
-    # so these agree for HSLDS mounts too; the absorber itself sits on its own mount law
-    compare = slice(0, 6)
+    # the absorber supports carry m_e g / 2 each whatever the mount law, so every other DOF
+    # agrees for HSLDS mounts too; the absorber itself sits on its own mount law
+    dofs = list(LinearModel.from_vehicle(vehicle).dofs)
+    skip = {"z_e", "theta_e"} if isolator == "hslds" else set()
+    compare = [i for i, name in enumerate(dofs) if name not in skip]
     difference = float(np.max(np.abs(z_exudyn[compare] - Z[compare])))
-    if isolator == "linear" and vehicle.absorber is not None:
-        difference = max(difference, float(np.max(np.abs(z_exudyn[6:] - Z[6:]))))
-    check.exudyn = {"isolator": isolator, "max_difference": difference,
-                    "dofs": list(LinearModel.from_vehicle(vehicle).dofs),
+    check.exudyn = {"isolator": isolator, "max_difference": difference, "dofs": dofs,
                     "exudyn_m_rad": [float(x) for x in z_exudyn],
                     "linear_m_rad": [float(x) for x in Z], "supports": supports}
     if not difference <= STATIC_AGREEMENT:

@@ -9,7 +9,13 @@ isolator kinds, same scenario, with the CPU-time ratio flexible / rigid (runs in
 Wall time of the integration per simulated second (best of REPEATS for Exudyn; the machine may
 be shared, so CPU time is shown too), ratios, and the difference of the Welch PSDs (car body
 centre) against variant 1: band RMS in 0.3-3 and 3-20 Hz, and the largest deviation of the
-third-octave band RMS over 0.5-20 Hz. Usage: python scripts/benchmark_exudyn.py [DURATION_S] (default 60)
+third-octave band RMS over 0.5-20 Hz.
+
+Then the full-travel mount (stops) side by side, interleaved so that a change of machine load
+hits every variant alike: the loaded-branch law alone (the mount without stops) and the
+full-travel law at x0.25 (no stop contact), and the full-travel law at x4 (stops struck), each
+with integration CPU time per simulated second, simulated s per wall s, Newton iterations per
+step and Jacobian updates. Usage: python scripts/benchmark_exudyn.py [DURATION_S] (default 60)
 """
 import os
 import sys
@@ -17,6 +23,7 @@ import time
 
 import numpy as np
 
+from rail_mbs.isolator.design import design_hslds_mounts
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
 from rail_mbs.mbs.simulation import simulate
 from rail_mbs.scenario import Scenario
@@ -101,4 +108,42 @@ for kind in ("linear", "hslds"):
           f"{run_r.speed_ratio:18.1f} {run_f.speed_ratio:21.1f}")
 print(f"{'PASS' if flex_ok else 'MISS'}  flexible within 2.5x of the rigid CPU time per "
       "simulated second (whole run: track, build, static solve, integration)")
+
+# -- full-travel mount: stops -------------------------------------------------------------------
+mount = design_hslds_mounts(Vehicle.load()).isolator
+low, high = (Scenario(speed_kmh=350.0, duration_s=duration, seed=0, scale=s) for s in (0.25, 4.0))
+stop_variants = {
+    "loaded-branch law (no stops), x0.25": lambda: simulate(scenario=low,
+                                                            isolator_model=mount.with_stops(None)),
+    "full-travel law, x0.25 (no stop contact)": lambda: simulate(scenario=low,
+                                                                 isolator_model=mount),
+    "full-travel law, x4 (stops struck)": lambda: simulate(scenario=high, isolator_model=mount),
+}
+best = {}
+for _ in range(REPEATS):     # interleaved: A, B, C, A, B, C, ...
+    for name, run in stop_variants.items():
+        cpu = time.process_time()
+        result = run()
+        cpu = time.process_time() - cpu
+        if name not in best or cpu < best[name][1]:
+            best[name] = (result, cpu)
+print(f"\n{'full-travel mount':<42} {'CPU s / sim s':>13} {'sim s / wall s':>14} "
+      f"{'Newton it/step':>14} {'Jacobians':>9} {'stop contact':>12} {'past stop':>9}")
+for name, (result, cpu_s) in best.items():
+    motion = result.isolator_motion()
+    contact = max(m["stop_contact_fraction"] for m in motion)
+    past = max(max(0.0, m["max_deflection_m"] - mount.stops.bump_deflection_m,
+                   mount.stops.rebound_deflection_m - m["min_deflection_m"]) for m in motion)
+    print(f"{name:<42} {cpu_s / result.simulated_time_s:13.4f} {result.speed_ratio:14.1f} "
+          f"{result.newton_iterations / result.steps:14.3f} {result.jacobian_updates:9d} "
+          f"{100 * contact:11.2f}% {1e3 * past:7.2f} mm")
+(plain, cpu_plain), (free, cpu_free), (struck, cpu_struck) = best.values()
+no_contact = cpu_free / cpu_plain
+contact = cpu_struck / cpu_free
+print(f"\nfull-travel / loaded-branch law without contact: {no_contact:.3f}x time; "
+      f"x4 with stops struck / x0.25: {contact:.3f}x time")
+for text, ok in (("full-travel law without contact within 1.15x of the loaded-branch law",
+                  no_contact <= 1.15),
+                 ("stops struck (x4) within 1.6x of the same run at x0.25", contact <= 1.6)):
+    print(f"{'PASS' if ok else 'MISS'}  {text}")
 print(f"load average at the end: {os.getloadavg()[0]:.2f}")

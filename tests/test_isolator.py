@@ -9,7 +9,7 @@ import pytest
 
 from rail_mbs.cli import main
 from rail_mbs.isolator.disc_spring import QUASI_ZERO_ALPHA, DiscSpring, DiscStack
-from rail_mbs.errors import InputError, IsolatorDesignError, SnapThroughError
+from rail_mbs.errors import InputError, IsolatorDesignError, SnapThroughError, VehicleFileError
 from rail_mbs.isolator.design import STOP_MARGIN_M, IsolatorDesign, design_isolator
 from rail_mbs.isolator.model import HSLDSIsolator, MountStops, logistic, softplus
 
@@ -415,3 +415,98 @@ def test_exudyn_static_solve_settles_at_the_design_point(design):
     sag = -mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates)[1]
     system.Reset()
     assert sag == pytest.approx(design.static_deflection_m, rel=1e-6)
+
+
+# -- mount hardware as data ---------------------------------------------------------------------
+def _vehicle_with_mount(tmp_path, section: str, name="frozen.toml"):
+    from rail_mbs.data import data_dir
+
+    text = (data_dir("models") / "crh-trailer.toml").read_text()
+    path = tmp_path / name
+    path.write_text(text.replace('isolator = "linear"', 'isolator = "hslds"') + "\n" + section)
+    return path
+
+
+def test_frozen_design_reproduces_the_automatic_mount_and_run(tmp_path, capsys):
+    """`isolator design --toml` for the vehicle's own request, appended to the vehicle file:
+    the same force law to the last bit, the same equilibrium, the same run."""
+    from rail_mbs.isolator.design import design_hslds_mounts
+    from rail_mbs.mbs.simulation import Scenario, simulate
+    from rail_mbs.vehicle.definition import Vehicle
+
+    auto = Vehicle.load().with_isolator("hslds")
+    want = design_hslds_mounts(auto)
+    section = tmp_path / "mount.toml"
+    assert main(["isolator", "design", "--mass", "6000", "--mounts", "4", "--stiffness",
+                 repr(auto.absorber.stiffness_per_side / 2), "--working-range",
+                 repr(auto.absorber.working_range), "--toml", str(section)]) == 0
+    assert "wrote" in capsys.readouterr().out
+    frozen = Vehicle.load(_vehicle_with_mount(tmp_path, section.read_text()))
+    assert frozen.hslds_mount is not None and frozen.hslds_mount.series == want.stack.series
+    got = design_hslds_mounts(frozen)
+    assert got.origin.endswith("frozen.toml") and want.origin == "design"
+    assert got.isolator.force_law_coefficients == want.isolator.force_law_coefficients
+    assert got.isolator.stops == want.isolator.stops
+    assert got.static_deflection_m == want.static_deflection_m
+    scenario = Scenario(duration_s=1.5, seed=3, scale=2.0)
+    a, b = simulate(auto, scenario), simulate(frozen, scenario)
+    np.testing.assert_array_equal(a.signals["isolator_front_deflection"],
+                                  b.signals["isolator_front_deflection"])
+    # the section printed without FILE is the same text; a vehicle round-trips through to_dict
+    assert main(["isolator", "design", "--mass", "6000", "--mounts", "4", "--stiffness",
+                 repr(auto.absorber.stiffness_per_side / 2), "--working-range",
+                 repr(auto.absorber.working_range), "--toml"]) == 0
+    assert capsys.readouterr().out == section.read_text()
+    assert Vehicle.from_dict(frozen.to_dict()).hslds_mount == frozen.hslds_mount
+
+
+def test_edited_mount_hardware_moves_the_equilibrium_as_the_force_balance_says(tmp_path):
+    from rail_mbs.isolator.design import design_hslds_mounts
+    from rail_mbs.vehicle.definition import Vehicle
+
+    base = design_hslds_mounts(Vehicle.load())
+    hw = base.hardware()
+    seat = base.stack.free_length_m - hw.pop("preload_deflection")
+    hw["seat_height"] = seat                            # the same preload, given as seat height
+    hw["rubber_stiffness"] *= 1.15
+    body = "[hslds_mount]\n" + "".join(f"{k} = {v!r}\n" for k, v in hw.items())
+    vehicle = Vehicle.load(_vehicle_with_mount(tmp_path, body))
+    design = design_hslds_mounts(vehicle)
+    iso, disc = design.isolator, design.disc
+    u = design.static_deflection_m
+    # k_z' u + n_p F_d((X_pre + u)/n_s) = W, with X_pre = free length - seat height
+    x_pre = base.stack.free_length_m - seat
+    assert iso.preload_deflection_m == pytest.approx(base.isolator.preload_deflection_m, rel=1e-12)
+    balance = hw["rubber_stiffness"] * u + base.stack.parallel * float(
+        disc.force((x_pre + u) / base.stack.series))
+    assert balance == pytest.approx(LOAD_N, rel=1e-9)
+    assert u < base.static_deflection_m                 # stiffer rubber: less sag
+    # a sweep can vary the hardware by its dotted key
+    softer = vehicle.with_overrides({"hslds_mount.rubber_stiffness": 0.85 * 17239.0})
+    assert design_hslds_mounts(softer).static_deflection_m > u
+    with pytest.raises(VehicleFileError, match="no \\[hslds_mount\\] section"):
+        Vehicle.load().with_overrides({"hslds_mount.rubber_stiffness": 1e4})
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda hw: hw.pop("rubber_stiffness"), r"hslds_mount\.rubber_stiffness is missing"),
+    (lambda hw: hw.update(rubber_stifness=1.0), r"unknown key hslds_mount\.rubber_stifness.*"
+                                                r"rubber_stiffness"),
+    (lambda hw: hw.update(series=2.5), r"hslds_mount\.series = 2\.5: must be an integer >= 1"),
+    (lambda hw: hw.update(seat_height=0.2), "exactly one of preload_deflection and seat_height"),
+    (lambda hw: hw.update(bump_stop_deflection=1.0), "beyond the stack's own travel"),
+    (lambda hw: hw.update(preload_deflection=0.0), r"\[hslds_mount\]: load .* exceeds"),
+])
+def test_bad_mount_hardware_is_one_line_naming_file_and_key(tmp_path, edit, match, capsys):
+    from rail_mbs.isolator.design import design_hslds_mounts
+    from rail_mbs.vehicle.definition import Vehicle
+
+    hw = design_hslds_mounts(Vehicle.load()).hardware()
+    edit(hw)
+    body = "[hslds_mount]\n" + "".join(f"{k} = {v!r}\n" for k, v in hw.items())
+    path = _vehicle_with_mount(tmp_path, body, "bad.toml")
+    with pytest.raises(VehicleFileError, match=match):
+        design_hslds_mounts(Vehicle.load(path))
+    assert main(["isolator", "curve", "--model", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "bad.toml" in err

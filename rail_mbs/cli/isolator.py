@@ -42,8 +42,13 @@ def register(subparsers) -> None:
     design.add_argument("--working-range", type=number, default=0.015, metavar="M",
                         help="required amplitude about equilibrium in m over which the tangent "
                              "stays within +-20 %% of the target (default 0.015)")
-    design.add_argument("--json", action="store_true",
+    output = design.add_mutually_exclusive_group()
+    output.add_argument("--json", action="store_true",
                         help="print the design as JSON (SI units) instead of a table")
+    output.add_argument("--toml", nargs="?", const="-", default=None, metavar="FILE",
+                        help="write the mount as a vehicle file's [hslds_mount] section (SI) "
+                             "to FILE, or print it without FILE: append it to a vehicle file "
+                             "to freeze, edit and simulate the design")
     design.set_defaults(func=_design)
     curve = sub.add_parser(
         "curve", help="force and tangent stiffness of the vehicle's HSLDS mount over its travel",
@@ -68,6 +73,14 @@ def _design(args) -> int:
                              working_range_m=args.working_range)
     if args.json:
         print_json(result.to_json())
+    elif args.toml == "-":
+        print(result.to_toml(), end="")
+    elif args.toml:
+        from ..io import write_text
+
+        path = write_text(args.toml, result.to_toml())
+        print(f"wrote {path}: [hslds_mount] section ({result.stack.number_of_discs} discs, "
+              f"u_eq = {result.static_deflection_m * 1e3:.4g} mm)")
     else:
         print(result.format_table())
     return 0

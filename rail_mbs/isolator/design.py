@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..checks import positive
-from ..errors import InputError, IsolatorDesignError
+from ..errors import InputError, IsolatorDesignError, VehicleFileError
 from ..plotting import new_figure
 from ..vehicle.definition import GRAVITY, Vehicle
 from .disc_spring import (
@@ -65,7 +65,7 @@ from .model import HSLDSIsolator, MountStops
 
 __all__ = ["IsolatorDesign", "design_isolator", "design_hslds_mounts", "target_stiffness", "GRAVITY",
            "DIAMETERS_M", "THICKNESSES_M", "SERIES_ALPHAS", "SINGLE_ALPHAS", "STOP_MARGIN_M",
-           "STOP_STIFFNESS_FACTOR", "STACK_CONSTRUCTION"]
+           "STOP_STIFFNESS_FACTOR", "STACK_CONSTRUCTION", "mount_from_hardware"]
 
 #: (outer, inner) diameters (m), DIN 2093-like.
 DIAMETERS_M = tuple((D / 1000.0, d / 1000.0) for D, d in (
@@ -133,6 +133,9 @@ class IsolatorDesign:
         |σ_OM| at the largest disc deflection between the stops, at the bump stop (Pa).
     candidates_checked, candidates_feasible : int
         Size of the search and of its feasible set.
+    origin : str
+        ``"design"`` (found by :func:`design_isolator`) or the vehicle file whose
+        ``[hslds_mount]`` section gave the mount.
     """
 
     isolator: HSLDSIsolator
@@ -150,6 +153,7 @@ class IsolatorDesign:
     max_sigma_om_pa: float
     candidates_checked: int = 0
     candidates_feasible: int = 0
+    origin: str = "design"
 
     @property
     def stops(self):
@@ -237,7 +241,40 @@ class IsolatorDesign:
             "mounts": int(self.mounts),
             "frequency_hz": self.frequency_hz,
             "gravity_m_per_s2": self.gravity,
+            "origin": self.origin,
         }
+
+    def hardware(self) -> dict:
+        """The mount as a vehicle file's ``[hslds_mount]`` section (SI, file key names)."""
+        iso, disc, stops = self.isolator, self.disc, self.isolator.stops
+        out = {"outer_diameter": disc.outer_diameter_m, "inner_diameter": disc.inner_diameter_m,
+               "thickness": disc.thickness_m, "free_height": disc.free_height_m,
+               "series": int(self.stack.series), "parallel": int(self.stack.parallel),
+               "youngs_modulus": disc.youngs_modulus_pa, "poisson_ratio": disc.poisson_ratio,
+               "rubber_stiffness": iso.rubber_stiffness_n_per_m,
+               "preload_deflection": iso.preload_deflection_m,
+               "max_disc_deflection": iso.max_disc_deflection_m}
+        if stops is not None:
+            out.update({"bump_stop_deflection": stops.bump_deflection_m,
+                        "bump_stop_stiffness": stops.bump_stiffness_n_per_m,
+                        "bump_stop_damping": stops.bump_damping_n_s_per_m,
+                        "rebound_stop_free_play": -stops.rebound_deflection_m,
+                        "rebound_stop_stiffness": stops.rebound_stiffness_n_per_m,
+                        "rebound_stop_damping": stops.rebound_damping_n_s_per_m,
+                        "stop_smoothing": stops.smoothing_m})
+        return out
+
+    def to_toml(self) -> str:
+        """:meth:`hardware` as TOML text: a ``[hslds_mount]`` section to paste into (or append
+        to) a vehicle file, so the design can be frozen, edited and simulated."""
+        lines = [f"# HSLDS mount: {self.mass_kg:.6g} kg on {self.mounts} mounts, tangent "
+                 f"{self.tangent_stiffness_n_per_m:.6g} N/m at u_eq = "
+                 f"{self.static_deflection_m:.6g} m under {self.static_load_n:.6g} N",
+                 f"# stack construction: {STACK_CONSTRUCTION}", "[hslds_mount]"]
+        for key, value in self.hardware().items():
+            lines.append(f"{key} = {value!r}" if isinstance(value, int) else
+                         f"{key} = {float(value)!r}")
+        return "\n".join(lines) + "\n"
 
     def format_table(self) -> str:
         """Human-readable summary (mm, kN/m, MPa for reading; the JSON stays SI)."""
@@ -577,7 +614,8 @@ def _cached_design(mass_kg: float, mounts: int, target_n_per_m: float, working_r
 def design_hslds_mounts(vehicle: Vehicle):
     """The HSLDS mount design for a vehicle's absorber (cached on its numbers).
 
-    ``design_isolator(m_e, mounts, target_stiffness_n_per_m = k_e/(mounts/2),
+    With a ``[hslds_mount]`` section the mount is that hardware (:func:`mount_from_hardware`);
+    otherwise ``design_isolator(m_e, mounts, target_stiffness_n_per_m = k_e/(mounts/2),
     working_range_m = absorber.working_range)``: each of the ``mounts/2`` mounts of a support
     gets an equal share of the support stiffness k_e.
 
@@ -591,10 +629,84 @@ def design_hslds_mounts(vehicle: Vehicle):
         The vehicle has no absorber.
     rail_mbs.errors.IsolatorDesignError
         No disc stack meets the request.
+    rail_mbs.errors.VehicleFileError
+        The ``[hslds_mount]`` hardware is not a working mount (message names file and key).
     """
     ab = vehicle.absorber
     if ab is None:
         raise InputError("an HSLDS design needs a vehicle with an absorber")
     per_support = ab.mounts // 2
+    if vehicle.hslds_mount is not None:
+        return _cached_hardware(vehicle.hslds_mount, float(ab.mass), int(ab.mounts),
+                                float(ab.stiffness_per_side) / per_support,
+                                float(ab.working_range), vehicle.path or vehicle.name)
     return _cached_design(float(ab.mass), int(ab.mounts), float(ab.stiffness_per_side) / per_support,
                           float(ab.working_range))
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_hardware(hardware, mass_kg, mounts, target_n_per_m, working_range_m, origin):
+    return mount_from_hardware(hardware, mass_kg, mounts, target_n_per_m, working_range_m,
+                               origin=origin)
+
+
+def mount_from_hardware(hardware, mass_kg: float, mounts: int, target_stiffness_n_per_m: float,
+                        working_range_m: float, gravity: float = GRAVITY,
+                        origin: str = "<hslds_mount>", tolerance: float = 0.2) -> IsolatorDesign:
+    """The :class:`IsolatorDesign` of a mount given as hardware (a vehicle file's
+    ``[hslds_mount]`` section, :class:`rail_mbs.vehicle.definition.MountHardware`).
+
+    Builds the disc, stack, rubber and stops as given (preload from ``preload_deflection`` or
+    from ``seat_height`` = stack free length − preload), finds the static equilibrium under
+    W = m g/n and checks it: one equilibrium between the stops, positive tangent there, disc
+    stress at the bump stop. The working range is measured about the mount's own tangent at
+    equilibrium; ``target_stiffness_n_per_m`` (the vehicle's k_e per mount) is reported beside
+    it, not imposed.
+
+    Raises
+    ------
+    rail_mbs.errors.VehicleFileError
+        One line naming ``origin``, the section and the rule the hardware breaks.
+    """
+    h = hardware
+    where = f"{origin}: [hslds_mount]"
+    try:
+        disc = DiscSpring(h.outer_diameter, h.inner_diameter, h.thickness, h.free_height,
+                          youngs_modulus_pa=h.youngs_modulus or SPRING_STEEL_YOUNGS_MODULUS_PA,
+                          poisson_ratio=h.poisson_ratio or SPRING_STEEL_POISSON_RATIO)
+        stack = DiscStack(disc, series=h.series, parallel=h.parallel)
+        preload = h.preload_deflection if h.preload_deflection is not None \
+            else stack.free_length_m - h.seat_height
+        if preload < 0.0:
+            raise InputError(f"seat_height = {h.seat_height!r} m exceeds the stack's free length "
+                             f"{stack.free_length_m:.6g} m: the stack would not be preloaded")
+        stops = MountStops(bump_deflection_m=h.bump_stop_deflection,
+                           rebound_stiffness_n_per_m=h.rebound_stop_stiffness,
+                           bump_stiffness_n_per_m=h.bump_stop_stiffness,
+                           rebound_deflection_m=-h.rebound_stop_free_play,
+                           rebound_damping_n_s_per_m=h.rebound_stop_damping,
+                           bump_damping_n_s_per_m=h.bump_stop_damping,
+                           **({} if h.stop_smoothing is None else
+                              {"smoothing_m": h.stop_smoothing}))
+        isolator = HSLDSIsolator(h.rubber_stiffness, stack, preload,
+                                 max_disc_deflection_m=h.max_disc_deflection, stops=stops)
+        load = mass_kg * gravity / mounts
+        u_eq = isolator.check_stability(load, 0.0)
+        k_eq = float(isolator.tangent_stiffness(u_eq))
+        interval = isolator.working_range(load, tolerance)
+        sigma = abs(float(disc.stresses(isolator.disc_deflection(stops.bump_deflection_m))
+                          ["sigma_OM"]))
+    except (InputError, IsolatorDesignError) as exc:   # SnapThroughError is an InputError too
+        raise VehicleFileError(f"{where}: {exc}") from None
+    if sigma > SPRING_STEEL_SIGMA_OM_LIMIT_PA:
+        raise VehicleFileError(
+            f"{where}: |sigma_OM| = {sigma / 1e6:.0f} MPa at the bump stop exceeds the "
+            f"spring-steel limit {SPRING_STEEL_SIGMA_OM_LIMIT_PA / 1e6:.0f} MPa")
+    return IsolatorDesign(
+        isolator=isolator, mass_kg=float(mass_kg), mounts=int(mounts), gravity=float(gravity),
+        frequency_hz=math.sqrt(k_eq * mounts / mass_kg) / (2.0 * math.pi),
+        target_stiffness_n_per_m=float(target_stiffness_n_per_m), static_load_n=load,
+        static_deflection_m=u_eq,
+        working_range_m=min(u_eq - interval[0], interval[1] - u_eq),
+        working_interval_m=tuple(interval), requested_working_range_m=float(working_range_m),
+        tolerance=float(tolerance), max_sigma_om_pa=sigma, origin=origin)

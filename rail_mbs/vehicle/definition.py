@@ -29,6 +29,7 @@ __all__ = [
     "Bogie",
     "Suspension",
     "Absorber",
+    "MountHardware",
     "available_models",
     "resolve_model_path",
 ]
@@ -39,8 +40,9 @@ GRAVITY = 9.81  # m/s^2, standard value used for all static loads
 #: ride-comfort band.
 MAX_BENDING_MODES = 10
 
-# Rules: "positive" (> 0, finite), "nonnegative" (>= 0, finite), "text", "isolator", "mounts".
-# (section, key) -> (rule, unit, meaning). Section "absorber" is optional.
+# Rules: "positive" (> 0, finite), "nonnegative" (>= 0, finite), "text", "isolator", "mounts",
+# "count" (integer >= 1). (section, key) -> (rule, unit, meaning). Sections "absorber" and
+# "hslds_mount" are optional.
 SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
     "meta": {
         "name": ("text", "", "short name"),
@@ -83,12 +85,47 @@ SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
         "working_range": ("positive", "m", "HSLDS design: amplitude of relative motion over "
                                            "which the mount stiffness stays within +/-20 %"),
     },
+    # one HSLDS mount as built (all mounts identical), instead of the automatic design
+    "hslds_mount": {
+        "outer_diameter": ("positive", "m", "disc outer diameter D"),
+        "inner_diameter": ("positive", "m", "disc inner diameter d"),
+        "thickness": ("positive", "m", "disc sheet thickness t"),
+        "free_height": ("nonnegative", "m", "disc free cone height h0 (without t)"),
+        "series": ("count", "", "discs in series in the stack"),
+        "parallel": ("count", "", "discs nested in parallel at each place of the stack"),
+        "youngs_modulus": ("positive", "Pa", "disc material E (default 206e9)"),
+        "poisson_ratio": ("positive", "", "disc material Poisson ratio (default 0.3)"),
+        "rubber_stiffness": ("positive", "N/m", "rubber element k_z in parallel with the stack"),
+        "preload_deflection": ("nonnegative", "m", "stack compression from free as installed "
+                                                   "(give this or seat_height)"),
+        "seat_height": ("positive", "m", "installed length of the disc stack alone, without "
+                                         "seats or spacer rings (give this or "
+                                         "preload_deflection)"),
+        "bump_stop_deflection": ("positive", "m", "mount compression from the installed state "
+                                                  "at which the bump stop is reached"),
+        "bump_stop_stiffness": ("positive", "N/m", "bump stop contact stiffness"),
+        "bump_stop_damping": ("nonnegative", "N s/m", "bump stop damping in contact "
+                                                      "(default 0: elastic)"),
+        "rebound_stop_free_play": ("nonnegative", "m", "extension below the installed state "
+                                                       "before the rebound stop (default 0)"),
+        "rebound_stop_stiffness": ("positive", "N/m", "rebound stop contact stiffness"),
+        "rebound_stop_damping": ("nonnegative", "N s/m", "rebound stop damping in contact "
+                                                         "(default 0: elastic)"),
+        "stop_smoothing": ("positive", "m", "length of the smooth contact onset (default "
+                                            "0.2 mm)"),
+        "max_disc_deflection": ("positive", "m", "largest deflection of each disc from free "
+                                                 "the construction allows (default 2 h0)"),
+    },
 }
-_OPTIONAL_SECTIONS = {"meta", "absorber"}
+_OPTIONAL_SECTIONS = {"meta", "absorber", "hslds_mount"}
 _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
     ("absorber", "isolator"), ("absorber", "mounts"), ("absorber", "working_range"),
     ("car_body", "length"), ("car_body", "bending_stiffness"),
-    ("car_body", "bending_damping_ratio"), ("car_body", "bending_modes")}
+    ("car_body", "bending_damping_ratio"), ("car_body", "bending_modes")} | {
+    ("hslds_mount", k) for k in ("youngs_modulus", "poisson_ratio", "preload_deflection",
+                                 "seat_height", "bump_stop_damping", "rebound_stop_free_play",
+                                 "rebound_stop_damping", "stop_smoothing",
+                                 "max_disc_deflection")}
 #: Default modal damping ratio of the car body's bending modes (welded aluminium/steel car
 #: bodies measure 1-3 %).
 DEFAULT_BENDING_DAMPING_RATIO = 0.02
@@ -153,6 +190,38 @@ class Suspension:
 
 
 @dataclass(frozen=True)
+class MountHardware:
+    """One HSLDS mount as built (the ``[hslds_mount]`` section, SI; keys as in the file).
+
+    Plain numbers; :func:`rail_mbs.isolator.design.design_hslds_mounts` turns them into the
+    mount's force law. ``None`` marks an optional key that was not given."""
+
+    outer_diameter: float
+    inner_diameter: float
+    thickness: float
+    free_height: float
+    series: int
+    parallel: int
+    rubber_stiffness: float
+    bump_stop_deflection: float
+    bump_stop_stiffness: float
+    rebound_stop_stiffness: float
+    preload_deflection: float | None = None
+    seat_height: float | None = None
+    youngs_modulus: float | None = None
+    poisson_ratio: float | None = None
+    bump_stop_damping: float = 0.0
+    rebound_stop_free_play: float = 0.0
+    rebound_stop_damping: float = 0.0
+    stop_smoothing: float | None = None
+    max_disc_deflection: float | None = None
+
+    def to_dict(self) -> dict:
+        """The section as a TOML-shaped mapping (keys not given left out)."""
+        return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+
+
+@dataclass(frozen=True)
 class Absorber:
     """Under-frame equipment as absorber: ``mass`` m_e (kg), ``pitch_inertia`` J_e (kg m^2),
     ``stiffness_per_side`` k_e (N/m) and ``damping_per_side`` c_e (N s/m) per support at
@@ -182,6 +251,7 @@ class Vehicle:
     source: str = ""
     description: str = ""
     path: str = ""
+    hslds_mount: MountHardware | None = None
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -220,6 +290,7 @@ class Vehicle:
             source=meta.get("source", ""),
             description=meta.get("description", ""),
             path=origin,
+            hslds_mount=_mount_hardware(data.get("hslds_mount")),
         )
 
     def to_dict(self) -> dict:
@@ -235,6 +306,8 @@ class Vehicle:
         }
         if self.absorber is not None:
             out["absorber"] = dataclasses.asdict(self.absorber)
+        if self.hslds_mount is not None:
+            out["hslds_mount"] = self.hslds_mount.to_dict()
         return out
 
     @property
@@ -263,6 +336,11 @@ class Vehicle:
                     f"{', '.join(SCHEMA)}){closest(section, SCHEMA)}")
             if section == "absorber" and "absorber" not in data:
                 raise VehicleFileError(f"override '{dotted}': this vehicle has no absorber")
+            if section == "hslds_mount" and "hslds_mount" not in data:
+                raise VehicleFileError(
+                    f"override '{dotted}': this vehicle has no [hslds_mount] section (its mount "
+                    "is designed automatically; freeze it with `rail-mbs isolator design ... "
+                    "--toml`)")
             table = data.setdefault(section, {})
             if table.get(key) != value:
                 shown = f"{value:.6g}" if isinstance(value, float) else f"{value}"
@@ -274,7 +352,7 @@ class Vehicle:
 
     def without_absorber(self) -> "Vehicle":
         """The 6-DOF vehicle: absorber and its suspension removed, its mass not added elsewhere."""
-        return dataclasses.replace(self, absorber=None)
+        return dataclasses.replace(self, absorber=None, hslds_mount=None)
 
     def with_isolator(self, kind: str) -> "Vehicle":
         """A copy with the absorber's isolator kind (``"linear"`` or ``"hslds"``) replaced."""
@@ -354,7 +432,7 @@ def _validate(data: dict, origin: str) -> list[str]:
                 errors.append(f"{where} = {value!r}: {message}")
     if not errors:
         errors += _check_flexible_body(data, origin)
-    return errors
+    return errors + _check_mount_section(data, origin)
 
 
 def _check_flexible_body(data: dict, origin: str) -> list[str]:
@@ -380,6 +458,30 @@ def _check_flexible_body(data: dict, origin: str) -> list[str]:
     return errors
 
 
+def _mount_hardware(table: dict | None) -> MountHardware | None:
+    if table is None:
+        return None
+    fields = {f.name for f in dataclasses.fields(MountHardware)}
+    return MountHardware(**{k: (int(v) if k in ("series", "parallel") else float(v))
+                            for k, v in table.items() if k in fields})
+
+
+def _check_mount_section(data: dict, origin: str) -> list[str]:
+    """Rules across keys of [hslds_mount]: it needs [absorber], and exactly one of
+    preload_deflection and seat_height."""
+    table = data.get("hslds_mount")
+    if not isinstance(table, dict):
+        return []
+    errors = []
+    if "absorber" not in data:
+        errors.append(f"{origin}: [hslds_mount] needs an [absorber] section (the mounts carry it)")
+    given = [k for k in ("preload_deflection", "seat_height") if k in table]
+    if len(given) != 1:
+        errors.append(f"{origin}: hslds_mount: give exactly one of preload_deflection and "
+                      f"seat_height (got {', '.join(given) or 'neither'})")
+    return errors
+
+
 def _check_value(rule: str, value, unit: str) -> str | None:
     if rule == "text":
         return None if isinstance(value, str) else "must be a string"
@@ -396,6 +498,10 @@ def _check_value(rule: str, value, unit: str) -> str | None:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or \
                 not (0.0 <= value < 1.0):
             return "must be a damping ratio, 0 <= zeta < 1 (fraction of critical)"
+        return None
+    if rule == "count":
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            return "must be an integer >= 1"
         return None
     if rule == "mounts":
         if isinstance(value, bool) or not isinstance(value, int) or value < 2 or value % 2:

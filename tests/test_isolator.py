@@ -510,3 +510,49 @@ def test_bad_mount_hardware_is_one_line_naming_file_and_key(tmp_path, edit, matc
     assert main(["isolator", "curve", "--model", str(path)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "bad.toml" in err
+
+
+# -- tolerance study on the sweep machinery --------------------------------------------------------
+def test_tolerance_sweep_cases_and_seat_adjustment_follow_the_force_balance():
+    from pathlib import Path
+
+    from rail_mbs.isolator.design import design_hslds_mounts, mount_tolerance_metrics
+    from rail_mbs.studies.exudyn import evaluate_case
+    from rail_mbs.sweep.run import load_sweep
+    from rail_mbs.vehicle.definition import Vehicle
+
+    sweep = load_sweep(Path(__file__).parents[1] / "scripts" / "sweeps" / "hslds_tolerance.toml")
+    cases = sweep.expand()
+    assert len(cases) == 14 and {c.params.get("seat_adjust") for c in cases} == {False, True}
+    frozen = Vehicle.load("crh-trailer-hslds")
+    nominal = mount_tolerance_metrics(design_hslds_mounts(frozen))
+    assert abs(nominal["equilibrium_offset_m"]) < 1e-12 and abs(nominal["tangent_error"]) < 1e-9
+    hw, base = frozen.hslds_mount, design_hslds_mounts(frozen)
+    # equipment mass +10 % on the hardware as built: 1.1 W more than the mount's soft tangent
+    # can take within the bump clearance (W/10 / k = 63 mm > 35 mm), so it settles on the bump
+    # stop's onset, where k_z u + n_p F_d((X_pre + u)/n_s) + F_stop(u) = 1.1 W (disc law direct)
+    heavy = evaluate_case({"model": "crh-trailer-hslds", "speed_kmh": 350.0, "duration": 26.0,
+                           "absorber.mass": 6600.0})["isolator"]
+    u = heavy["static_deflection_m"]
+    assert heavy["equilibrium_offset_m"] == pytest.approx(
+        u + hw.preload_deflection - hw.series * hw.free_height, abs=1e-12)
+    balance = hw.rubber_stiffness * u + hw.parallel * float(
+        base.disc.force((hw.preload_deflection + u) / hw.series))
+    stop = float(base.isolator.stops.elastic_force(u))
+    assert balance + stop == pytest.approx(1.1 * LOAD_N, rel=1e-9)
+    assert 0.0 < stop < 0.1 * LOAD_N and u > hw.bump_stop_deflection - 10 * base.stops.smoothing_m
+    assert heavy["equilibrium_offset_m"] > 0.0 and heavy["working_range_margin_m"] < \
+        nominal["working_range_margin_m"]
+    # ... and with the seat re-set on installation the discs are flat again: the tangent is the
+    # closed form k_z + (n_p/n_s)(kappa/t)(1 - alpha^2/2), whatever the load
+    adjusted = evaluate_case({"model": "crh-trailer-hslds", "speed_kmh": 350.0, "duration": 26.0,
+                              "absorber.mass": 6600.0, "seat_adjust": True,
+                              "hslds_mount.youngs_modulus": 1.05 * 206e9})["isolator"]
+    disc = base.disc
+    kappa = 1.05 * disc.kappa
+    flat = hw.rubber_stiffness + hw.parallel / hw.series * kappa / disc.thickness_m * (
+        1.0 - 0.5 * disc.alpha ** 2)
+    assert abs(adjusted["equilibrium_offset_m"]) < 1e-9 and adjusted["stop_contact_fraction"] == 0
+    assert adjusted["working_range_margin_m"] > 0.0
+    assert adjusted["tangent_stiffness_n_per_m"] == pytest.approx(flat, rel=1e-9)
+    assert adjusted["tangent_error"] == pytest.approx(flat / TARGET - 1.0, rel=1e-6)

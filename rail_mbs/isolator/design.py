@@ -47,6 +47,7 @@ stability, working range).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -65,7 +66,8 @@ from .model import HSLDSIsolator, MountStops
 
 __all__ = ["IsolatorDesign", "design_isolator", "design_hslds_mounts", "target_stiffness", "GRAVITY",
            "DIAMETERS_M", "THICKNESSES_M", "SERIES_ALPHAS", "SINGLE_ALPHAS", "STOP_MARGIN_M",
-           "STOP_STIFFNESS_FACTOR", "STACK_CONSTRUCTION", "mount_from_hardware"]
+           "STOP_STIFFNESS_FACTOR", "STACK_CONSTRUCTION", "mount_from_hardware",
+           "with_seat_adjusted", "mount_tolerance_metrics"]
 
 #: (outer, inner) diameters (m), DIN 2093-like.
 DIAMETERS_M = tuple((D / 1000.0, d / 1000.0) for D, d in (
@@ -258,7 +260,7 @@ class IsolatorDesign:
             out.update({"bump_stop_deflection": stops.bump_deflection_m,
                         "bump_stop_stiffness": stops.bump_stiffness_n_per_m,
                         "bump_stop_damping": stops.bump_damping_n_s_per_m,
-                        "rebound_stop_free_play": -stops.rebound_deflection_m,
+                        "rebound_stop_free_play": abs(stops.rebound_deflection_m),
                         "rebound_stop_stiffness": stops.rebound_stiffness_n_per_m,
                         "rebound_stop_damping": stops.rebound_damping_n_s_per_m,
                         "stop_smoothing": stops.smoothing_m})
@@ -710,3 +712,62 @@ def mount_from_hardware(hardware, mass_kg: float, mounts: int, target_stiffness_
         working_range_m=min(u_eq - interval[0], interval[1] - u_eq),
         working_interval_m=tuple(interval), requested_working_range_m=float(working_range_m),
         tolerance=float(tolerance), max_sigma_om_pa=sigma, origin=origin)
+
+
+def with_seat_adjusted(vehicle: Vehicle) -> Vehicle:
+    """The vehicle with its ``[hslds_mount]`` seat re-set for the load it carries.
+
+    A real mount has an adjustable seat: on installation the preload is set so that every disc
+    sits flat (x = h₀, the smallest tangent) at the static equilibrium under the actual load,
+    X_pre = n_s h₀ − u_eq with u_eq = (W − n_p κ α)/k_z (:meth:`HSLDSIsolator.from_operating_point`).
+    The bump stop's pad sits on the seat and moves with it (its distance from the discs' flat
+    position is kept); the rebound stop stays at the installed state.
+
+    Raises
+    ------
+    InputError
+        The vehicle has no ``[hslds_mount]`` section (or no absorber).
+    rail_mbs.errors.IsolatorDesignError
+        No preload puts the discs flat under this load (the stack alone carries it).
+    """
+    hardware, ab = vehicle.hslds_mount, vehicle.absorber
+    if hardware is None or ab is None:
+        raise InputError("the seat adjustment needs a vehicle with an [hslds_mount] section")
+    disc = DiscSpring(hardware.outer_diameter, hardware.inner_diameter, hardware.thickness,
+                      hardware.free_height,
+                      youngs_modulus_pa=hardware.youngs_modulus or SPRING_STEEL_YOUNGS_MODULUS_PA,
+                      poisson_ratio=hardware.poisson_ratio or SPRING_STEEL_POISSON_RATIO)
+    stack = DiscStack(disc, series=hardware.series, parallel=hardware.parallel)
+    mount = HSLDSIsolator.from_operating_point(hardware.rubber_stiffness, stack,
+                                               ab.mass * GRAVITY / ab.mounts, disc.free_height_m)
+    preload = hardware.preload_deflection if hardware.preload_deflection is not None \
+        else stack.free_length_m - hardware.seat_height
+    shift = preload - mount.preload_deflection_m       # the seat moves the flat point by this
+    adjusted = dataclasses.replace(hardware, preload_deflection=mount.preload_deflection_m,
+                                   seat_height=None,
+                                   bump_stop_deflection=hardware.bump_stop_deflection + shift)
+    return dataclasses.replace(vehicle, hslds_mount=adjusted)
+
+
+def mount_tolerance_metrics(design: IsolatorDesign) -> dict:
+    """Static numbers of a mount for a tolerance study (SI).
+
+    ``static_deflection_m`` (u_eq), ``equilibrium_offset_m`` (stack compression at
+    equilibrium minus the design point with every disc flat, n_s (x_eq − h₀): 0 for a mount
+    whose seat is set for its load), ``tangent_stiffness_n_per_m`` (at u_eq, one mount),
+    ``tangent_error`` (relative to the vehicle's k_e per mount), ``working_range_margin_m``
+    (the ±20 % working amplitude about the mount's own tangent minus the requested working
+    range; negative: short of it) and ``bump_stop_clearance_m``, ``rebound_stop_clearance_m``.
+    """
+    iso = design.isolator
+    x_eq = float(iso.disc_deflection(design.static_deflection_m))
+    k_eq = design.tangent_stiffness_n_per_m
+    return {
+        "static_deflection_m": design.static_deflection_m,
+        "equilibrium_offset_m": iso.stack.series * (x_eq - design.disc.free_height_m),
+        "tangent_stiffness_n_per_m": k_eq,
+        "tangent_error": k_eq / design.target_stiffness_n_per_m - 1.0,
+        "working_range_margin_m": design.working_range_m - design.requested_working_range_m,
+        "bump_stop_clearance_m": design.bump_stop_clearance_m,
+        "rebound_stop_clearance_m": design.rebound_stop_clearance_m,
+    }

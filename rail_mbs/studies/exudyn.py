@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+from ..isolator.design import design_hslds_mounts, mount_tolerance_metrics, with_seat_adjusted
 from ..mbs.simulation import simulate
 from ..ride.psd import band_rms
 from ..scenario import key_names, scenario_from_mapping
@@ -23,9 +24,15 @@ METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sp
                                                "wb_rms", "nmv_z", "rms_acceleration")
                 for point in POINTS) + tuple(
     f"band_rms.{o}_{band}" for o in OUTPUTS for band in ("0.3_3", "3_20")) + (
-    "isolator.amplitude_m", "isolator.working_range_used")
-#: Case keys: the scenario table's, the frequency-line window and the re-tuned absorber ratios.
-CASE_KEYS = set(key_names(include_aliases=False)) | {"window_s", "mass_ratio", "inertia_ratio"}
+    "isolator.amplitude_m", "isolator.working_range_used") + tuple(
+    f"isolator.{key}" for key in ("travel_max_m", "stop_contact_fraction", "stop_force_max_n",
+                                  "static_deflection_m", "equilibrium_offset_m",
+                                  "tangent_stiffness_n_per_m", "tangent_error",
+                                  "working_range_margin_m"))
+#: Case keys: the scenario table's, the frequency-line window, the re-tuned absorber ratios and
+#: the HSLDS seat adjustment.
+CASE_KEYS = set(key_names(include_aliases=False)) | {"window_s", "mass_ratio", "inertia_ratio",
+                                                     "seat_adjust"}
 
 
 def evaluate_case(params: dict) -> dict:
@@ -35,11 +42,17 @@ def evaluate_case(params: dict) -> dict:
     (default the file's), ``spectrum`` (default german-high), ``speed_kmh`` (required),
     ``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``window_s`` (frequency-line Sperling),
     ``mass_ratio``/``inertia_ratio`` (re-tuned absorber), ``user_function``, and any vehicle
-    parameter by dotted key, applied last. Returns nested metrics (:data:`METRICS` once
-    flattened); no timings, so results are identical whatever runs them.
+    parameter by dotted key, applied last; ``seat_adjust`` (bool, default False) re-sets an
+    ``[hslds_mount]``'s seat for the case's load
+    (:func:`rail_mbs.isolator.design.with_seat_adjusted`). Returns nested metrics
+    (:data:`METRICS` once flattened; the static ``isolator.*`` numbers of
+    :func:`rail_mbs.isolator.design.mount_tolerance_metrics` are NaN without HSLDS mounts); no
+    timings, so results are identical whatever runs them.
     """
 
     vehicle = case_vehicle(params, CASE_KEYS, "exudyn")
+    if params.get("seat_adjust", False):
+        vehicle = with_seat_adjusted(vehicle)
     scenario, choices, _ = scenario_from_mapping(params, "exudyn case",
                                                  extra_keys=CASE_KEYS - set(key_names()))
     result = simulate(vehicle, scenario, isolator=choices.isolator,
@@ -64,4 +77,11 @@ def evaluate_case(params: dict) -> dict:
         "working_range_used": max((m.get("working_range_used", math.nan) for m in motion),
                                   default=math.nan),
     }
+    for key in ("travel_max_m", "stop_contact_fraction", "stop_force_max_n"):
+        out["isolator"][key] = max((m.get(key, math.nan) for m in motion), default=math.nan)
+    static = mount_tolerance_metrics(design_hslds_mounts(vehicle)) \
+        if result.isolator == "hslds" else {}
+    for key in ("static_deflection_m", "equilibrium_offset_m", "tangent_stiffness_n_per_m",
+                "tangent_error", "working_range_margin_m"):
+        out["isolator"][key] = static.get(key, math.nan)
     return out

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..io import save_figure
+from ..io import save_figure, write_text
 from ..isolator.design import design_hslds_mounts, design_isolator
 from ..vehicle.definition import Vehicle
 from ._common import add_model_args, integer, number, print_json
@@ -76,8 +76,6 @@ def _design(args) -> int:
     elif args.toml == "-":
         print(result.to_toml(), end="")
     elif args.toml:
-        from ..io import write_text
-
         path = write_text(args.toml, result.to_toml())
         print(f"wrote {path}: [hslds_mount] section ({result.stack.number_of_discs} discs, "
               f"u_eq = {result.static_deflection_m * 1e3:.4g} mm)")

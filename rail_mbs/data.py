@@ -28,11 +28,15 @@ def data_dir(kind: str) -> Path:
 
 
 def load_toml(path: Path, error_class=ValueError) -> dict:
-    """Parse a TOML file; a syntax error becomes ``error_class`` naming the file."""
+    """Parse a TOML file; a syntax error, a file that is not UTF-8 or cannot be read becomes
+    ``error_class`` naming the file."""
     try:
         with open(path, "rb") as fh:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise error_class(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:   # random bytes, UTF-16, Latin-1 ...
+        raise error_class(f"{path}: not UTF-8 text (byte {exc.start} is "
+                          f"0x{exc.object[exc.start]:02x}); TOML files must be UTF-8") from None
     except OSError as exc:
         raise error_class(f"{path}: cannot read: {exc.strerror}") from None

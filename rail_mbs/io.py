@@ -1,5 +1,7 @@
 """Atomic output: every result file is written to a temporary file, then renamed into place,
-so an interrupted run never leaves a half-written result."""
+so an interrupted run never leaves a half-written result. A failed write raises ``OSError``
+naming the result file (not the temporary one); :func:`check_writable` proves an output folder
+can be written before a run starts."""
 
 from __future__ import annotations
 
@@ -13,24 +15,32 @@ from pathlib import Path
 import numpy as np
 from PIL import Image  # installed with matplotlib, which writes its PNGs through it
 
+from .errors import InputError
+
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 
-__all__ = ["atomic_path", "write_json", "write_csv", "write_text", "save_figure", "save_npz"]
+__all__ = ["atomic_path", "write_json", "write_csv", "write_text", "save_figure", "save_npz",
+           "check_writable", "remove_files"]
 
 
 @contextlib.contextmanager
 def atomic_path(path, suffix: str | None = None):
     """Yield a temporary path in the target's directory; rename it to ``path`` on success."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix or path.suffix or ".tmp",
-                               dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix or path.suffix or ".tmp",
+                                   dir=path.parent)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
     os.close(fd)
     try:
         yield Path(tmp)
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; results are ordinary files
         os.replace(tmp, path)
+    except OSError as exc:   # e.g. disk full: name the result, not the temporary file
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -90,3 +100,51 @@ def save_npz(path, compressed: bool = False, **arrays) -> Path:
     with atomic_path(path, suffix=".npz") as tmp:
         (np.savez_compressed if compressed else np.savez)(tmp, **arrays)
     return Path(path)
+
+
+def check_writable(directory, option: str = "--out") -> Path:
+    """Prove a file can be written in ``directory`` (write and remove a probe file there).
+
+    Folders created for the probe are removed again.
+
+    Called before a run starts, so an unwritable output folder is found before any work and
+    no computed result is lost.
+
+    Raises
+    ------
+    InputError
+        Naming ``option``, the folder and the reason (empty name, permission, not a folder).
+    """
+    text = str(directory)
+    if not text.strip():
+        raise InputError(f"{option} is empty: give an output directory")
+    path = Path(text).expanduser()
+    created = []   # folders made for the probe are removed again: a run that then fails on
+    missing = path  # bad input leaves nothing behind
+    while not missing.exists() and missing != missing.parent:
+        created.append(missing)
+        missing = missing.parent
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-check.", dir=path)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise InputError(f"{option} {text}: cannot write there: {exc.strerror or exc}") from None
+    finally:
+        for folder in created:
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+    return path
+
+
+def remove_files(directory, names) -> list[str]:
+    """Remove the files ``names`` from ``directory`` where they exist; returns those removed."""
+    removed = []
+    for name in names:
+        try:
+            (Path(directory) / name).unlink()
+        except FileNotFoundError:
+            continue
+        removed.append(name)
+    return removed

@@ -29,12 +29,16 @@ from .track.profile import X_UNITS, Z_UNITS, parse_columns
 
 __all__ = [
     "ScenarioKey", "SCENARIO_KEYS", "Scenario", "RunChoices", "scenario_from_mapping",
-    "key_names", "load_scenario", "MAX_TIME_STEP_S",
+    "key_names", "load_scenario", "MAX_TIME_STEP_S", "MAX_STEPS",
 ]
 
 #: Largest time step accepted, s: the sensors sample every step; PSDs and ride indices need at
 #: least 100 Hz, and the PSD error is ~15 % already at 5 ms.
 MAX_TIME_STEP_S = 0.01
+#: Most integration steps in one run (2500 s at 1 ms), checked before any work: every step
+#: keeps ~1 kB (wheel-force table, Exudyn's sensor storage and the histories read from it).
+#: With the stored-sample limit of the run loop it admits 1200 s at 1 ms of every channel.
+MAX_STEPS = 2_500_000
 
 
 @dataclass(frozen=True)
@@ -243,6 +247,11 @@ class Scenario:
         if not errors and self.dt_s > self.duration_s:
             errors.append(f"scenario dt = {self.dt_s:g} s is longer than duration = "
                           f"{self.duration_s:g} s")
+        if not errors and round(self.duration_s / self.dt_s) > MAX_STEPS:
+            errors.append(f"scenario duration = {self.duration_s:g} s at a step of "
+                          f"{self.dt_s:g} s is {round(self.duration_s / self.dt_s):.4g} steps; "
+                          f"at most {MAX_STEPS} steps are allowed ({MAX_STEPS * self.dt_s:g} s "
+                          "at this step)")
         if errors:
             raise InputError("; ".join(errors))
 

@@ -13,7 +13,9 @@ argparse errors exit 2 too.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
+import os
 import sys
 
 from .. import __version__
@@ -54,32 +56,42 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+#: Write errors of the machine, not of the input (disk full, quota, I/O): exit 1, not 2.
+_RUN_WRITE_ERRORS = {errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EFBIG}
+
+
 def main(argv=None) -> int:
     """Run ``rail-mbs`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(command)
     args = parser.parse_args(argv)
+    # the full command in messages: "rail-mbs track check", not "rail-mbs track"
+    sub_command = getattr(args, f"{args.command}_command", None)
+    command = f"{args.command} {sub_command}" if sub_command else args.command
     try:
         status = args.func(args)
     except InputError as exc:
-        print(f"rail-mbs {args.command}: error: {exc}", file=sys.stderr)
+        print(f"rail-mbs {command}: error: {exc}", file=sys.stderr)
         return 2
     except RunError as exc:
-        print(f"rail-mbs {args.command}: run failed: {exc}", file=sys.stderr)
+        print(f"rail-mbs {command}: run failed: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
-        import os  # (before OSError, of which BrokenPipeError is a subclass)
-
+        # (caught before OSError, of which BrokenPipeError is a subclass)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except OSError as exc:  # an output path that cannot be created or written
         where = f" '{exc.filename}'" if exc.filename else ""
-        print(f"rail-mbs {args.command}: error: cannot write{where}: {exc.strerror or exc}",
-              file=sys.stderr)
+        reason = exc.strerror or exc
+        if exc.errno in _RUN_WRITE_ERRORS:   # disk full: the run failed, the input was fine
+            print(f"rail-mbs {command}: run failed: cannot write{where}: {reason}",
+                  file=sys.stderr)
+            return 1
+        print(f"rail-mbs {command}: error: cannot write{where}: {reason}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:   # RunInterrupted says where the run stopped
         text = str(exc) if isinstance(exc, RunInterrupted) else "interrupted"
-        print(f"rail-mbs {args.command}: {text}", file=sys.stderr)
+        print(f"rail-mbs {command}: {text}", file=sys.stderr)
         return 130
     return int(status or 0)

@@ -10,7 +10,12 @@ from ..vehicle.definition import Vehicle
 
 __all__ = ["add_model_args", "vehicle_variants", "add_spectrum_arg", "number", "integer",
            "positive_float", "finite_float", "non_negative_float", "non_negative_int",
-           "speed_list", "print_json", "add_points_arg"]
+           "speed_kmh", "speed_list", "bounded_float", "print_json", "add_points_arg",
+           "MAX_SPEED_KMH"]
+
+#: Highest vehicle speed accepted, km/h: above any railway vehicle (the wheel-on-rail record is
+#: 574.8 km/h); a larger number is a unit mistake (m/s, mph x 1000), not a study.
+MAX_SPEED_KMH = 1000.0
 
 
 def _parse(text: str, kind):
@@ -63,9 +68,29 @@ def positive_float(text: str) -> float:
     return value
 
 
+def bounded_float(low: float, high: float, unit: str):
+    """argparse type: a number in [low, high] (``unit`` in the message)."""
+    def parse(text: str) -> float:
+        value = _parse(text, float)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text} {unit} is outside {low:g}-{high:g} {unit}")
+        return value
+
+    return parse
+
+
+def speed_kmh(text: str) -> float:
+    """argparse type: a vehicle speed in km/h, 0 < v <= :data:`MAX_SPEED_KMH`."""
+    value = positive_float(text)
+    if value > MAX_SPEED_KMH:
+        raise argparse.ArgumentTypeError(f"{text} km/h is above {MAX_SPEED_KMH:g} km/h (faster "
+                                         "than any railway vehicle: a unit mistake?)")
+    return value
+
+
 def speed_list(text: str) -> list[float]:
-    """Comma-separated speeds in km/h, each positive; at least one."""
-    speeds = [positive_float(part.strip()) for part in text.split(",") if part.strip()]
+    """Comma-separated speeds in km/h, each 0 < v <= :data:`MAX_SPEED_KMH`; at least one."""
+    speeds = [speed_kmh(part.strip()) for part in text.split(",") if part.strip()]
     if not speeds:
         raise argparse.ArgumentTypeError(f"'{text}' holds no speed (give e.g. 200,300 km/h)")
     return speeds

@@ -9,7 +9,7 @@ from ..linear.model import LinearModel, OUTPUTS
 from ..linear.pem import pem_psd
 from ..track.spectra import load_spectrum
 from ._common import (
-    add_model_args, add_points_arg, add_spectrum_arg, positive_float, vehicle_variants,
+    MAX_SPEED_KMH, add_model_args, add_points_arg, add_spectrum_arg, speed_kmh, vehicle_variants,
 )
 
 #: Bands of the side-by-side table of several vehicles, Hz.
@@ -24,8 +24,8 @@ def register(sub) -> None:
                                    "--variant no-absorber) the curves are overlaid in psd.png, "
                                    "psd.csv holds the first vehicle, psd_variant_N.csv each one, "
                                    "and psd_comparison.csv their band RMS side by side.")
-    p.add_argument("--speed", type=positive_float, required=True, metavar="KMH",
-                   help="vehicle speed in km/h")
+    p.add_argument("--speed", type=speed_kmh, required=True, metavar="KMH",
+                   help=f"vehicle speed in km/h (0 < v <= {MAX_SPEED_KMH:g})")
     add_model_args(p, multiple=True)
     add_spectrum_arg(p)
     add_points_arg(p)

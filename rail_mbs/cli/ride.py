@@ -7,11 +7,15 @@ from ..plotting import new_figure
 from ..studies.linear import ride_report
 from ..track.spectra import load_spectrum
 from ._common import (
-    add_model_args, add_points_arg, add_spectrum_arg, positive_float, print_json, speed_list,
+    add_model_args, add_points_arg, add_spectrum_arg, bounded_float, print_json, speed_list,
     vehicle_variants,
 )
 
 _POINTS = ("centre", "leading", "trailing")
+
+#: Window of the frequency-line Sperling methods, s: lines at most 1 Hz apart, at most 600 s
+#: (24 000 lines up to 40 Hz; the standard window is 5 s).
+WINDOW_RANGE_S = (1.0, 600.0)
 
 
 def register(sub) -> None:
@@ -27,9 +31,11 @@ def register(sub) -> None:
     add_model_args(p, multiple=True)
     add_spectrum_arg(p)
     add_points_arg(p)
-    p.add_argument("--window", type=positive_float, default=5.0, metavar="S",
-                   help="window length in s of the frequency-line Sperling methods, lines "
-                        "1/S Hz apart (default 5, as GB/T 5599-2019)")
+    p.add_argument("--window", type=bounded_float(*WINDOW_RANGE_S, "s"), default=5.0,
+                   metavar="S", help="window length in s of the frequency-line Sperling "
+                                     "methods, lines 1/S Hz apart, "
+                                     f"{WINDOW_RANGE_S[0]:g}-{WINDOW_RANGE_S[1]:g} s (default "
+                                     "5, as GB/T 5599-2019)")
     p.add_argument("--json", action="store_true",
                    help="print JSON (several vehicles: the first one's document, plus "
                         "'variants': one document per vehicle with its 'label')")

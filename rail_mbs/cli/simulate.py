@@ -27,7 +27,7 @@ from pathlib import Path
 
 from ..data import load_toml
 from ..errors import InputError, RunInterrupted, SimulationDivergedError
-from ..io import save_figure, write_json
+from ..io import check_writable, remove_files, save_figure, write_json
 from ..mbs.analysis import compare_with_pem
 from ..mbs.simulation import NO_SPECTRUM, simulate
 from ..scenario import SCENARIO_KEYS, load_scenario, scenario_from_mapping
@@ -100,6 +100,23 @@ def _file_has_speed(path) -> bool:
     return any(name in load_toml(Path(path), InputError) for name in ("speed", "speed_kmh"))
 
 
+#: Files ``simulate`` writes (a partial run may leave out psd.csv) and files ``compare``
+#: writes: together the files a simulate/compare run owns in its folder.
+SIMULATE_FILES = ("summary.json", "psd.csv", "history.npz", "simulation.png")
+COMPARE_FILES = ("comparison.json", "comparison_psd.npz", "comparison.png")
+
+
+def _keep_only(out, written) -> None:
+    """Remove the run files in ``out`` that this run did not write (an earlier run's)."""
+    remove_files(out, [name for name in SIMULATE_FILES + COMPARE_FILES if name not in written])
+
+
+def _prepare(args):
+    """Inputs resolved and the output folder proved writable, before any work."""
+    check_writable(args.out)
+    return resolve(args)
+
+
 def _run(args, vehicle, scenario, choices):
     try:
         return simulate(vehicle, scenario, isolator=choices.isolator,
@@ -107,7 +124,7 @@ def _run(args, vehicle, scenario, choices):
                         quiet=args.quiet, label=f"simulate {scenario.duration_s:g} s")
     except RunInterrupted as exc:   # Ctrl-C: keep what was computed, exit 130 (not a failure)
         if exc.partial_result is not None:
-            exc.partial_result.save(args.out)
+            _save_run(exc.partial_result, args.out)
             raise RunInterrupted(exc.time_s, f"{exc}; partial results in {args.out}") from None
         raise
     except SimulationDivergedError as exc:
@@ -120,12 +137,13 @@ def _run(args, vehicle, scenario, choices):
 
 
 def _save_run(result, out) -> None:
-    """summary.json, psd.csv, history.npz, and simulation.png (the run at a glance)."""
+    """summary.json, psd.csv, history.npz, and simulation.png (the run at a glance); the
+    simulate/compare files of an earlier run that this one does not write are removed."""
     from pathlib import Path
-
 
     result.save(out)
     save_figure(result.plot(), Path(out) / "simulation.png")
+    _keep_only(out, SIMULATE_FILES)
 
 
 def run_simulate(args) -> int:
@@ -133,7 +151,7 @@ def run_simulate(args) -> int:
     from pathlib import Path
 
 
-    vehicle, scenario, choices = resolve(args)
+    vehicle, scenario, choices = _prepare(args)
     result = _run(args, vehicle, scenario, choices)
     _save_run(result, args.out)
     if args.json:   # the document just written, not a second computation
@@ -143,13 +161,14 @@ def run_simulate(args) -> int:
         peak = result.peak_acceleration()
         text = ("peak |a| centre/leading/trailing "
                 f"{peak['centre']:.3f}/{peak['leading']:.3f}/{peak['trailing']:.3f} m/s^2")
-        try:
-            ride = result.ride()
-        except InputError:      # a record too short for the ride indices (a short event run)
-            pass
-        else:
+        # the indices the record is too short for (a short event run) are named, not an error
+        ride = result.ride(missing_ok=True)
+        missing = result.ride_missing(ride)
+        if "sperling" not in missing:
             text += (f"; Sperling centre/leading/trailing {ride['centre'].sperling:.3f}/"
                      f"{ride['leading'].sperling:.3f}/{ride['trailing'].sperling:.3f}")
+        if missing:
+            text += f"; not computed: {', '.join(missing)} ({next(iter(missing.values()))})"
         print(f"simulated {result.simulated_time_s:g} s in {result.integration_wall_time_s:.2f} s "
               f"({result.speed_ratio:.0f} simulated s per s), {result.isolator} isolators; "
               f"{text}; wrote {args.out}", file=sys.stderr)
@@ -160,7 +179,7 @@ def run_compare(args) -> int:
     from pathlib import Path
 
 
-    vehicle, scenario, choices = resolve(args)
+    vehicle, scenario, choices = _prepare(args)
     if scenario.spectrum == NO_SPECTRUM:
         raise InputError(f"compare needs a spectrum for the linear PEM reference (spectrum "
                          f"'{NO_SPECTRUM}' has none); name the spectrum the track should follow")
@@ -173,6 +192,7 @@ def run_compare(args) -> int:
     write_json(out / "comparison.json", document)
     save_comparison_psds(comparison, out)   # both PSDs: load_comparison(DIR) reads them back
     save_figure(comparison.plot(), out / "comparison.png")
+    _keep_only(out, COMPARE_FILES)
     if args.json:
 
         print_json(document)

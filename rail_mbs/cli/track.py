@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..errors import SpectrumError
+from ..errors import InputError, SpectrumError
 from ..io import save_figure
 from ..scenario import SCENARIO_KEYS
 from ..track.check import MIN_RELIABLE_LINES, band_ratios, plot_check, rms_check
@@ -150,6 +150,11 @@ def run_check(args) -> int:
                                x_unit=args.profile_x_unit or "m")
     ratios = band_ratios(profile, spectrum, segment_m=args.segment, start_m=args.skip)
     rms = rms_check(profile, spectrum, start_m=args.skip)
+    if not any(n > 0 for n in ratios.n_lines):   # every band ratio would be NaN
+        raise InputError(f"{path}: no Welch line of the {rms.record_m:g} m record falls in any "
+                         f"octave band of {spectrum.lambda_min_m:g}-{spectrum.lambda_max_m:g} m "
+                         f"(segments {ratios.segment_m:g} m); check a profile several times "
+                         f"{spectrum.lambda_max_m:g} m long")
     print(f"profile: {profile.source}")
     print(f"analysed: x = {rms.start_m:g} ... {profile.length_m:g} m ({rms.record_m:g} m), "
           f"Welch segments {ratios.segment_m:g} m")

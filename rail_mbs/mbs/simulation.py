@@ -33,13 +33,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, ProfileError, RunInterrupted, SimulationDivergedError
-from ..io import save_npz, write_csv, write_json
+from ..io import remove_files, save_npz, write_csv, write_json
 from ..isolator.model import MountStops
 from ..linear.pem import kmh
 from ..progress import Progress, nested_progress_wanted
 from ..ride.indices import ride_indices, welch_psd
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms
-from ..scenario import Scenario
+from ..scenario import MAX_STEPS, Scenario
 from ..track.profile import WheelInputs, level_profile, load_profile_csv, synthesize_profile
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
@@ -85,6 +85,10 @@ SETTLING_FRACTION = 0.05
 MAX_TIME_STEP_S = 0.01
 #: Highest frequency written to psd.csv, Hz.
 PSD_CSV_MAX_HZ = 100.0
+#: Most stored samples in one run, channels x (steps + 1), checked before the integration
+#: against the model's own channels; admits a 1200 s record at 1 ms of every channel a model
+#: can have (:data:`SIGNAL_UNITS`; the long Welch and Monte Carlo records).
+MAX_STORED_SAMPLES = 50_000_000
 _CHECK_INTERVAL_S = 0.5
 _PROGRESS_MIN_STEPS = 100_000   # a bar for runs of more than ~2 s wall time
 
@@ -294,8 +298,15 @@ class SimulationResult:
                                "vehicle_digest": self.vehicle_digest, "discard_s": discard, "segment_s": float(segment_s),
                                "seed": self.scenario.seed, "scale": self.scenario.scale})
 
-    def ride(self, discard_s: float | None = None, window_s: float = 5.0) -> dict:
+    def ride(self, discard_s: float | None = None, window_s: float = 5.0,
+             missing_ok: bool = False) -> dict:
         """Ride indices at the car body centre, above the leading and the trailing bogie.
+
+        Parameters
+        ----------
+        missing_ok : bool
+            An index the record is too short for (the frequency-line Sperling and N_MV need
+            one window after the run-in) is NaN with the reason in ``.missing``, not an error.
 
         Returns
         -------
@@ -306,8 +317,17 @@ class SimulationResult:
 
         discard = self._discard(discard_s)
         return {point: ride_indices(acceleration=self.signals[OUTPUT_SIGNALS[point]],
-                                    fs_hz=self.fs_hz, window_s=window_s, discard_s=discard)
+                                    fs_hz=self.fs_hz, window_s=window_s, discard_s=discard,
+                                    missing_ok=missing_ok)
                 for point in POINTS}
+
+    def ride_missing(self, ride: dict) -> dict:
+        """Index name -> why it is missing, over the points of :meth:`ride` (``missing_ok``)."""
+        missing = {}
+        for point in POINTS:
+            for name, reason in ride[point].missing.items():
+                missing.setdefault(name, reason)
+        return missing
 
     def rms(self, discard_s: float | None = None) -> dict:
         """RMS (about the mean) of the five outputs after the run-in, m/s² (pitch rad/s²)."""
@@ -430,18 +450,25 @@ class SimulationResult:
         out["rms_acceleration"] = {p: rms[p] for p in POINTS}
         out["rms_outputs"] = rms
         try:
-            ride = self.ride(discard)
-        except InputError as exc:   # too short a record (partial results)
+            ride = self.ride(discard, missing_ok=True)
+        except InputError as exc:   # no samples at all after the run-in (partial results)
             out["ride_error"] = str(exc)
-        else:
-            out["sperling"] = {p: float(ride[p].sperling) for p in POINTS}
-            out["sperling_cubic"] = {p: float(ride[p].sperling_cubic) for p in POINTS}
+        else:   # an index the record is too short for: null, with the reason in ride_missing
+            def values(name):
+                return {p: _finite_or_none(getattr(ride[p], name)) for p in POINTS}
+
+            out["sperling"] = values("sperling")
+            out["sperling_cubic"] = values("sperling_cubic")
             out["sperling_cubic_window_s"] = ride["centre"].window_s
-            out["sperling_gbt5599"] = {p: float(ride[p].sperling_gbt5599) for p in POINTS}
+            out["sperling_gbt5599"] = values("sperling_gbt5599")
             out["sperling_gbt5599_window_s"] = ride["centre"].window_s
-            out["wb_rms_m_s2"] = {p: float(ride[p].wb_rms) for p in POINTS}
-            out["nmv_z"] = {p: float(ride[p].nmv_z) for p in POINTS}
+            out["wb_rms_m_s2"] = values("wb_rms")
+            out["nmv_z"] = values("nmv_z")
             out["nmv_z_note"] = ride["centre"].nmv_note
+            missing = self.ride_missing(ride)
+            if missing:
+                out["ride_missing"] = missing
+                out["ride_error"] = next(iter(missing.values()))
         psd = self._output_welch(discard, segment_s)
         if psd is not None:
             out["welch_segment_s"] = psd.meta["segment_s"]
@@ -469,7 +496,10 @@ class SimulationResult:
         """Write ``summary.json``, ``psd.csv`` (Welch, ≤ 100 Hz) and ``history.npz`` (atomic).
 
         A partial (failed) run writes what its record allows: always ``history.npz`` and
-        ``summary.json``; ``psd.csv`` when at least a second remains after the run-in.
+        ``summary.json``; ``psd.csv`` when at least a second remains after the run-in. The
+        folder then holds this run only: an earlier run's ``psd.csv`` is removed when this one
+        writes none, and ``summary.json`` (written last) is removed first, so a folder never
+        shows an earlier summary beside this run's files.
 
         Returns
         -------
@@ -479,6 +509,7 @@ class SimulationResult:
 
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
+        remove_files(directory, ["summary.json"])
         save_npz(directory / "history.npz", compressed=True, **self.history_arrays())
         discard = self._discard(discard_s)
         psd = self._output_welch(discard, segment_s)
@@ -486,6 +517,8 @@ class SimulationResult:
             keep = psd.f_hz <= min(PSD_CSV_MAX_HZ, 0.5 * self.fs_hz)
             write_csv(directory / "psd.csv", CSV_HEADER,
                       [psd.f_hz[keep]] + [psd.psd[o][keep] for o in OUTPUTS])
+        else:
+            remove_files(directory, ["psd.csv"])
         write_json(directory / "summary.json", self.summary(discard, segment_s))
         return directory
 
@@ -632,6 +665,12 @@ def _scenario_from_json(data: dict, origin) -> Scenario:
         return Scenario(**values)
     except TypeError as exc:
         raise InputError(f"{origin}: scenario does not match this version ({exc})") from None
+
+
+def _finite_or_none(value):
+    """A float for JSON, None for NaN (an index the record is too short for)."""
+    value = float(value)
+    return value if math.isfinite(value) else None
 
 
 # ------------------------------------------------------------------------------ the run
@@ -846,6 +885,12 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
         raise InputError("integrate_model: solve the static equilibrium first (solve_static)")
     dt = float(dt_s)
     n_steps = max(1, int(round(float(duration_s) / dt)))
+    if n_steps > MAX_STEPS:
+        raise InputError(f"integrate_model: {n_steps} steps; at most {MAX_STEPS} are allowed")
+    if (n_steps + 1) * len(model.sensors) > MAX_STORED_SAMPLES:
+        raise InputError(f"integrate_model: duration {float(duration_s):g} s at a step of "
+                         f"{dt:g} s stores {len(model.sensors)} channels x {n_steps + 1} "
+                         f"samples; at most {MAX_STORED_SAMPLES} stored samples are allowed")
     n_wheels = len(model.wheel_loads)
     t_grid = np.arange(n_steps + 1) * dt
     z, zdot = inputs.evaluate(t_grid)

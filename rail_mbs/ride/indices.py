@@ -59,7 +59,7 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -1122,6 +1122,9 @@ class RideIndices:
         How N_MV was taken when not from full 5-minute blocks (short record, PSD estimate).
     f_band_hz : tuple of float
         Band of the frequency lines, Hz.
+    missing : dict of str -> str
+        Indices the record is too short for (their value is NaN) and why; empty when every
+        index was computed (only with ``ride_indices(..., missing_ok=True)``).
     """
 
     sperling: float
@@ -1136,6 +1139,7 @@ class RideIndices:
     nmv_z_values: tuple | None = None
     nmv_note: str = ""
     f_band_hz: tuple = (0.5, 40.0)
+    missing: dict = field(default_factory=dict)
 
     @property
     def sperling_grade(self) -> str:
@@ -1148,12 +1152,15 @@ class RideIndices:
         return nmv_grade(self.nmv_z)
 
     def to_dict(self) -> dict:
-        """Plain dict of the fields (JSON-ready)."""
-        return asdict(self)
+        """Plain dict of the fields (JSON-ready); ``missing`` only when an index is missing."""
+        out = asdict(self)
+        if not out["missing"]:
+            del out["missing"]
+        return out
 
 
 def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s=5.0,
-                 discard_s=0.0, f_min=0.5, f_max=40.0) -> RideIndices:
+                 discard_s=0.0, f_min=0.5, f_max=40.0, missing_ok: bool = False) -> RideIndices:
     """All ride indices from either a PSD or a time history.
 
     Parameters
@@ -1169,6 +1176,10 @@ def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s
         Run-in discarded from a time history, s (ignored for a PSD).
     f_min, f_max : float, optional
         Band of the frequency lines in Hz (default 0.5–40 Hz).
+    missing_ok : bool, optional
+        For a time history too short for an index (the frequency-line Sperling indices and
+        N_MV need one window after the run-in): that index is NaN and the reason is in
+        ``RideIndices.missing``, instead of an error.
 
     Returns
     -------
@@ -1198,23 +1209,45 @@ def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s
     if acceleration is None or fs_hz is None:
         raise InputError("a time history needs both acceleration= and fs_hz=")
     x, fs = _as_signal(acceleration, fs_hz)
-    lines_f, lines_a = _window_line_amplitudes(x, fs, window_s, discard_s, f_min, f_max)
-    cubic, gbt = _cubic_sum(lines_f, lines_a), _gbt5599_sum(lines_f, lines_a)
+    missing = {}
+
+    def index(names, compute, empty):
+        """compute(), or with missing_ok on a too-short record ``empty`` and the reason."""
+        try:
+            return compute()
+        except InputError as exc:
+            if not missing_ok or not str(exc).startswith("record too short"):
+                raise
+            missing.update(dict.fromkeys(names, str(exc)))
+            return empty
+
+    nan_lines = (np.array([math.nan]), np.array([math.nan]))
+    cubic, gbt = index(("sperling_cubic", "sperling_cubic_std", "sperling_gbt5599",
+                        "sperling_gbt5599_std"), lambda: _line_sums(
+        x, fs, window_s, discard_s, f_min, f_max), nan_lines)
     wb = weighted_signal(x, fs, "wb")  # filtered once for W_b RMS and N_MV
-    comfort = comfort_index_from_weighted(
+    comfort = index(("nmv_z", "nmv_z_values"), lambda: comfort_index_from_weighted(
         _after_run_in(wb, fs, discard_s, need_s=EN12299_WINDOW_S,
-                      what=f"one {EN12299_WINDOW_S:g} s RMS window"), fs)
+                      what=f"one {EN12299_WINDOW_S:g} s RMS window"), fs), None)
     return RideIndices(
-        sperling=sperling_from_time_history(x, fs, discard_s=discard_s),
+        sperling=index(("sperling",), lambda: sperling_from_time_history(
+            x, fs, discard_s=discard_s), math.nan),
         sperling_cubic=float(np.mean(cubic)),
         sperling_cubic_std=float(np.std(cubic)),
-        wb_rms=_rms_after_run_in(wb, fs, discard_s),
-        nmv_z=max(comfort.nmv_z),
+        wb_rms=index(("wb_rms",), lambda: _rms_after_run_in(wb, fs, discard_s), math.nan),
+        nmv_z=max(comfort.nmv_z) if comfort is not None else math.nan,
         source="time history",
         window_s=float(window_s),
         sperling_gbt5599=float(np.mean(gbt)),
         sperling_gbt5599_std=float(np.std(gbt)),
-        nmv_z_values=comfort.nmv_z,
-        nmv_note=comfort.note,
+        nmv_z_values=comfort.nmv_z if comfort is not None else None,
+        nmv_note=comfort.note if comfort is not None else "",
         f_band_hz=(float(f_min), float(f_max)),
+        missing=missing,
     )
+
+
+def _line_sums(x, fs, window_s, discard_s, f_min, f_max):
+    """Per-window Garg-Dukkipati and GB/T 5599 sums of a time history's frequency lines."""
+    lines_f, lines_a = _window_line_amplitudes(x, fs, window_s, discard_s, f_min, f_max)
+    return _cubic_sum(lines_f, lines_a), _gbt5599_sum(lines_f, lines_a)

@@ -483,8 +483,9 @@ def load_profile_csv(path, dx_m: float | None = None, columns=None, z_unit: str 
         text = raw.decode("utf-8-sig")     # a byte-order mark (spreadsheet export) is not a name
     except OSError as exc:
         raise ProfileError(f"{path}: cannot read: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise ProfileError(f"{path}: not a text file") from None
+    except UnicodeDecodeError as exc:   # random bytes, UTF-16, Latin-1 ...
+        raise ProfileError(f"{path}: not UTF-8 text (byte {exc.start} is "
+                           f"0x{exc.object[exc.start]:02x}); a profile is a UTF-8 CSV file") from None
 
     lines = text.splitlines()
     header_index = None

@@ -30,6 +30,7 @@ __all__ = [
     "Suspension",
     "Absorber",
     "MountHardware",
+    "PLAUSIBLE_RANGES",
     "available_models",
     "resolve_model_path",
 ]
@@ -116,6 +117,29 @@ SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
         "max_disc_deflection": ("positive", "m", "largest deflection of each disc from free "
                                                  "the construction allows (default 2 h0)"),
     },
+}
+#: (section, key) -> (low, high): the range of values a railway vehicle can have, in the key's
+#: unit. A value outside is a unit or typing mistake (tonnes for kg, mm for m), not a study:
+#: e.g. a car body of 1e300 kg removes its mode from the model, 1e-300 kg empties it.
+#: Car bodies weigh 10-80 t (up to ~130 t for a loaded heavy-haul wagon), bogie frames 1-8 t,
+#: suspensions 1e4-1e7 N/m; the ranges are an order of magnitude or more wider.
+PLAUSIBLE_RANGES: dict[tuple[str, str], tuple[float, float]] = {
+    ("car_body", "mass"): (1.0e3, 3.0e5),
+    ("car_body", "pitch_inertia"): (1.0e3, 1.0e9),
+    ("car_body", "bogie_half_spacing"): (0.5, 30.0),
+    ("bogie", "mass"): (50.0, 5.0e4),
+    ("bogie", "pitch_inertia"): (1.0, 1.0e6),
+    ("bogie", "half_wheelbase"): (0.2, 5.0),
+    ("primary", "stiffness_per_axle_box"): (0.0, 1.0e9),
+    ("primary", "damping_per_axle_box"): (0.0, 1.0e7),
+    ("secondary", "stiffness_per_side"): (0.0, 1.0e9),
+    ("secondary", "damping_per_side"): (0.0, 1.0e7),
+    ("absorber", "mass"): (1.0, 2.0e5),
+    ("absorber", "pitch_inertia"): (1.0e-3, 1.0e8),
+    ("absorber", "stiffness_per_side"): (0.0, 1.0e9),
+    ("absorber", "damping_per_side"): (0.0, 1.0e7),
+    ("absorber", "half_support_span"): (0.01, 30.0),
+    ("absorber", "working_range"): (1.0e-4, 0.5),
 }
 _OPTIONAL_SECTIONS = {"meta", "absorber", "hslds_mount"}
 _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
@@ -359,6 +383,10 @@ class Vehicle:
         check_choice("isolator", kind, ISOLATOR_KINDS, VehicleFileError)
         if self.absorber is None:
             return self
+        if kind == "hslds" and self.absorber.stiffness_per_side == 0:
+            raise VehicleFileError(
+                f"{self.path or self.name}: absorber.stiffness_per_side = 0: an HSLDS mount "
+                "(isolator 'hslds') is designed for a positive stiffness")
         return dataclasses.replace(self, absorber=dataclasses.replace(self.absorber, isolator=kind))
 
     # ---------------------------------------------------------------- geometry
@@ -407,7 +435,10 @@ def _validate(data: dict, origin: str) -> list[str]:
         return [f"{origin}: a vehicle file must be a TOML table"]
     for section in data:
         if section not in SCHEMA:
-            errors.append(f"{origin}: unknown section [{section}]{closest(section, SCHEMA)}")
+            what = f"section [{section}]" if isinstance(data[section], dict) \
+                else f"top-level key '{section}'"
+            errors.append(f"{origin}: unknown {what}{closest(section, SCHEMA)}; sections: "
+                          f"{', '.join(SCHEMA)}")
     for section, keys in SCHEMA.items():
         table = data.get(section)
         if table is None:
@@ -427,9 +458,14 @@ def _validate(data: dict, origin: str) -> list[str]:
                     errors.append(f"{where} is missing ({meaning}, {unit})")
                 continue
             value = table[key]
-            message = _check_value(rule, value, unit)
+            message = _check_value(rule, value, unit) or _check_range(section, key, value, unit)
             if message:
                 errors.append(f"{where} = {value!r}: {message}")
+    absorber = data.get("absorber")
+    if isinstance(absorber, dict) and absorber.get("isolator") == "hslds" \
+            and absorber.get("stiffness_per_side") == 0:
+        errors.append(f"{origin}: absorber.stiffness_per_side = 0: an HSLDS mount "
+                      "(absorber.isolator = 'hslds') is designed for a positive stiffness")
     if not errors:
         errors += _check_flexible_body(data, origin)
     return errors + _check_mount_section(data, origin)
@@ -482,6 +518,14 @@ def _check_mount_section(data: dict, origin: str) -> list[str]:
     return errors
 
 
+def _check_range(section: str, key: str, value, unit: str) -> str | None:
+    bounds = PLAUSIBLE_RANGES.get((section, key))
+    if bounds is None or bounds[0] <= value <= bounds[1]:
+        return None
+    return (f"outside the plausible range {bounds[0]:g}-{bounds[1]:g} {unit} of a railway "
+            "vehicle (a unit mistake?)")
+
+
 def _check_value(rule: str, value, unit: str) -> str | None:
     if rule == "text":
         return None if isinstance(value, str) else "must be a string"
@@ -510,7 +554,8 @@ def _check_value(rule: str, value, unit: str) -> str | None:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return f"must be a number in {unit} (SI; no unit strings)"
     if not math.isfinite(value):
-        return "must be finite"
+        return ("must be finite (TOML reads a number beyond 1.8e308, such as 1e400, as inf)"
+                if math.isinf(value) else "must be finite")
     if rule == "positive" and not value > 0:
         return f"must be positive ({unit})"
     if rule == "nonnegative" and value < 0:

@@ -71,6 +71,7 @@ from ..io import _json_default, save_figure, write_text
 from ..mbs.analysis import compare_with_pem
 from ..plotting import new_figure
 from ..progress import Progress
+from ..scenario import SCENARIO_KEYS as TABLE_KEYS
 from ..scenario import Scenario, key_names, scenario_from_mapping
 from ..studies.linear import case_vehicle
 from ..vehicle.definition import SCHEMA, resolve_model_path
@@ -109,20 +110,12 @@ ENGINES = ("linear", "exudyn", "exudyn-pem")
 _ENGINE_MODULES = {"linear": "rail_mbs.studies.linear", "exudyn": "rail_mbs.studies.exudyn"}
 
 #: Known case keys (besides the vehicle's dotted keys) and what they mean; which an engine
-#: takes is its own business (see :func:`engine_keys`).
-SCENARIO_KEYS = {
-    "spectrum": "track irregularity spectrum (name in irregularity/ or a TOML path)",
-    "absorber": "true: vehicle with its absorber; false: the 6-DOF vehicle without it",
-    "speed_kmh": "vehicle speed, km/h",
-    "seed": "random seed of the synthesised track (time-domain engines)",
-    "isolator": "absorber isolators of the Exudyn model: 'linear' or 'hslds'",
-    "duration": "simulated time, s (time-domain engines)",
-    "dt": "integration step, s (time-domain engines)",
-    "scale": "irregularity amplitude scale factor (time-domain engines)",
+#: takes is its own business (see :func:`engine_keys`). The scenario's keys and meanings are
+#: the scenario table's (:data:`rail_mbs.scenario.SCENARIO_KEYS`); the rest are the studies'.
+SCENARIO_KEYS = {k.name: k.meaning + (f", {k.unit}" if k.unit else "") for k in TABLE_KEYS} | {
     "window_s": "window of the frequency-line Sperling index, s",
     "mass_ratio": "absorber mass ratio m_e/m_b; the absorber is re-sized and re-tuned",
     "inertia_ratio": "absorber inertia ratio J_e/J_b; the pitch support is re-tuned",
-    "user_function": "HSLDS force law in Exudyn: 'symbolic' (compiled) or 'python'",
 }
 
 # Per engine: keys accepted but without effect there (hashed and shown, not passed on).
@@ -481,7 +474,7 @@ def evaluate_pem_comparison_case(params: dict) -> dict:
     ``params``: ``model``, ``absorber``, ``isolator``, ``mass_ratio``/``inertia_ratio``,
     dotted vehicle keys (:func:`rail_mbs.studies.linear.case_vehicle`); ``speed_kmh`` (default
     350), ``spectrum``, ``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``user_function``
-    (defaults of :class:`rail_mbs.mbs.simulation.Scenario`).
+    (defaults of :class:`rail_mbs.scenario.Scenario`).
 
     Returns nested metrics (:data:`PEM_METRICS` once flattened): ``ratio`` = Welch band RMS /
     PEM band RMS per output and band (0.3–3, 3–20 Hz), the Welch ``band_rms``, the ride

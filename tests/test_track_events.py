@@ -411,3 +411,18 @@ def test_shipped_event_scenario_loads():
     # the vehicle meets every event inside the record
     inputs = track_inputs(Vehicle.load(), scenario)
     assert max(e["t_trailing_leaves_s"] for e in inputs.event_schedule()) < scenario.duration_s
+
+
+def test_exudyn_sweep_case_takes_events_and_reports_the_transient_metrics(linear_vehicle):
+    from rail_mbs.studies.exudyn import METRICS, evaluate_case
+
+    params = {"speed_kmh": 200.0, "spectrum": "none", "duration": 8.0, "isolator": "linear",
+              "events": ["cosine:depth=0.01,length=20,at=20"]}
+    out = evaluate_case(params)
+    direct = simulate(linear_vehicle, Scenario(speed_kmh=200.0, spectrum="none", duration_s=8.0,
+                                               events=params["events"]), isolator="linear")
+    assert out["peak_acceleration"] == direct.peak_acceleration()
+    assert out["peak_acceleration"]["trailing"] > 0.1                 # the dip reached the run
+    assert out["isolator"]["travel_max_m"] == max(m["travel_max_m"]
+                                                  for m in direct.isolator_motion())
+    assert {"peak_acceleration.centre", "isolator.travel_max_m"} <= set(METRICS)

@@ -4,7 +4,8 @@ The case function of the sweep engine ``"exudyn"`` (the linear engine's is
 :func:`rail_mbs.studies.linear.evaluate_case`): the vehicle of the case
 (:func:`rail_mbs.studies.linear.case_vehicle`), the scenario read through the one scenario
 table (:func:`rail_mbs.scenario.scenario_from_mapping`), :func:`rail_mbs.mbs.simulation.simulate`,
-and the ride indices, band RMS and isolator motion of the record.
+and the ride indices, band RMS and isolator motion of the record, with the transient metrics
+(peak accelerations, isolator travel and stop contact).
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sp
     f"isolator.{key}" for key in ("travel_max_m", "stop_contact_fraction", "stop_force_max_n",
                                   "static_deflection_m", "equilibrium_offset_m",
                                   "tangent_stiffness_n_per_m", "tangent_error",
-                                  "working_range_margin_m"))
+                                  "working_range_margin_m")) + tuple(
+    f"peak_acceleration.{point}" for point in POINTS)
 #: Case keys: the scenario table's, the frequency-line window, the re-tuned absorber ratios and
 #: the HSLDS seat adjustment.
 CASE_KEYS = set(key_names(include_aliases=False)) | {"window_s", "mass_ratio", "inertia_ratio",
@@ -84,4 +86,5 @@ def evaluate_case(params: dict) -> dict:
     for key in ("static_deflection_m", "equilibrium_offset_m", "tangent_stiffness_n_per_m",
                 "tangent_error", "working_range_margin_m"):
         out["isolator"][key] = static.get(key, math.nan)
+    out["peak_acceleration"] = result.peak_acceleration()     # transient (events)
     return out

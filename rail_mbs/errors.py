@@ -21,6 +21,7 @@ __all__ = [
     "RunError",
     "SimulationDivergedError",
     "RunInterrupted",
+    "Terminated",
     "closest",
 ]
 
@@ -51,6 +52,11 @@ class SnapThroughError(InputError):
 
 class RunError(RuntimeError):
     """A run started but failed. CLI exit status 1."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (what ``timeout``, Slurm and ``docker stop`` send), raised in the main thread so
+    that it is handled as Ctrl-C: finished work kept and written. CLI exit status 143."""
 
 
 class SimulationDivergedError(RunError):

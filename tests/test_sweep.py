@@ -177,28 +177,32 @@ def test_identical_csv_on_one_two_workers_and_dask(tmp_path):
     assert _csv(tmp_path / "w1") == _csv(tmp_path / "dask")
 
 
-def test_failing_case_is_recorded_and_others_finish(tmp_path, run_cli):
-    text = textwrap.dedent("""\
-        engine = "linear"
-        metrics = ["sperling.centre"]
-        [base]
-        speed_kmh = 300
-        [[cases]]
-        absorber.stiffness_per_side = 47000.0
-        [[cases]]
-        absorber.stiffness_per_side = -1.0
-        [[cases]]
-        absorber.stiffness_per_side = 60000.0
-        """)
-    path = write(tmp_path, text)
+def test_failing_case_is_recorded_and_others_finish(tmp_path, run_cli, gated):
+    path = write(tmp_path, gated_sweep([1, 2, 3], fail_at=2))
     status, _, err = run_cli("sweep", path, "--out", tmp_path / "out", "--workers", "2")
     assert status == 1, err
     lines = _csv(tmp_path / "out").decode().splitlines()
-    assert len(lines) == 4
-    assert lines[1].endswith(",ok") and lines[3].endswith(",ok")
-    assert lines[2].startswith("-1.0,,failed: VehicleFileError: ")
-    assert "must not be negative" in lines[2]
+    assert lines == ["x,value,status", "1,2,ok",
+                     "2,,failed: ValueError: x = 2: this case is told to fail", "3,6,ok"]
     assert "3 cases" in err and "1 failed" in err
+
+
+def test_bad_case_inputs_are_found_when_the_file_is_loaded(tmp_path, run_cli):
+    """A value no case can run with is exit 2 at load naming the file and the key, not a
+    sweep whose every case fails (exit 1)."""
+    for change, named in (
+            (("speed_kmh = [200, 300, 400]", "window_s = [5.0]"),
+             "speed_kmh is required by engine 'linear'"),
+            (('spectrum = "german-high"', 'spectrum = "german-hihg"'),
+             "[base] spectrum = 'german-hihg': unknown spectrum"),
+            (("[40000.0, 47000.0]", "[40000.0, -1.0]"), "absorber.stiffness_per_side = -1.0"),
+            (("speed_kmh = [200, 300, 400]", "speed_kmh = [200, -300]"),
+             "[grid] speed_kmh[1] = -300: scenario speed_kmh = -300: must be a positive")):
+        path = write(tmp_path, SMALL.replace(*change))
+        status, _, err = run_cli("sweep", path, "--out", tmp_path / "out")
+        assert status == 2, err
+        assert err.count("\n") == 1 and f"{path}: " in err and named in err, err
+        assert not (tmp_path / "out" / "cases").exists()
 
 
 def test_run_case_raises_a_picklable_one_line_error():
@@ -234,54 +238,116 @@ def test_rerun_skips_finished_cases(tmp_path):
     assert (third.n_cached, third.n_run) == (6, 0)
 
 
-def _wait_for_cases(cases: Path, n: int, proc, timeout: float = 60.0) -> None:
+TESTS = Path(__file__).resolve().parent
+# ``rail-mbs`` with the gated test engine registered (tests/gated_engine.py)
+DRIVER = ("import sys, rail_mbs.sweep.run as s; s.register_engine('gated', 'gated_engine'); "
+          "from rail_mbs.cli import main; sys.exit(main(sys.argv[1:]))")
+
+
+@pytest.fixture
+def gated(monkeypatch):
+    """The gated test engine, registered in this process (workers import it by name)."""
+    import rail_mbs.sweep.run as sweep_module
+
+    monkeypatch.syspath_prepend(str(TESTS))
+    monkeypatch.setitem(sweep_module._ENGINE_MODULES, "gated", "gated_engine")
+    monkeypatch.setitem(sweep_module._IGNORED, "gated", ())
+
+
+def gated_sweep(xs, **base) -> str:
+    lines = ['engine = "gated"', 'metrics = ["value"]', "[base]"]
+    lines += [f"{k} = {v!r}" if not isinstance(v, str) else f'{k} = "{v}"'
+              for k, v in base.items()]
+    lines += ["[grid]", f"x = [{', '.join(map(str, xs))}]"]
+    return "\n".join(lines) + "\n"
+
+
+def _wait_until(condition, proc, what: str, timeout: float = 120.0) -> None:
+    """Poll for a state the sweep reaches by itself (the gate holds it there); the timeout
+    only turns a hang into a failure."""
     deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cases.is_dir() and len(list(cases.glob("[0-9a-f]*.json"))) >= n:
-            return
-        if proc.poll() is not None:
+    while not condition():
+        if proc is not None and proc.poll() is not None:
             pytest.fail(f"sweep ended early: {proc.communicate()}")
-        time.sleep(0.05)
-    pytest.fail("no case finished in time")
+        if time.monotonic() > deadline:
+            pytest.fail(f"{what}: not reached")
+        time.sleep(0.02)
 
 
-LONG = textwrap.dedent("""\
-    engine = "linear"
-    metrics = ["sperling.centre"]
-    [grid]
-    speed_kmh = [{speeds}]
-    """).format(speeds=", ".join(str(v) for v in range(200, 400, 2)))
+def _alive(pid: int) -> bool:
+    """A live process (a zombie waiting for its reaper is not)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state not in ("Z", "X")
 
 
-@pytest.mark.parametrize("how, workers", [("SIGINT", "2"), ("SIGKILL", "1")])
+def _children(pid: int) -> set:
+    out = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[1]) == pid:
+            out.add(int(stat.parent.name))
+    return out
+
+
+N_KILL, N_FAST = 40, 5
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc (Linux)")
+@pytest.mark.parametrize("how, workers", [("SIGINT", "2"), ("SIGTERM", "2"), ("SIGKILL", "2"),
+                                          ("SIGINT", "1"), ("SIGKILL", "1")])
 def test_killed_sweep_resumes_without_duplicates(tmp_path, how, workers):
-    path = write(tmp_path, LONG)
+    """Cases 0-4 finish, the others wait on a gate file: the signal always finds exactly 5
+    finished. Ctrl-C and SIGTERM write results.csv from them (exit 130 / 143); after any of
+    the three no worker process nor the resource tracker outlives the sweep; a re-run with
+    the gate open finishes the rest, every case once."""
+    gate = tmp_path / "gate"
+    path = write(tmp_path, gated_sweep(range(N_KILL), gate=str(gate), wait_from=N_FAST))
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "rail_mbs", "sweep", str(path), "--out", str(out),
+    command = [sys.executable, "-c", DRIVER, "sweep", str(path), "--out", str(out),
                "--workers", workers]
-    env = {**os.environ, "PYTHONWARNINGS": "error"}
+    env = {**os.environ, "PYTHONWARNINGS": "error",
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(TESTS),
+                                                       os.environ.get("PYTHONPATH")]))}
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=env)
-    _wait_for_cases(out / "cases", 5, proc)
+
+    def case_files():
+        return list((out / "cases").glob("[0-9a-f]*.json")) if (out / "cases").is_dir() else []
+
+    def waiting():
+        return list(tmp_path.glob("gate.waiting.*"))
+
+    _wait_until(lambda: len(case_files()) == N_FAST and len(waiting()) == int(workers), proc,
+                f"{N_FAST} cases finished and {workers} waiting")
+    children = _children(proc.pid)
     proc.send_signal(getattr(signal, how))
-    _, err = proc.communicate(timeout=60)
-    finished = len(list((out / "cases").glob("[0-9a-f]*.json")))
-    assert 5 <= finished < 100
-    if how == "SIGINT":
-        assert proc.returncode == 130, err
-        assert "interrupted" in err and "Run the same command again" in err
-        rows = _csv(out).decode().splitlines()[1:]
-        assert len(rows) == finished  # results.csv written from what finished
-    else:
+    _, err = proc.communicate(timeout=120)
+    assert len(case_files()) == N_FAST
+    if how == "SIGKILL":
         assert proc.returncode == -signal.SIGKILL
+    else:
+        assert proc.returncode == (143 if how == "SIGTERM" else 130), err
+        assert "interrupted: " in err, err
+        assert f"{N_FAST} of {N_KILL} cases finished" in err and "Run the same command" in err
+        assert len(_csv(out).decode().splitlines()) == 1 + N_FAST
+    # workers (they wait on the gate forever) and the resource tracker end with the parent
+    pids = children | {int(p.name.rsplit(".", 1)[1]) for p in waiting()}
+    pids.discard(proc.pid)
+    _wait_until(lambda: not any(_alive(p) for p in pids), None,
+                f"processes {sorted(pids)} ended")
+    gate.touch()
     done = subprocess.run(command + ["--quiet"], capture_output=True, text=True, env=env,
                           timeout=300)
     assert done.returncode == 0, done.stderr
     rows = _csv(out).decode().splitlines()[1:]
-    speeds = [row.split(",")[0] for row in rows]
-    assert speeds == [str(v) for v in range(200, 400, 2)]  # every case once, in order
-    assert all(row.endswith(",ok") for row in rows)
-    assert len(list((out / "cases").glob("[0-9a-f]*.json"))) == 100
+    assert rows == [f"{x},{2 * x},ok" for x in range(N_KILL)]  # every case once, in order
+    assert len(case_files()) == N_KILL
 
 
 def test_keyboard_interrupt_in_process_keeps_finished(tmp_path, monkeypatch):
@@ -291,11 +357,11 @@ def test_keyboard_interrupt_in_process_keeps_finished(tmp_path, monkeypatch):
     calls = []
     real = sweep_module.run_case
 
-    def flaky(engine, params):
+    def flaky(engine, params, module=None):
         calls.append(1)
         if len(calls) == 4:
             raise KeyboardInterrupt
-        return real(engine, params)
+        return real(engine, params, module)
 
     monkeypatch.setattr(sweep_module, "run_case", flaky)
     with pytest.raises(SweepInterrupted) as info:
@@ -481,3 +547,214 @@ def test_plot_heat_map_of_a_large_2d_sweep_marks_the_minimum():
     assert z == pytest.approx(np.asarray(expected))
     (star,) = ax.get_lines()
     assert (star.get_xdata()[0], star.get_ydata()[0]) == (ratios.index(0.1), speeds.index(250))
+
+
+# ------------------------------------------------------------------------------ reliability
+@pytest.mark.parametrize("workers", [1, 2])
+def test_interrupt_inside_a_case_stops_the_sweep_and_is_no_failure(tmp_path, gated, run_cli,
+                                                                   workers):
+    """A KeyboardInterrupt subclass raised inside a case (an interrupted Exudyn run) stops
+    the sweep, on one worker and on a pool: no case recorded as failed, exit 130."""
+    path = write(tmp_path, gated_sweep(range(6), interrupt_at=3))
+    with pytest.raises(SweepInterrupted) as info:
+        run_sweep(load_sweep(path), tmp_path / "lib", workers=workers, progress=False)
+    status = info.value.result.status()
+    assert status[3] == "not run" and not any(s.startswith("failed") for s in status)
+    assert not any("failed" in line for line in _csv(tmp_path / "lib").decode().splitlines())
+    code, _, err = run_cli("sweep", path, "--out", tmp_path / "cli", "--workers", str(workers))
+    assert code == 130, err
+    assert "interrupted: " in err
+
+
+def test_an_interrupt_between_writing_and_counting_a_case_loses_no_row(tmp_path, gated,
+                                                                      monkeypatch):
+    """results.csv is written from the case files: an interrupt just after a case file was
+    written still gives that case its row (files and rows agree)."""
+    import rail_mbs.sweep.run as sweep_module
+
+    real = sweep_module._write_record
+    written = []
+
+    def write_then_interrupt(path, record):
+        real(path, record)
+        written.append(path)
+        if len(written) == 3:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweep_module, "_write_record", write_then_interrupt)
+    with pytest.raises(SweepInterrupted) as info:
+        run_sweep(load_sweep(write(tmp_path, gated_sweep(range(6)))), tmp_path / "out",
+                  workers=1, progress=False)
+    assert info.value.result.n_finished == 3
+    assert _csv(tmp_path / "out").decode().splitlines()[1:] == ["0,0,ok", "1,2,ok", "2,4,ok"]
+
+
+# the shipped german-high spectrum with A_v to fill in
+SPECTRUM = (Path(__file__).resolve().parents[1] / "irregularity" / "german-high.toml") \
+    .read_text().replace("A_v_m2_rad_per_m = 1.080e-6", "A_v_m2_rad_per_m = {a_v}")
+
+
+def test_an_edited_spectrum_file_is_not_answered_from_the_cache(tmp_path):
+    """The case key holds the spectrum file's content: ten times A_v reruns every case, and the
+    PEM acceleration RMS grows by sqrt(10) exactly (the linear model's PSD is proportional to
+    A_v)."""
+    sub = tmp_path / "study"
+    sub.mkdir()
+    spectrum = sub / "myspec.toml"
+    spectrum.write_text(SPECTRUM.format(a_v=1.0e-7))
+    path = write(sub, textwrap.dedent("""\
+        engine = "linear"
+        metrics = ["wb_rms.centre"]
+        [base]
+        spectrum = "myspec.toml"
+        [grid]
+        speed_kmh = [250, 350]
+        """))
+    out = tmp_path / "out"
+    first = run_sweep(load_sweep(path), out, workers=1, progress=False)
+    spectrum.write_text(SPECTRUM.format(a_v=1.0e-6))
+    second = run_sweep(load_sweep(path), out, workers=1, progress=False)
+    assert (second.n_cached, second.n_run) == (0, 2)
+    for before, after in zip(first.values("wb_rms.centre"), second.values("wb_rms.centre")):
+        assert after / before == pytest.approx(10 ** 0.5, rel=1e-9)
+    # the shipped spectra are hashed by content too: the same name, another content, another key
+    import rail_mbs.sweep.run as sweep_module
+
+    definition = {"metrics": ["wb_rms.centre"], "grid": {"speed_kmh": [300]}}
+    key = sweep_from_dict(definition).expand()[0].key
+    shipped = tmp_path / "irregularity"
+    shipped.mkdir()
+    (shipped / "german-high.toml").write_text(SPECTRUM.format(a_v=1.0e-6))
+    real = sweep_module.data_dir
+    try:
+        sweep_module.data_dir = lambda kind: shipped if kind == "irregularity" else real(kind)
+        assert sweep_from_dict(definition).expand()[0].key != key
+    finally:
+        sweep_module.data_dir = real
+
+
+def test_paths_in_a_sweep_file_are_relative_to_the_file(tmp_path, monkeypatch):
+    """Run from another folder holding a different file of the same name: the sweep file's
+    neighbour is read; a path that does not exist there is exit 2 at load."""
+    sub = tmp_path / "study"
+    sub.mkdir()
+    (sub / "myspec.toml").write_text(SPECTRUM.format(a_v=1.0e-7))
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "myspec.toml").write_text(SPECTRUM.format(a_v=9.0e-7))
+    text = textwrap.dedent("""\
+        engine = "linear"
+        metrics = ["wb_rms.centre"]
+        [base]
+        spectrum = "myspec.toml"
+        [grid]
+        speed_kmh = [300]
+        """)
+    path = write(sub, text)
+    monkeypatch.chdir(elsewhere)
+    result = run_sweep(load_sweep(path), tmp_path / "out", workers=1, progress=False)
+    direct = run_case("linear", {"model": "crh-trailer", "speed_kmh": 300,
+                                 "spectrum": str(sub / "myspec.toml")})
+    assert result.values("wb_rms.centre") == [direct["wb_rms.centre"]]
+    assert _csv(tmp_path / "out").decode().splitlines()[1] .startswith("300,")
+    (sub / "myspec.toml").unlink()
+    with pytest.raises(InputError, match=r"\[base\] spectrum = 'myspec.toml': file .*study/"
+                                         r"myspec.toml not found \(paths are relative to the "
+                                         r"sweep file's folder\)"):
+        load_sweep(path)
+
+
+def test_nan_and_numerically_equal_grid_values(tmp_path):
+    with pytest.raises(InputError, match=r"\[grid\] speed_kmh\[1\] = nan: must be finite"):
+        load_sweep(write(tmp_path, SMALL.replace("[200, 300, 400]", "[200, nan]")))
+    with pytest.raises(InputError, match=r"\[grid\] speed_kmh: lists a value twice "
+                                         r"\(200.0 and 200\)"):
+        load_sweep(write(tmp_path, SMALL.replace("[200, 300, 400]", "[200.0, 200]")))
+    with pytest.raises(InputError, match="case 2 repeats case 1"):
+        sweep_from_dict({"metrics": ["sperling.centre"], "grid": {"speed_kmh": [300]},
+                         "cases": [{"window_s": 5}, {"window_s": 5.0}]})
+
+
+def test_a_record_with_a_non_number_metric_is_run_again(tmp_path, run_cli):
+    import json
+
+    path = write(tmp_path, SMALL)
+    out = tmp_path / "out"
+    assert run_cli("sweep", path, "--out", out, "--workers", "1")[0] == 0
+    reference = _csv(out)
+    victim = sorted((out / "cases").glob("[0-9a-f]*.json"))[2]
+    record = json.loads(victim.read_text())
+    record["metrics"]["sperling.centre"] = "2.1"
+    victim.write_text(json.dumps(record))
+    status, _, err = run_cli("sweep", path, "--out", out, "--workers", "1")
+    assert status == 0, err
+    assert "6 cases (5 already done, 1 run" in err
+    assert _csv(out) == reference
+
+
+def test_empty_out_is_refused_and_a_busy_folder_says_who_holds_it(tmp_path, run_cli,
+                                                                  monkeypatch):
+    from rail_mbs.sweep.run import _folder_lock
+
+    path = write(tmp_path, SMALL)
+    monkeypatch.chdir(tmp_path)
+    status, _, err = run_cli("sweep", path, "--out", "")
+    assert status == 2 and "--out '': give the name of the output folder" in err
+    assert not (tmp_path / "cases").exists()
+    out = tmp_path / "out"
+    with _folder_lock(out):  # another sweep (here: this process, another open file) holds it
+        status, _, err = run_cli("sweep", path, "--out", out, "--workers", "1")
+    assert status == 1, err
+    assert f"{out} is in use by another sweep (pid {os.getpid()} on " in err
+    assert err.count("\n") == 1 and not (out / "results.csv").exists()
+    status, _, err = run_cli("sweep", path, "--out", out, "--workers", "1")  # released
+    assert status == 0, err
+
+
+def test_workers_are_capped_at_the_cpus(run_cli, tmp_path):
+    from rail_mbs.sweep.run import available_cpus
+
+    cpus = available_cpus()
+    with open_executor(workers=cpus + 50) as info:
+        assert info.slots == cpus
+        assert info.description.endswith(f"(asked for {cpus + 50}; this machine has {cpus} "
+                                          f"CPUs)")
+    status, _, err = run_cli("sweep", write(tmp_path, SMALL), "--out", tmp_path / "out",
+                             "--workers", str(cpus + 50))
+    assert status == 0, err
+    assert f"note: --workers {cpus + 50}: this machine has {cpus} CPUs" in err
+
+
+def test_a_dask_address_that_is_no_scheduler_fails_cleanly(monkeypatch):
+    """A listener that says nothing and one that answers with HTTP: one RunError each, after
+    the probe's timeout at most (here 1 s), never a hang nor a 3 EiB allocation."""
+    import socket
+    import threading
+
+    pytest.importorskip("distributed", reason="'distributed' is not installed")
+    import rail_mbs.sweep.run as sweep_module
+    from rail_mbs.errors import RunError
+
+    monkeypatch.setattr(sweep_module, "_DASK_TIMEOUT_S", 1)
+    silent = socket.create_server(("127.0.0.1", 0))
+    http = socket.create_server(("127.0.0.1", 0))
+
+    def answer_http():
+        conn, _ = http.accept()
+        conn.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n")
+        conn.close()
+
+    thread = threading.Thread(target=answer_http, daemon=True)
+    thread.start()
+    try:
+        for server, says in ((silent, "the server sent nothing in 1 s"),
+                             (http, "are not a Dask handshake")):
+            address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+            with pytest.raises(RunError, match=f"--dask {address}: no Dask scheduler there "
+                                               f"\\(.*{says}"):
+                with open_executor(dask_address=address):
+                    pass
+    finally:
+        thread.join(timeout=10)
+        silent.close()
+        http.close()

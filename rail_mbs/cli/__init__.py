@@ -16,10 +16,12 @@ import argparse
 import errno
 import importlib
 import os
+import signal
 import sys
+import threading
 
 from .. import __version__
-from ..errors import InputError, RunError, RunInterrupted
+from ..errors import InputError, RunError, RunInterrupted, Terminated
 
 # Command modules, in the order they appear in --help. Each is rail_mbs/cli/<name>.py.
 COMMAND_MODULES = [
@@ -69,6 +71,42 @@ def main(argv=None) -> int:
     # the full command in messages: "rail-mbs track check", not "rail-mbs track"
     sub_command = getattr(args, f"{args.command}_command", None)
     command = f"{args.command} {sub_command}" if sub_command else args.command
+    with _sigterm_as_interrupt() as terminated:
+        status = _dispatch(args, command)
+    # SIGTERM is handled as Ctrl-C (work kept, message, outputs written) but exits 128 + 15,
+    # the status batch systems expect of a terminated job
+    return 143 if terminated and status == 130 else status
+
+
+class _sigterm_as_interrupt:
+    """While a command runs (main thread only): SIGTERM raises :class:`Terminated`, a
+    KeyboardInterrupt, so every command handles it as Ctrl-C. Truthy once it was received."""
+
+    def __enter__(self):
+        self.received, self._previous = False, None
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGTERM, self._raise)
+        return self
+
+    def _raise(self, signum, frame):
+        self.received = True
+        if callable(signal.getsignal(signal.SIGINT)):
+            # exactly what Ctrl-C does now, whoever handles it (e.g. a running Exudyn
+            # integration, which stops itself at the next step)
+            signal.raise_signal(signal.SIGINT)
+        else:  # SIGINT ignored (a background job): interrupt all the same
+            raise Terminated("SIGTERM")
+
+    def __bool__(self):
+        return self.received
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGTERM, self._previous)
+        return False
+
+
+def _dispatch(args, command: str) -> int:
     try:
         status = args.func(args)
     except InputError as exc:
@@ -92,6 +130,8 @@ def main(argv=None) -> int:
         return 2
     except KeyboardInterrupt as exc:   # RunInterrupted says where the run stopped
         text = str(exc) if isinstance(exc, RunInterrupted) else "interrupted"
+        if isinstance(exc, Terminated):
+            text = "terminated (SIGTERM)"
         print(f"rail-mbs {command}: {text}", file=sys.stderr)
         return 130
     return int(status or 0)

@@ -5,7 +5,8 @@ from __future__ import annotations
 import sys
 from ..errors import InputError
 from ..io import save_figure
-from ..sweep.run import SweepInterrupted, _IGNORED, check_x_key, load_sweep, plot_sweep, run_sweep
+from ..sweep.run import (SweepInterrupted, _IGNORED, available_cpus, check_x_key, load_sweep,
+                         plot_sweep, run_sweep)
 
 
 def register(sub) -> None:
@@ -47,10 +48,17 @@ def add_executor_args(p, what: str) -> None:
 
 
 def check_workers(args) -> None:
-    """``--workers`` below 1: an input error before anything runs."""
+    """``--workers`` below 1 or an empty ``--out``: an input error before anything runs; more
+    workers than CPUs: a note (they are capped at the CPUs, see ``open_executor``)."""
 
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers {args.workers}: must be at least 1")
+    if not str(args.out).strip():
+        raise InputError("--out '': give the name of the output folder")
+    cpus = available_cpus()
+    if args.workers is not None and args.workers > cpus and not args.quiet:
+        print(f"rail-mbs {args.command}: note: --workers {args.workers}: this machine has {cpus} "
+              f"CPUs; running {cpus} worker{'s' if cpus > 1 else ''}", file=sys.stderr)
 
 
 def run(args) -> int:
@@ -77,7 +85,7 @@ def run(args) -> int:
             save_figure(plot_sweep(result, x_key=args.x), Path(args.out) / "sweep.png")
     except SweepInterrupted as stop:
         r = stop.result
-        print(f"rail-mbs sweep: interrupted: {r.n_finished} of {n_cases} cases finished and "
+        print(f"rail-mbs sweep: {stop.how}: {r.n_finished} of {n_cases} cases finished and "
               f"kept in {args.out}/cases; results.csv holds them. Run the same command again "
               f"to finish the rest.", file=sys.stderr)
         return 130

@@ -26,8 +26,10 @@ Keys (``[base]``, ``[grid]``, ``[[cases]]``): the case keys the engine takes
 ``section.key`` of :data:`rail_mbs.vehicle.definition.SCHEMA`. Keys that do not act on an engine (``seed``,
 ``duration``, ``dt`` for the frequency-domain linear engine) are accepted, hashed and shown, and
 not passed on; keys an engine cannot honour are errors. Metric names are checked against the
-engine's ``METRICS`` before anything runs. Values are checked when the case runs (a bad value
-fails that case, not the sweep).
+engine's ``METRICS`` before anything runs, and so is every case's input (its vehicle, spectrum,
+speed and scenario values): a mistake is an :class:`InputError` naming the file and the key
+when the sweep is loaded, not a failed case. Paths (``model``, a ``spectrum`` or ``profile``
+file) are relative to the sweep file's folder and must exist.
 
 Execution (:func:`run_sweep`): every case goes through one :class:`concurrent.futures.Executor`
 — a local :class:`~concurrent.futures.ProcessPoolExecutor` (spawned workers), an in-process
@@ -36,11 +38,17 @@ function is :func:`run_case` ``(engine, params) -> dict``: plain parameters in, 
 out; each worker rebuilds its vehicle and model (nothing Exudyn is pickled).
 
 Nothing is lost: each result is written atomically, as it arrives, to
-``DIR/cases/<key>.json`` with ``key`` a hash of the canonical JSON of the engine, the model
-file's content and the case parameters; a re-run skips finished cases (failed ones are retried
-unless ``retry_failed=False``); a failing case is recorded as ``failed: <Type: message>`` and the
-others go on; Ctrl-C stops the workers, keeps every finished case and writes ``results.csv``
-from the cases finished so far (:class:`SweepInterrupted`).
+``DIR/cases/<key>.json`` with ``key`` a hash of the canonical JSON of the engine, the case
+parameters, the content (sha256) of every input file the case reads (vehicle, spectrum,
+profile) and the rail_mbs version; a re-run skips finished cases (failed ones are retried
+unless ``retry_failed=False``; a record that does not parse or holds a non-number metric is
+run again); a failing case is recorded as ``failed: <Type: message>`` and the others go on.
+Ctrl-C, or a ``KeyboardInterrupt`` raised inside a case, stops the workers, keeps every
+finished case, is recorded as no failure and writes ``results.csv`` from the case files on disk
+(:class:`SweepInterrupted`). One sweep at a time writes into ``DIR``: it holds an OS lock on
+``DIR/.sweep.lock`` (released when the process ends, however it ends); a second one is refused
+with the holder's pid, host and command. Pool workers end when their parent process ends, even
+by ``kill -9``.
 
 ``DIR/results.csv``: one row per case in case order; a column per varied key (grid keys, then
 keys of the explicit cases), a column per metric named as in ``metrics``, then ``status``.
@@ -65,15 +73,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import __version__
-from ..data import load_toml
-from ..errors import InputError, RunError, closest
+from ..data import data_dir, load_toml
+from ..errors import InputError, RunError, Terminated, closest
 from ..io import _json_default, save_figure, write_text
 from ..mbs.analysis import compare_with_pem
+from ..mbs.simulation import NO_SPECTRUM
 from ..plotting import new_figure
 from ..progress import Progress
 from ..scenario import SCENARIO_KEYS as TABLE_KEYS
 from ..scenario import Scenario, key_names, scenario_from_mapping
 from ..studies.linear import case_vehicle
+from ..track.spectra import load_spectrum
 from ..vehicle.definition import SCHEMA, resolve_model_path
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS, band_suffix
 
@@ -83,6 +93,7 @@ __all__ = [
     "PEM_METRICS",
     "WELCH_KEEP_MAX_HZ",
     "ExecutorInfo",
+    "register_engine",
     "engine_keys",
     "evaluate_pem_comparison_case",
     "Sweep",
@@ -90,6 +101,7 @@ __all__ = [
     "SweepResult",
     "SweepInterrupted",
     "CaseFailed",
+    "CaseInterrupted",
     "SerialExecutor",
     "load_sweep",
     "sweep_from_dict",
@@ -108,6 +120,14 @@ __all__ = [
 #: itself kept in the case record (the Monte Carlo study uses it).
 ENGINES = ("linear", "exudyn", "exudyn-pem")
 _ENGINE_MODULES = {"linear": "rail_mbs.studies.linear", "exudyn": "rail_mbs.studies.exudyn"}
+# Keys a case of these engines cannot do without (checked when the sweep is loaded).
+_REQUIRED = {"linear": ("speed_kmh",), "exudyn": ("speed_kmh",)}
+#: Case keys whose value names a file the case reads (besides ``model``), with the value the
+#: engines use when the key is absent: the file's content is part of the case key either way.
+_INPUT_FILE_KEYS = {"spectrum": "german-high", "profile": None}
+# Sweep keys -> Scenario fields (the time-domain engines build their Scenario from these).
+_SCENARIO_FIELDS = {"speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
+                    "duration": "duration_s", "dt": "dt_s", "scale": "scale"}
 
 #: Known case keys (besides the vehicle's dotted keys) and what they mean; which an engine
 #: takes is its own business (see :func:`engine_keys`). The scenario's keys and meanings are
@@ -128,12 +148,20 @@ class CaseFailed(RuntimeError):
     """A case raised; carries the one-line ``Type: message`` (always picklable)."""
 
 
-class SweepInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a sweep; ``.result`` holds what finished (already on disk)."""
+class CaseInterrupted(KeyboardInterrupt):
+    """A ``KeyboardInterrupt`` (or a subclass) raised inside a case, re-raised as this plain,
+    picklable one so that it crosses a process or network boundary as an interrupt; the sweep
+    stops and the case is not recorded."""
 
-    def __init__(self, result: "SweepResult"):
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGTERM, or an interrupt inside a case) during a sweep; ``.result`` holds
+    what finished (already on disk); ``.how``: "interrupted" or "terminated (SIGTERM)"."""
+
+    def __init__(self, result: "SweepResult", cause: BaseException | None = None):
         super().__init__("sweep interrupted")
         self.result = result
+        self.how = "terminated (SIGTERM)" if isinstance(cause, Terminated) else "interrupted"
 
 
 # ------------------------------------------------------------------------------ definition
@@ -160,6 +188,8 @@ class Sweep:
     cases: list = field(default_factory=list)
     origin: str = "<dict>"
     meta: dict = field(default_factory=dict)
+    #: resolved input-file path -> the value as written (what results.csv shows)
+    written: dict = field(default_factory=dict)
 
     @property
     def columns(self) -> list:
@@ -169,9 +199,11 @@ class Sweep:
             cols += [k for k in case if k not in cols]
         return cols
 
-    def expand(self) -> list:
-        """The cases in order (see the module docstring)."""
-        model_digest = _model_digest(self.model)
+    def expand(self, keys: bool = True) -> list:
+        """The cases in order (see the module docstring); ``keys=False``: without their keys
+        (no input file is read)."""
+        digests = {}  # path -> sha256 of its content, each file read once
+        model_digest = _file_digest(resolve_model_path(self.model), digests) if keys else ""
         grid_keys = list(self.grid)
         points = [dict(zip(grid_keys, values))
                   for values in itertools.product(*(self.grid[k] for k in grid_keys))]
@@ -181,12 +213,15 @@ class Sweep:
         for case in explicit:
             for point in points:
                 params = {**self.base, **case, **point}
-                key = case_key(self.engine, model_digest, params)
-                if key in seen:
+                same = _canonical(_normal(params))  # 200 and 200.0 are one case
+                if same in seen:
                     raise InputError(f"{self.origin}: case {len(out) + 1} repeats case "
-                                     f"{seen[key] + 1} ({_describe(params)})")
-                seen[key] = len(out)
-                cols = {c: params.get(c) for c in columns}
+                                     f"{seen[same] + 1} ({_describe(params)})")
+                seen[same] = len(out)
+                key = case_key(self.engine, model_digest, params,
+                               _input_digests(params, digests, self.origin)) if keys else ""
+                cols = {c: self.written.get(params.get(c), params.get(c))
+                        if c in _INPUT_FILE_KEYS else params.get(c) for c in columns}
                 out.append(Case(len(out), params, cols, key))
         return out
 
@@ -218,9 +253,10 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
             errors.append(f"{origin}: unknown key '{key}'{closest(key, _TOP_KEYS)}; "
                           f"top-level keys: {', '.join(_TOP_KEYS)}")
     engine = data.get("engine", "linear")
-    if engine not in ENGINES:
-        errors.append(f"{origin}: engine = {engine!r}: must be one of {', '.join(ENGINES)}"
-                      f"{closest(str(engine), ENGINES)}")
+    engines = _engine_names()
+    if engine not in engines:
+        errors.append(f"{origin}: engine = {engine!r}: must be one of {', '.join(engines)}"
+                      f"{closest(str(engine), engines)}")
         engine = None
     model = data.get("model", "crh-trailer")
     if not isinstance(model, str):
@@ -251,45 +287,208 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
     base, grid = _flatten_dotted(base), _flatten_dotted(grid)
     cases = [_flatten_dotted(c) for c in cases]
     allowed = _allowed_keys(engine)
+    written: dict = {}
+
+    def resolved(where, key, value):
+        return _resolve_input_file(where, key, value, base_dir, written, errors)
+
     for key, value in base.items():
         errors += _check_key(f"{origin}: [base] {key}", key, allowed, engine)
-        errors += _check_scalar(f"{origin}: [base] {key}", value)
+        scalar = _check_scalar(f"{origin}: [base] {key}", value)
+        errors += scalar
+        if not scalar:
+            base[key] = resolved(f"{origin}: [base] {key}", key, value)
     for key, values in grid.items():
         where = f"{origin}: [grid] {key}"
         errors += _check_key(where, key, allowed, engine)
         if not isinstance(values, list) or not values:
             errors.append(f"{where}: must be a non-empty list of values")
             continue
-        for i, value in enumerate(values):
-            errors += _check_scalar(f"{where}[{i}]", value)
-        if len({_canonical(v) for v in values}) != len(values):
-            errors.append(f"{where}: lists a value twice")
+        scalar = [e for i, value in enumerate(values) for e in _check_scalar(f"{where}[{i}]",
+                                                                                value)]
+        errors += scalar
+        if scalar:
+            continue  # (a NaN cannot be compared, nor hashed)
+        same = [_canonical(_normal(v)) for v in values]  # 200 and 200.0 are one value
+        if len(set(same)) != len(values):
+            i = next(i for i, v in enumerate(same) if v in same[:i])
+            errors.append(f"{where}: lists a value twice ({values[same.index(same[i])]!r} "
+                          f"and {values[i]!r})")
+        grid[key] = [resolved(f"{where}[{i}]", key, v) for i, v in enumerate(values)]
     for i, case in enumerate(cases):
         for key, value in case.items():
             where = f"{origin}: cases[{i}] {key}"
             errors += _check_key(where, key, allowed, engine)
-            errors += _check_scalar(where, value)
+            scalar = _check_scalar(where, value)
+            errors += scalar
             if key in grid:
                 errors.append(f"{where}: also a [grid] key (give it in one place)")
+            if not scalar:
+                case[key] = resolved(where, key, value)
     if not grid and not cases:
         errors.append(f"{origin}: no cases: give a [grid] (lists of values) and/or [[cases]]")
     meta = _table(data, "meta", origin, errors)
     if errors:
         raise InputError(errors[0] if len(errors) == 1 else
                          f"{len(errors)} problems: " + "; ".join(errors))
-    return Sweep(engine, model, tuple(metrics), base, grid, cases, origin, meta)
+    sweep = Sweep(engine, model, tuple(metrics), base, grid, cases, origin, meta, written)
+    errors = _check_case_inputs(sweep)
+    if errors:
+        raise InputError(errors[0] if len(errors) == 1 else
+                         f"{len(errors)} problems: " + "; ".join(errors))
+    return sweep
+
+
+def _resolve_input_file(where, key, value, base_dir, written, errors):
+    """A path-valued input (a ``spectrum`` or ``profile`` file) -> absolute, relative to the
+    sweep file's folder (the working directory for a mapping without a file); a missing file
+    is an error now. Shipped names (``spectrum = "german-high"``) stay names."""
+    if key not in _INPUT_FILE_KEYS or not isinstance(value, str) or \
+            not _names_a_path(key, value):
+        return value
+    path = Path(value).expanduser()
+    if not path.is_absolute():
+        path = (Path(base_dir) if base_dir is not None else Path.cwd()) / path
+    path = path.resolve()
+    if not path.is_file():
+        relative = "the sweep file's folder" if base_dir is not None else "the working directory"
+        errors.append(f"{where} = {value!r}: file {path} not found (paths are relative to "
+                      f"{relative})")
+    written[str(path)] = value
+    return str(path)
+
+
+def _names_a_path(key: str, text: str) -> bool:
+    """Same rule as :func:`rail_mbs.spectra.load_spectrum`: a ``.toml`` ending or a separator
+    makes a path; a profile is always a file."""
+    return key == "profile" or text.endswith(".toml") or "/" in text or os.sep in text
+
+
+def _input_path(key: str, value: str) -> Path:
+    """The file a case reads for input key ``key`` (a path, or a shipped spectrum's file)."""
+    if _names_a_path(key, value):
+        return Path(value)
+    return data_dir("irregularity") / f"{value}.toml"
+
+
+def _input_digests(params: dict, digests: dict, origin: str) -> dict:
+    """sha256 of every input file (besides the model) the case reads, by key."""
+    out = {}
+    for key, default in _INPUT_FILE_KEYS.items():
+        value = params.get(key, default)
+        if isinstance(value, str):
+            try:
+                out[key] = _file_digest(_input_path(key, value), digests)
+            except OSError as exc:
+                raise InputError(f"{origin}: {key} = {value!r}: cannot read: "
+                                 f"{exc.strerror or exc}") from None
+    return out
+
+
+def _file_digest(path: Path, digests: dict) -> str:
+    text = str(path)
+    if text not in digests:
+        digests[text] = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    return digests[text]
+
+
+def _normal(value):
+    """Numbers as floats (``200`` and ``200.0`` are one value), recursively; for comparing."""
+    if isinstance(value, dict):
+        return {k: _normal(v) for k, v in value.items()}
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+def _where(sweep: Sweep, key: str, value) -> str:
+    """Where in the sweep file ``key`` takes ``value`` (for a message)."""
+    if key in sweep.grid:
+        return f"[grid] {key}[{sweep.grid[key].index(value)}]"
+    for i, case in enumerate(sweep.cases):
+        if case.get(key, object()) == value:
+            return f"cases[{i}] {key}"
+    return f"[base] {key}"
+
+
+def _check_case_inputs(sweep: Sweep) -> list:
+    """Every case's inputs, checked before anything runs: the keys the engine requires, each
+    spectrum, each distinct vehicle (model, absorber, ratios, dotted keys) and each scenario
+    value. Returns the messages, each naming the file and the key."""
+    origin, engine = sweep.origin, sweep.engine
+    try:
+        cases = sweep.expand(keys=False)
+    except InputError as exc:
+        return [str(exc)]
+    module = _engine_module(engine, required=False)
+    takes = set(getattr(module, "CASE_KEYS", ())) if engine not in ENGINES else None
+    errors = []
+    params_all = [c.params for c in cases]
+    for key in _REQUIRED.get(engine, ()):
+        if any(key not in p for p in params_all):
+            errors.append(f"{origin}: {key} is required by engine '{engine}' (give it in "
+                          f"[base], [grid] or [[cases]])")
+    ignored = set(_IGNORED.get(engine, ()))
+    checked = set()
+    for params in params_all:
+        for key, value in params.items():
+            if (key, _canonical(value)) in checked:
+                continue
+            checked.add((key, _canonical(value)))
+            shown = sweep.written.get(value, value) if key in _INPUT_FILE_KEYS else value
+            where = f"{origin}: {_where(sweep, key, value)} = {shown!r}"
+            try:
+                if key == "spectrum":
+                    load_spectrum(value)
+                elif key in _SCENARIO_FIELDS and key not in ignored and \
+                        (takes is None or key in takes):
+                    Scenario(**{"speed_kmh": 1.0, _SCENARIO_FIELDS[key]: value})
+            except (InputError, TypeError, ValueError) as exc:
+                errors.append(f"{where}: {_strip_origin(exc)}")
+    if errors:
+        return errors
+    try:
+        sweep.expand()  # every input file can be read
+    except InputError as exc:
+        return [str(exc)]
+    vehicle_keys = ("model", "absorber", "mass_ratio", "inertia_ratio")
+    if takes is None or "model" in takes:
+        seen = set()
+        for case in cases:
+            vehicle = {k: v for k, v in case.params.items() if k in vehicle_keys or "." in k}
+            if _canonical(vehicle) in seen:
+                continue
+            seen.add(_canonical(vehicle))
+            try:
+                case_vehicle({"model": sweep.model, **vehicle, "speed_kmh": 1.0},
+                             (*vehicle_keys, "speed_kmh"), engine)
+            except (InputError, TypeError, ValueError) as exc:
+                errors.append(f"{origin}: case {case.index + 1} ({_describe(vehicle)}): "
+                              f"{_strip_origin(exc)}")
+    fields = {k: f for k, f in _SCENARIO_FIELDS.items() if k not in ignored}
+    if engine != "linear" and (takes is None or "speed_kmh" in takes):
+        for case in cases:  # the checks that need two values (dt against duration)
+            try:
+                Scenario(**{f: case.params[k] for k, f in fields.items() if k in case.params})
+            except (InputError, TypeError, ValueError) as exc:
+                errors.append(f"{origin}: case {case.index + 1} "
+                              f"({_describe(case.params)}): {_strip_origin(exc)}")
+                break
+    return errors
+
+
+def _strip_origin(exc) -> str:
+    return " ".join(str(exc).split())
 
 
 def _resolve_model(model: str, base_dir, origin: str, errors: list) -> str:
-    """A shipped model name stays a name; a path becomes absolute (relative to the file)."""
-
+    """A shipped model name stays a name; a path becomes absolute, relative to the sweep
+    file's folder (as every path in a sweep file)."""
     text = model
     candidate = Path(model).expanduser()
     looks_like_path = candidate.suffix == ".toml" or "/" in model
     if looks_like_path and not candidate.is_absolute() and base_dir is not None:
-        if (Path(base_dir) / candidate).is_file() or not candidate.is_file():
-            candidate = Path(base_dir) / candidate
-        text = str(candidate.resolve())
+        text = str((Path(base_dir) / candidate).resolve())
     elif looks_like_path:
         text = str(candidate.resolve())
     try:
@@ -396,20 +595,19 @@ def _canonical(obj) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
-def _model_digest(model: str) -> str:
-
-    return hashlib.sha256(resolve_model_path(model).read_bytes()).hexdigest()
-
-
-def case_key(engine: str, model_digest: str, params: dict) -> str:
+def case_key(engine: str, model_digest: str, params: dict, inputs: dict | None = None) -> str:
     """Hash naming a case's result file: the engine, the model file's content (sha256), the
-    parameters and the rail_mbs version, as canonical JSON (sorted keys). Different files with
-    the same content share results; an edited model file does not reuse stale ones. A code
-    change within one version is not seen: run with ``fresh=True`` (``--fresh``) then."""
+    parameters, the content (sha256) of the other input files the case reads (``inputs``:
+    key -> digest, e.g. the spectrum file, named or by path) and the rail_mbs version, as
+    canonical JSON (sorted keys). An edited model or spectrum file does not reuse stale
+    results. A code change within one version is not seen: run with ``fresh=True``
+    (``--fresh``) then."""
 
-    text = _canonical({"engine": engine, "model_sha256": model_digest, "params": params,
-                       "rail_mbs": __version__})
-    return hashlib.sha256(text.encode()).hexdigest()[:24]
+    doc = {"engine": engine, "model_sha256": model_digest, "params": params,
+           "rail_mbs": __version__}
+    if inputs:
+        doc["inputs_sha256"] = inputs
+    return hashlib.sha256(_canonical(doc).encode()).hexdigest()[:24]
 
 
 def _describe(params: dict) -> str:
@@ -417,13 +615,29 @@ def _describe(params: dict) -> str:
 
 
 # ------------------------------------------------------------------------------ the case function
-def _engine_module(engine: str, required: bool = True):
-    """The module-like object of an engine (``evaluate_case``, ``METRICS``, ``CASE_KEYS``)."""
+def register_engine(name: str, module: str, ignored=()) -> None:
+    """Add an engine of your own: ``module`` is the name of a module importable in every worker
+    (local or Dask) that defines ``evaluate_case(params) -> dict`` of metrics, ``METRICS`` (the
+    flattened names) and ``CASE_KEYS`` (the keys it takes; ``model`` if it builds a vehicle).
+    ``ignored``: keys accepted but without effect. A sweep file then names it as ``engine``."""
+    if name in ENGINES:
+        raise InputError(f"engine '{name}' is built in")
+    _ENGINE_MODULES[name] = module
+    _IGNORED[name] = tuple(ignored)
+
+
+def _engine_names() -> tuple:
+    return ENGINES + tuple(k for k in _ENGINE_MODULES if k not in ENGINES)
+
+
+def _engine_module(engine: str, required: bool = True, module_name: str | None = None):
+    """The module-like object of an engine (``evaluate_case``, ``METRICS``, ``CASE_KEYS``);
+    ``module_name`` as sent by the parent (a worker does not see :func:`register_engine`)."""
     import importlib
 
     if engine == "exudyn-pem":
         return _PemComparisonEngine
-    name = _ENGINE_MODULES.get(engine)
+    name = module_name or _ENGINE_MODULES.get(engine)
     try:
         module = importlib.import_module(name)
     except ImportError as exc:
@@ -437,18 +651,22 @@ def _engine_module(engine: str, required: bool = True):
     return None
 
 
-def run_case(engine: str, params: dict) -> dict:
-    """Run one case: ``params`` = the model (``"model"``) and the case parameters.
+def run_case(engine: str, params: dict, module: str | None = None) -> dict:
+    """Run one case: ``params`` = the model (``"model"``) and the case parameters; ``module``:
+    the engine's module name (for an engine added by :func:`register_engine`).
 
     Returns the flattened scalar metrics ``{"sperling.centre": 2.1, ...}`` (plain floats). A
     failure raises :class:`CaseFailed` with the one-line ``Type: message`` (picklable, so it
-    crosses process and network boundaries intact). Top-level and free of global state, so a
-    process pool or a Dask worker can run it.
+    crosses process and network boundaries intact); an interrupt inside the case raises
+    :class:`CaseInterrupted`. Top-level and free of global state, so a process pool or a Dask
+    worker can run it.
     """
     try:
-        module = _engine_module(engine)
-        passed = {k: v for k, v in params.items() if k not in _IGNORED[engine]}
-        return _flatten_metrics(module.evaluate_case(passed))
+        engine_module = _engine_module(engine, module_name=module)
+        passed = {k: v for k, v in params.items() if k not in _IGNORED.get(engine, ())}
+        return _flatten_metrics(engine_module.evaluate_case(passed))
+    except KeyboardInterrupt as exc:  # any subclass: an interrupt, never a failed case
+        raise CaseInterrupted(_one_line(exc)) from None
     except Exception as exc:  # noqa: BLE001 - every failure becomes the case's status
         raise CaseFailed(_one_line(exc)) from None
 
@@ -577,14 +795,44 @@ class SerialExecutor(cf.Executor):
         self._shutdown = True
 
 
-def _worker_init() -> None:
-    """Pool workers: one BLAS thread each (as Dask's nanny does) and Ctrl-C left to the parent,
-    which stops the pool itself."""
+def _worker_init(parent_pid: int | None = None) -> None:
+    """Pool workers: one BLAS thread each (as Dask's nanny does), Ctrl-C left to the parent,
+    which stops the pool itself, and no life after the parent's: a worker whose parent ends
+    (even by ``kill -9``) ends too, so neither it nor the resource tracker it keeps open lingers.
+    On Linux the kernel kills it (``PR_SET_PDEATHSIG``; the pool starts its workers from the
+    thread that submits); everywhere a watcher thread checks the parent pid every second."""
     import signal
+    import threading
 
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if parent_pid is None:
+        return
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1: PR_SET_PDEATHSIG
+    if os.getppid() != parent_pid:  # the parent ended before the line above
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True,
+                     name="rail-mbs-parent-watch").start()
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while True:
+        time.sleep(1.0)
+        if os.getppid() != parent_pid:  # re-parented: the sweep process is gone
+            os._exit(1)
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the OS has one)."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
 
 
 @dataclass
@@ -616,12 +864,14 @@ def open_executor(workers: int | None = None, dask_address: str | None = None):
         except ImportError:
             raise InputError("--dask needs the 'distributed' package: "
                              "pip install \"rail-mbs[cluster]\"") from None
+        if isinstance(dask_address, str):
+            _probe_dask(dask_address)
         try:
-            client = Client(dask_address, timeout="20s")
+            client = Client(dask_address, timeout=f"{_DASK_TIMEOUT_S}s")
         except ValueError as exc:  # a malformed address: no scheme, port or host
             raise InputError(f"--dask {dask_address}: not a scheduler address "
                              f"({_one_line(exc)}); give e.g. tcp://HOST:8786") from None
-        except (OSError, TimeoutError) as exc:
+        except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, a garbled handshake
             raise RunError(f"cannot connect to the Dask scheduler at {dask_address}: "
                            f"{_one_line(exc)}") from None
         try:
@@ -633,24 +883,70 @@ def open_executor(workers: int | None = None, dask_address: str | None = None):
         finally:
             client.close()
         return
-    workers = int(workers or os.cpu_count() or 1)
-    if workers < 1:
-        raise InputError(f"--workers {workers}: must be at least 1")
+    cpus = available_cpus()
+    asked = int(workers or cpus)
+    if asked < 1:
+        raise InputError(f"--workers {asked}: must be at least 1")
+    # More processes than CPUs only share them, each with its own copy of the model
+    workers = min(asked, cpus)
+    capped = f" (asked for {asked}; this machine has {cpus} CPUs)" if asked > workers else ""
     if workers == 1:
-        yield ExecutorInfo(SerialExecutor(), "1 worker (in-process)", 1, "serial")
+        yield ExecutorInfo(SerialExecutor(), f"1 worker (in-process){capped}", 1, "serial")
         return
     import multiprocessing
 
     def factory():
         return cf.ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                                      initargs=(os.getpid(),),
                                       mp_context=multiprocessing.get_context("spawn"))
 
-    info = ExecutorInfo(factory(), f"local process pool, {workers} workers", workers, "pool",
-                        factory)
+    info = ExecutorInfo(factory(), f"local process pool, {workers} workers{capped}", workers,
+                        "pool", factory)
     try:
         yield info
     finally:
         info.executor.shutdown(wait=True, cancel_futures=True)
+
+
+#: Seconds to wait for a Dask scheduler's first answer (and Client's connect timeout).
+_DASK_TIMEOUT_S = 20
+
+
+def _probe_dask(address: str) -> None:
+    """Before Client: is a Dask endpoint listening at a ``tcp://`` address? A Dask listener
+    speaks first (its handshake: an 8-byte little-endian frame length and a small msgpack
+    message); a server that says nothing, or an 8-byte header that is not a small length
+    (``HTTP/1.1``: 3 EiB), is not one. Without this Client can wait forever or try to allocate
+    the garbage length. Other schemes (tls://, inproc://) go straight to Client."""
+    text = address.strip()
+    if "://" in text:
+        scheme, _, rest = text.partition("://")
+        if scheme != "tcp":
+            return
+    else:
+        rest = text
+    host, sep, port = rest.rstrip("/").rpartition(":")
+    if not sep or not port.isdigit():
+        return  # malformed: Client says so (an InputError above)
+    host = host.strip("[]") or "127.0.0.1"
+    try:
+        with socket.create_connection((host, int(port)), timeout=_DASK_TIMEOUT_S) as conn:
+            conn.settimeout(_DASK_TIMEOUT_S)
+            header = b""
+            while len(header) < 8:
+                chunk = conn.recv(8 - len(header))
+                if not chunk:
+                    break
+                header += chunk
+    except socket.timeout:
+        raise RunError(f"--dask {address}: no Dask scheduler there (the server sent nothing "
+                       f"in {_DASK_TIMEOUT_S} s)") from None
+    except OSError as exc:
+        raise RunError(f"cannot connect to the Dask scheduler at {address}: "
+                       f"{exc.strerror or exc}") from None
+    if len(header) < 8 or not 0 < int.from_bytes(header, "little") < 1 << 20:
+        raise RunError(f"--dask {address}: no Dask scheduler there (the server's first bytes "
+                       f"{header[:8]!r} are not a Dask handshake)")
 
 
 def _stop_executor(info: ExecutorInfo) -> None:
@@ -732,9 +1028,21 @@ def run_sweep(sweep: Sweep, out_dir=None, *, workers: int | None = None,
 
     Raises
     ------
-    SweepInterrupted : on Ctrl-C, after writing what finished; ``.result`` has it.
-    InputError : a metric not returned by the engine (checked on the first result).
+    SweepInterrupted : on Ctrl-C (or an interrupt inside a case), after writing what finished;
+        ``.result`` has it.
+    InputError : a metric not returned by the engine (checked on the first result), or an
+        empty ``out_dir``.
+    RunError : another sweep holds ``out_dir`` (its pid, host and command in the message).
     """
+    if out_dir is not None and not str(out_dir).strip():
+        raise InputError("--out '': give the name of the output folder")
+    with _folder_lock(None if out_dir is None else Path(out_dir)):
+        return _run_sweep(sweep, out_dir, workers, dask_address, executor, retry_failed, fresh,
+                          progress, plot, label)
+
+
+def _run_sweep(sweep, out_dir, workers, dask_address, executor, retry_failed, fresh, progress,
+               plot, label) -> SweepResult:
     start = time.perf_counter()
     cases = sweep.expand()
     out_dir = Path(out_dir) if out_dir is not None else None
@@ -771,6 +1079,7 @@ def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> 
 
     result.executor = info.description
     model_param = {"model": sweep.model}
+    module_name = _ENGINE_MODULES.get(sweep.engine) if sweep.engine not in ENGINES else None
     window = 1 if info.kind == "serial" else max(2 * info.slots, 2)
     pending = {}
     queue = deque(todo)
@@ -798,19 +1107,24 @@ def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> 
                 case = source.popleft()
                 try:
                     future = info.executor.submit(run_case, sweep.engine,
-                                                  {**model_param, **case.params})
+                                                  {**model_param, **case.params}, module_name)
                 except cf.BrokenExecutor:
                     broken.append(case)
                     break
                 pending[future] = (case, time.perf_counter())
             if pending and not broken:
                 finished, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+                interrupt = None
                 for future in sorted(finished, key=lambda f: pending[f][0].index):
                     case, t0 = pending.pop(future)
-                    if isinstance(future.exception(), cf.BrokenExecutor):
+                    if isinstance(future.exception(), KeyboardInterrupt):
+                        interrupt = future.exception()  # stop the sweep; not a failure
+                    elif isinstance(future.exception(), cf.BrokenExecutor):
                         broken.append(case)
                     else:
                         record(case, _make_record(sweep, case, future, time.perf_counter() - t0))
+                if interrupt is not None:
+                    raise interrupt
             if broken:
                 for future in list(pending):  # the rest of the pool's cases are lost too
                     broken.append(pending.pop(future)[0])
@@ -825,13 +1139,18 @@ def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> 
                 continue
             if not pending and not queue and not isolate:
                 break
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         _stop_executor(info)
         bar.close(complete=False)
         result.interrupted = True
         if result.out_dir is not None:
+            # One source: the case files. One written just before the interrupt, not yet
+            # counted, is a finished case all the same (a row in results.csv).
+            for case in result.cases:
+                if records[case.index] is None:
+                    records[case.index] = _read_record(cases_dir, case)
             _write_outputs(result, plot=False)
-        raise SweepInterrupted(result) from None
+        raise SweepInterrupted(result, exc) from None
     finally:
         if not result.interrupted:
             bar.__exit__(None, None, None)
@@ -873,9 +1192,61 @@ def _read_record(cases_dir: Path, case: Case):
         return None  # absent (or unreadable: run it again)
     if not isinstance(record, dict) or record.get("params") != case.params or \
             not isinstance(record.get("status"), str) or \
-            not isinstance(record.get("metrics"), dict):
-        return None
+            not isinstance(record.get("metrics"), dict) or \
+            not all(_is_metric_value(v) for v in record["metrics"].values()):
+        return None  # not a record of this case, or corrupt: run it again
     return record
+
+
+def _is_metric_value(value) -> bool:
+    """A number (NaN allowed: a ride index with no value), or a list of numbers (a PSD)."""
+    if isinstance(value, list):
+        return all(_is_metric_value(v) and not isinstance(v, list) for v in value)
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+_LOCK_NAME = ".sweep.lock"
+
+
+@contextlib.contextmanager
+def _folder_lock(out_dir):
+    """Hold an exclusive OS lock on ``out_dir/.sweep.lock`` while a sweep writes there. The
+    kernel drops it when the process ends, however it ends, so a crashed run leaves no stale
+    lock; the file says who holds it (pid, host, start, command). Without ``fcntl`` (Windows),
+    no lock."""
+    if out_dir is None:
+        yield
+        return
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover
+        yield
+        return
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / _LOCK_NAME
+    handle = open(path, "a+", encoding="utf-8")
+    try:
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.seek(0)
+            try:
+                holder = json.loads(handle.read() or "{}")
+            except ValueError:
+                holder = {}
+            who = (f"pid {holder.get('pid', '?')} on {holder.get('host', '?')}, started "
+                   f"{holder.get('started', '?')}: {holder.get('command', '?')}")
+            raise RunError(f"{out_dir} is in use by another sweep ({who}); wait for it to "
+                           f"finish or give another output folder") from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
+                                 "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                                 "command": " ".join(sys.argv)}) + "\n")
+        handle.flush()
+        yield
+    finally:
+        handle.close()  # releases the lock
 
 
 def _check_first_metrics(sweep: Sweep, records) -> None:

@@ -758,3 +758,33 @@ def test_a_dask_address_that_is_no_scheduler_fails_cleanly(monkeypatch):
         thread.join(timeout=10)
         silent.close()
         http.close()
+
+
+def test_an_interrupt_inside_a_reproduce_sweep_case_is_an_interrupt(tmp_path, run_cli,
+                                                                   monkeypatch):
+    """reproduce: an interrupt raised inside a case of a sweep-based item stops the run with
+    exit 130; the item is 'interrupted', not 'failed', and no case is recorded as failed."""
+    import json
+
+    import rail_mbs.studies.linear as linear
+
+    class Interrupted(KeyboardInterrupt):
+        pass
+
+    real, calls = linear.evaluate_case, []
+
+    def interrupted_third(params):
+        calls.append(1)
+        if len(calls) == 3:
+            raise Interrupted("interrupted at t = 1.0 s")
+        return real(params)
+
+    monkeypatch.setattr(linear, "evaluate_case", interrupted_third)
+    out = tmp_path / "report"
+    status, _, err = run_cli("reproduce", "--out", out, "--quick", "--only", "fig07",
+                             "--workers", "1", "--quiet")
+    assert status == 130, err
+    item = json.loads((out / "results.json").read_text())["items"]["fig07"]
+    assert item["status"] == "interrupted" and not item["error"]
+    records = [json.loads(p.read_text()) for p in (out / "sweeps").rglob("cases/*.json")]
+    assert len(records) == 2 and all(r["status"] == "ok" for r in records)

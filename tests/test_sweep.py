@@ -566,6 +566,24 @@ def test_interrupt_inside_a_case_stops_the_sweep_and_is_no_failure(tmp_path, gat
     assert "interrupted: " in err
 
 
+def test_an_interrupt_inside_a_dask_case_stops_the_sweep_and_spares_the_worker(tmp_path,
+                                                                              gated):
+    """On Dask too, and the worker lives on (a KeyboardInterrupt escaping a Dask task would
+    end it): the same cluster then runs the whole sweep."""
+    distributed = pytest.importorskip("distributed", reason="'distributed' is not installed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=":0") as cluster:
+        with pytest.raises(SweepInterrupted) as info:
+            run_sweep(load_sweep(write(tmp_path, gated_sweep(range(4), interrupt_at=1))),
+                      tmp_path / "a", dask_address=cluster.scheduler_address, progress=False)
+        assert info.value.result.status()[1] == "not run"
+        assert not any(s.startswith("failed") for s in info.value.result.status())
+        again = run_sweep(load_sweep(write(tmp_path, gated_sweep(range(4)), "b.toml")),
+                          tmp_path / "b", dask_address=cluster.scheduler_address,
+                          progress=False)
+    assert again.values("value") == [0.0, 2.0, 4.0, 6.0]
+
+
 def test_an_interrupt_between_writing_and_counting_a_case_loses_no_row(tmp_path, gated,
                                                                       monkeypatch):
     """results.csv is written from the case files: an interrupt just after a case file was

@@ -148,10 +148,21 @@ class CaseFailed(RuntimeError):
     """A case raised; carries the one-line ``Type: message`` (always picklable)."""
 
 
-class CaseInterrupted(KeyboardInterrupt):
-    """A ``KeyboardInterrupt`` (or a subclass) raised inside a case, re-raised as this plain,
-    picklable one so that it crosses a process or network boundary as an interrupt; the sweep
-    stops and the case is not recorded."""
+class CaseInterrupted(RuntimeError):
+    """A ``KeyboardInterrupt`` (or a subclass, e.g. SIGTERM's :class:`Terminated`) raised
+    inside a case, carried as a plain picklable exception: it crosses a process or network
+    boundary intact and does not end a Dask worker (which a ``KeyboardInterrupt`` would). The
+    sweep raises it again as an interrupt (:meth:`as_interrupt`): it stops, and the case is not
+    recorded."""
+
+    def __init__(self, message: str, terminated: bool = False):
+        super().__init__(message, terminated)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+    def as_interrupt(self) -> KeyboardInterrupt:
+        return (Terminated if self.args[1] else KeyboardInterrupt)(self.args[0])
 
 
 class SweepInterrupted(KeyboardInterrupt):
@@ -359,7 +370,7 @@ def _resolve_input_file(where, key, value, base_dir, written, errors):
 
 
 def _names_a_path(key: str, text: str) -> bool:
-    """Same rule as :func:`rail_mbs.spectra.load_spectrum`: a ``.toml`` ending or a separator
+    """Same rule as :func:`rail_mbs.track.spectra.load_spectrum`: a ``.toml`` ending or a separator
     makes a path; a profile is always a file."""
     return key == "profile" or text.endswith(".toml") or "/" in text or os.sep in text
 
@@ -444,7 +455,7 @@ def _check_case_inputs(sweep: Sweep) -> list:
                         (takes is None or key in takes):
                     Scenario(**{"speed_kmh": 1.0, _SCENARIO_FIELDS[key]: value})
             except (InputError, TypeError, ValueError) as exc:
-                errors.append(f"{where}: {_strip_origin(exc)}")
+                errors.append(f"{where}: {_one_line_text(exc)}")
     if errors:
         return errors
     try:
@@ -464,7 +475,7 @@ def _check_case_inputs(sweep: Sweep) -> list:
                              (*vehicle_keys, "speed_kmh"), engine)
             except (InputError, TypeError, ValueError) as exc:
                 errors.append(f"{origin}: case {case.index + 1} ({_describe(vehicle)}): "
-                              f"{_strip_origin(exc)}")
+                              f"{_one_line_text(exc)}")
     fields = {k: f for k, f in _SCENARIO_FIELDS.items() if k not in ignored}
     if engine != "linear" and (takes is None or "speed_kmh" in takes):
         for case in cases:  # the checks that need two values (dt against duration)
@@ -472,12 +483,12 @@ def _check_case_inputs(sweep: Sweep) -> list:
                 Scenario(**{f: case.params[k] for k, f in fields.items() if k in case.params})
             except (InputError, TypeError, ValueError) as exc:
                 errors.append(f"{origin}: case {case.index + 1} "
-                              f"({_describe(case.params)}): {_strip_origin(exc)}")
+                              f"({_describe(case.params)}): {_one_line_text(exc)}")
                 break
     return errors
 
 
-def _strip_origin(exc) -> str:
+def _one_line_text(exc) -> str:
     return " ".join(str(exc).split())
 
 
@@ -666,7 +677,7 @@ def run_case(engine: str, params: dict, module: str | None = None) -> dict:
         passed = {k: v for k, v in params.items() if k not in _IGNORED.get(engine, ())}
         return _flatten_metrics(engine_module.evaluate_case(passed))
     except KeyboardInterrupt as exc:  # any subclass: an interrupt, never a failed case
-        raise CaseInterrupted(_one_line(exc)) from None
+        raise CaseInterrupted(_one_line(exc), isinstance(exc, Terminated)) from None
     except Exception as exc:  # noqa: BLE001 - every failure becomes the case's status
         raise CaseFailed(_one_line(exc)) from None
 
@@ -929,11 +940,12 @@ def _probe_dask(address: str) -> None:
     if not sep or not port.isdigit():
         return  # malformed: Client says so (an InputError above)
     host = host.strip("[]") or "127.0.0.1"
+    deadline = time.monotonic() + _DASK_TIMEOUT_S  # connecting and the first bytes together
     try:
         with socket.create_connection((host, int(port)), timeout=_DASK_TIMEOUT_S) as conn:
-            conn.settimeout(_DASK_TIMEOUT_S)
             header = b""
             while len(header) < 8:
+                conn.settimeout(max(deadline - time.monotonic(), 0.01))
                 chunk = conn.recv(8 - len(header))
                 if not chunk:
                     break
@@ -1117,8 +1129,10 @@ def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> 
                 interrupt = None
                 for future in sorted(finished, key=lambda f: pending[f][0].index):
                     case, t0 = pending.pop(future)
-                    if isinstance(future.exception(), KeyboardInterrupt):
-                        interrupt = future.exception()  # stop the sweep; not a failure
+                    if isinstance(future.exception(), CaseInterrupted):
+                        interrupt = future.exception().as_interrupt()  # stop; not a failure
+                    elif isinstance(future.exception(), KeyboardInterrupt):
+                        interrupt = future.exception()
                     elif isinstance(future.exception(), cf.BrokenExecutor):
                         broken.append(case)
                     else:

@@ -387,7 +387,9 @@ def _input_digests(params: dict, digests: dict, origin: str) -> dict:
     out = {}
     for key, default in _INPUT_FILE_KEYS.items():
         value = params.get(key, default)
-        if isinstance(value, str):
+        if isinstance(value, str) and (_names_a_path(key, value) or
+                                       _input_path(key, value).is_file()):
+            # (a name without a file, such as spectrum = "none", is hashed as a parameter)
             try:
                 out[key] = _file_digest(_input_path(key, value), digests)
             except OSError as exc:

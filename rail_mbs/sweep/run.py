@@ -451,8 +451,8 @@ def _check_case_inputs(sweep: Sweep) -> list:
             shown = sweep.written.get(value, value) if key in _INPUT_FILE_KEYS else value
             where = f"{origin}: {_where(sweep, key, value)} = {shown!r}"
             try:
-                if key == "spectrum":
-                    load_spectrum(value)
+                if key == "spectrum" and not (value == NO_SPECTRUM and engine != "linear"):
+                    load_spectrum(value)  # (level track, "none", is the time-domain engines')
                 elif key in _SCENARIO_FIELDS and key not in ignored and \
                         (takes is None or key in takes):
                     Scenario(**{"speed_kmh": 1.0, _SCENARIO_FIELDS[key]: value})

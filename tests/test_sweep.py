@@ -197,7 +197,7 @@ def test_bad_case_inputs_are_found_when_the_file_is_loaded(tmp_path, run_cli):
              "[base] spectrum = 'german-hihg': unknown spectrum"),
             (("[40000.0, 47000.0]", "[40000.0, -1.0]"), "absorber.stiffness_per_side = -1.0"),
             (("speed_kmh = [200, 300, 400]", "speed_kmh = [200, -300]"),
-             "[grid] speed_kmh[1] = -300: scenario speed_kmh = -300: must be a positive")):
+             "[grid] speed_kmh[1] = -300: scenario speed_kmh = -300: must be positive")):
         path = write(tmp_path, SMALL.replace(*change))
         status, _, err = run_cli("sweep", path, "--out", tmp_path / "out")
         assert status == 2, err

@@ -1088,6 +1088,13 @@ def _read_sensors(model):
             {k: np.ascontiguousarray(v[:n]) for k, v in signals.items()})
 
 
+def _rows(table: np.ndarray, n: int) -> np.ndarray:
+    """``table`` (rows = time samples) cut or extended to ``n`` rows, the last row held."""
+    if table.shape[0] >= n or table.shape[0] == 0:
+        return table[:n]
+    return np.concatenate([table, np.repeat(table[-1:], n - table.shape[0], axis=0)])
+
+
 def _derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
     """Force-element, per-mount and wheel-input channels of :data:`HISTORY_CHANNEL_UNITS`.
 
@@ -1098,7 +1105,9 @@ def _derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
     (primary) carries half; a support's mounts share its force equally (same compression).
     """
     out = {}
-    wheel_z = np.asarray(wheel_z)
+    # The tables hold one row per step of the nominal grid; the sensors may hold one sample
+    # more (Exudyn's time accumulates round-off over long runs): hold the last row there.
+    wheel_z, wheel_forces = (_rows(np.asarray(a), n) for a in (wheel_z, wheel_forces))
     for i in range(min(wheel_z.shape[1], 4)):
         out[f"wheel_{i + 1}_z"] = np.ascontiguousarray(wheel_z[:n, i])
     for element in model.element_list:

@@ -124,6 +124,41 @@ def test_results_json_contract(quick_report, run_cli):
     assert all(item["wall_time_s"] > 0 for item in items.values())
 
 
+@pytest.mark.slow
+def test_tolerance_item_table_is_its_json_and_states_the_findings(quick_report):
+    """The report's HSLDS tolerance table shows the numbers results.json holds, and the
+    findings it states (+10 % mass as built on the bump stop, re-set to the design) hold."""
+    out, _ = quick_report
+    item = json.loads((out / "results.json").read_text())["items"]["hslds_tolerance"]
+    assert item["status"] == "ok" and item["figures"] == ["hslds_tolerance.png"]
+    doc = item["numbers"]
+    md = (out / "report.md").read_text()
+    section = re.split(r"\n##+ ", md.split("### Beyond: HSLDS mount tolerances", 1)[1])[0]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in section.splitlines()
+            if line.startswith("| ") and not line.startswith("| tolerance")]
+    names = [t["name"] for t in doc["tolerances"]]
+    assert [r[:2] for r in rows] == [[n, s] for n in names for s in ("as built", "seat re-set")]
+    for k, row in enumerate(rows):
+        m = doc["as_built" if k % 2 == 0 else "seat_reset"]
+        i = k // 2
+        if row[-1] != "ok":
+            assert row[-1].startswith("not possible") and m["equilibrium_offset_m"][i] is None
+            continue
+        assert float(row[2]) == pytest.approx(1e3 * m["equilibrium_offset_m"][i], abs=0.006)
+        assert float(row[3]) == pytest.approx(1e-3 * m["tangent_stiffness_n_per_m"][i],
+                                              abs=0.006)
+        assert float(row[4]) == pytest.approx(100 * m["tangent_error"][i], abs=0.06)
+        assert float(row[5]) == pytest.approx(1e3 * m["working_range_margin_m"][i], abs=0.006)
+        assert float(row[6]) == pytest.approx(m["sperling_centre"][i], abs=6e-4)
+        assert float(row[7]) == pytest.approx(1e3 * m["travel_max_m"][i], abs=0.06)
+        assert float(row[8]) == pytest.approx(100 * m["stop_contact_fraction"][i], abs=0.006)
+    heavy = names.index("equipment mass +10 %")
+    assert doc["as_built"]["bump_stop_clearance_m"][heavy] < 1e-3
+    assert abs(doc["seat_reset"]["equilibrium_offset_m"][heavy]) < 1e-9
+    assert "Equipment mass +10 % as built puts the mount on its bump stop" in section
+    assert "the seat re-set restores the design point" in section
+
+
 def _items_with(monkeypatch, key, run):
     items = tuple(Item(i.key, i.title, i.spec, i.shows, run) if i.key == key else i
                   for i in ITEMS)

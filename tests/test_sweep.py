@@ -407,7 +407,8 @@ def test_example_sweep_files_are_valid_and_match_the_studies():
              "fig08_inertia_ratio": inertia,
              "fig16_equipment_stiffness_linear": studies.equipment_stiffness_sweep("linear"),
              "fig16_equipment_stiffness_exudyn": studies.equipment_stiffness_sweep("exudyn-pem"),
-             "monte_carlo_exudyn": studies.monte_carlo_sweep()}
+             "monte_carlo_exudyn": studies.monte_carlo_sweep(),
+             "hslds_tolerance": studies.hslds_tolerance_sweep()}
     for name, sweep in pairs.items():
         assert files[name].engine == sweep.engine, name
         assert files[name].metrics == sweep.metrics, name

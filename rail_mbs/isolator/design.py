@@ -51,11 +51,13 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from ..checks import positive
 from ..errors import InputError, IsolatorDesignError, VehicleFileError
+from ..io import write_text
 from ..plotting import new_figure
 from ..vehicle.definition import GRAVITY, Vehicle
 from .disc_spring import (
@@ -67,7 +69,7 @@ from .model import HSLDSIsolator, MountStops
 __all__ = ["IsolatorDesign", "design_isolator", "design_hslds_mounts", "target_stiffness", "GRAVITY",
            "DIAMETERS_M", "THICKNESSES_M", "SERIES_ALPHAS", "SINGLE_ALPHAS", "STOP_MARGIN_M",
            "STOP_STIFFNESS_FACTOR", "STACK_CONSTRUCTION", "mount_from_hardware",
-           "with_seat_adjusted", "mount_tolerance_metrics"]
+           "with_seat_adjusted", "mount_tolerance_metrics", "write_frozen_mount"]
 
 #: (outer, inner) diameters (m), DIN 2093-like.
 DIAMETERS_M = tuple((D / 1000.0, d / 1000.0) for D, d in (
@@ -747,6 +749,27 @@ def with_seat_adjusted(vehicle: Vehicle) -> Vehicle:
                                    seat_height=None,
                                    bump_stop_deflection=hardware.bump_stop_deflection + shift)
     return dataclasses.replace(vehicle, hslds_mount=adjusted)
+
+
+def write_frozen_mount(vehicle: Vehicle, path) -> Path:
+    """Write ``vehicle``'s file with its automatic HSLDS mount design appended as an
+    ``[hslds_mount]`` section (:meth:`IsolatorDesign.to_toml`) to ``path`` (atomically): the
+    design frozen as hardware, so tolerances of the mount can be varied. Returns the path.
+
+    Raises
+    ------
+    InputError
+        The vehicle has a ``[hslds_mount]`` section already, or no file of its own.
+    """
+    if vehicle.hslds_mount is not None:
+        raise InputError(f"{vehicle.path or vehicle.name}: the mount is given as hardware "
+                         "already ([hslds_mount])")
+    source = Path(vehicle.path) if vehicle.path else None
+    if source is None or not source.is_file():
+        raise InputError(f"vehicle '{vehicle.name}': freezing its mount design needs the "
+                         "vehicle's file")
+    text = source.read_text(encoding="utf-8").rstrip("\n")
+    return write_text(path, f"{text}\n\n{design_hslds_mounts(vehicle).to_toml()}")
 
 
 def mount_tolerance_metrics(design: IsolatorDesign) -> dict:

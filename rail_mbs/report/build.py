@@ -45,7 +45,7 @@ from ..absorber import theory as absorber
 from ..absorber.plots import plot_fig2
 from ..errors import InputError, closest
 from ..io import save_figure, write_json, write_text
-from ..isolator.design import design_hslds_mounts, design_isolator
+from ..isolator.design import design_hslds_mounts, design_isolator, write_frozen_mount
 from ..isolator.disc_spring import QUASI_ZERO_ALPHA
 from ..isolator.plots import DEFAULT_ALPHAS, plot_fig12, plot_fig13, plot_fig9
 from ..linear.modal import modes_to_json
@@ -60,8 +60,8 @@ from ..studies.linear import (
 from ..sweep.run import open_executor
 from ..sweep.studies import (
     BENDING_FREQUENCIES_HZ, EQUIPMENT_FREQUENCIES_HZ, _md_table, bending_frequency_study,
-    equipment_frequency_study, equipment_stiffness_study, monte_carlo_study, optimise_absorber,
-    ratio_study, speed_study,
+    equipment_frequency_study, equipment_stiffness_study, hslds_tolerance_study,
+    monte_carlo_study, optimise_absorber, ratio_study, speed_study,
 )
 from ..track.check import plot_fig4
 from ..track.spectra import load_spectrum
@@ -95,6 +95,7 @@ class Settings:
     optimise_speeds_kmh: tuple
     optimise_evaluations: int
     speed_step_kmh: float
+    hslds_tolerance_duration_s: float
 
 
 FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_duration_s=120.0,
@@ -103,13 +104,13 @@ FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_durati
                 sweep16_duration_s=120.0, monte_carlo_seeds=tuple(range(1, 33)),
                 monte_carlo_duration_s=120.0,
                 optimise_speeds_kmh=tuple(float(v) for v in range(200, 401, 25)),
-                optimise_evaluations=300, speed_step_kmh=10.0)
+                optimise_evaluations=300, speed_step_kmh=10.0, hslds_tolerance_duration_s=60.0)
 QUICK = Settings("quick", fig15_duration_s=60.0, fig15_seed=1, fig16_check_duration_s=40.0,
                  amplitude_duration_s=40.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
                  sweep16_per_mount=(12e3, 18e3, 23.5e3, 32e3, 45e3), sweep16_duration_s=40.0,
                  monte_carlo_seeds=(1, 2, 3, 4), monte_carlo_duration_s=40.0,
                  optimise_speeds_kmh=(200.0, 300.0, 400.0), optimise_evaluations=60,
-                 speed_step_kmh=25.0)
+                 speed_step_kmh=25.0, hslds_tolerance_duration_s=20.0)
 
 
 #: Resolution of the report's figures (PNG, dots per inch).
@@ -753,6 +754,114 @@ def _monte_carlo(ctx, out):
             f"`exudyn-pem`: `compare_with_pem` per case), on {r.executor or 'cached results'}.")
 
 
+#: The paper's vehicle with its automatic HSLDS mount design frozen as hardware (shipped).
+PAPER_VEHICLE_FROZEN_MOUNT = "crh-trailer-hslds"
+
+
+def _tolerance_model(ctx) -> str:
+    """The vehicle of the tolerance study: the report's own if it gives its mount as hardware;
+    for the paper's vehicle the shipped copy with its design frozen; otherwise the report's
+    vehicle with its design frozen into a file under ``sweeps/``."""
+    if ctx.vehicle.hslds_mount is not None:
+        return ctx.model
+    if ctx.is_paper:
+        return PAPER_VEHICLE_FROZEN_MOUNT
+    return str(write_frozen_mount(ctx.vehicle, ctx.out_dir / "sweeps" /
+                                  f"{Path(ctx.vehicle.path).stem}-frozen-mount.toml"))
+
+
+def _hslds_tolerance(ctx, out):
+
+    st = ctx.settings
+    model = _tolerance_model(ctx)
+    study = hslds_tolerance_study(model, duration_s=st.hslds_tolerance_duration_s, seed=1,
+                                  **ctx.sweep_options())
+    out.table(study.table_markdown(), "The mount per tolerance, as built and with the seat "
+              "re-set (offset: stack compression at equilibrium minus the design point with "
+              "every disc flat; margin: achieved ±20 % working amplitude minus the requested "
+              f"{1e3 * study.requested_working_range_m:g} mm; W_z, peak travel and time on a "
+              "stop from the Exudyn run)")
+    out.figure(study.plot(), "hslds_tolerance.png",
+               "HSLDS mount tolerances: equilibrium offset, tangent, W_z and peak travel, as "
+               "built and with the seat re-set")
+    out.numbers.update(study.to_json())
+    r = study.result
+    out.provenance.update({"model": model, "seed": 1, "duration_s": st.hslds_tolerance_duration_s,
+                           "cases": len(r.cases), "executor": r.executor})
+    out.how(f"`rail_mbs.sweep.studies.hslds_tolerance_study` (the definition of `scripts/sweeps/"
+            f"hslds_tolerance.toml`): {len(r.cases)} Exudyn runs (HSLDS isolators, 350 km/h, "
+            f"german-high, seed 1, {st.hslds_tolerance_duration_s:g} s) through the sweep "
+            f"machinery on {r.executor or 'cached results'}, on `{model}` (the mount as "
+            f"hardware), one tolerance at a time: disc force ±5 % (Young's modulus), "
+            f"equipment mass ±10 %, rubber stiffness ±15 %; each with the hardware as built and "
+            f"with the seat re-set on installation so that the discs sit flat under the actual "
+            f"load (docs/theory.md §9). " + _tolerance_findings(study))
+
+
+def _tolerance_findings(study) -> str:
+    """The study's findings in words, each number taken from the study."""
+    names, built, reset = study.tolerances, study.as_built, study.seat_reset
+    target = study.target_stiffness_n_per_m
+    ok = [i for i, s in enumerate(study.status["as_built"]) if s == "ok"]
+    if not ok:
+        return "No case ran."
+    worst = max(ok, key=lambda i: abs(built["equilibrium_offset_m"][i]))
+    text = [f"As built, the largest equilibrium offset is "
+            f"{1e3 * built['equilibrium_offset_m'][worst]:+.1f} mm ({names[worst]}) and W_z at "
+            f"the centre spans {min(built['sperling_centre'][i] for i in ok):.3f}–"
+            f"{max(built['sperling_centre'][i] for i in ok):.3f} (nominal "
+            f"{built['sperling_centre'][0]:.3f})."]
+    # a mount whose equilibrium lies on a stop: its tangent there is the stop's, far above
+    # the design's (the stops are 1000x stiffer)
+    on_stop = [i for i in ok if built["tangent_stiffness_n_per_m"][i] > 10.0 * target]
+    short = [i for i in ok if i not in on_stop and built["working_range_margin_m"][i] < 0.0]
+    if short:
+        text.append("Between the stops but short of the requested working range as built: "
+                    + ", ".join(f"{names[i]} (offset "
+                                f"{1e3 * built['equilibrium_offset_m'][i]:+.1f} mm, tangent "
+                                f"{100 * built['tangent_error'][i]:+.1f} %, margin "
+                                f"{1e3 * built['working_range_margin_m'][i]:+.1f} mm)"
+                                for i in short) + ".")
+    for i in on_stop:
+        clear = {"bump": built["bump_stop_clearance_m"][i],
+                 "rebound": built["rebound_stop_clearance_m"][i]}
+        stop = min(clear, key=clear.get)
+        text.append(f"{names[i][0].upper() + names[i][1:]} as built puts the mount on its "
+                    f"{stop} stop (clearance {1e3 * clear[stop]:.2f} mm, tangent "
+                    f"{built['tangent_stiffness_n_per_m'][i] / 1e3:.0f} kN/m = "
+                    f"{built['tangent_stiffness_n_per_m'][i] / target:.0f}× the design's, "
+                    f"peak travel {1e3 * built['travel_max_m'][i]:.1f} mm, W_z "
+                    f"{built['sperling_centre'][i]:.3f})" + (
+                        f"; the seat re-set restores the design point (offset "
+                        f"{abs(1e3 * reset['equilibrium_offset_m'][i]):.2f} mm, tangent "
+                        f"{reset['tangent_stiffness_n_per_m'][i] / 1e3:.2f} kN/m, W_z "
+                        f"{reset['sperling_centre'][i]:.3f})."
+                        if study.status["seat_reset"][i] == "ok" else
+                        "; no seat setting puts its discs flat: the stack alone carries "
+                        "more than the load there." if i in study.not_possible("seat_reset")
+                        else "."))
+    done = [i for i, s in enumerate(study.status["seat_reset"]) if s == "ok"]
+    failed = [names[i] for i in study.not_possible("seat_reset")]
+    if done:
+        err = max(done, key=lambda i: abs(reset["tangent_error"][i]))
+        text.append(f"With the seat re-set every offset is within "
+                    f"{1e3 * max(abs(reset['equilibrium_offset_m'][i]) for i in done):.2f} mm "
+                    f"and W_z within {min(reset['sperling_centre'][i] for i in done):.3f}–"
+                    f"{max(reset['sperling_centre'][i] for i in done):.3f}; what it cannot "
+                    f"undo is a stiffness error: the tangent stays "
+                    f"{100 * reset['tangent_error'][err]:+.1f} % off the target with "
+                    f"{names[err]}.")
+    if failed:
+        share = study.rubber_load_share
+        text.append(f"A seat re-set is not possible with {', '.join(failed)}: the disc stack "
+                    f"with its discs flat carries more than the load, so the rubber would have "
+                    f"to pull. At the design point the rubber carries only {100 * share:.1f} % "
+                    f"of the load (high static, low dynamic stiffness), so the seat can set "
+                    f"the discs flat only for a load at most {100 * share:.1f} % lighter and "
+                    f"discs at most {100 * share / (1 - share):.1f} % stronger than designed.")
+    return " ".join(text)
+
+
 ITEMS = (
     Item("fig02", "Fig. 2 — absorber amplification and fixed points", "Fig. 2",
          "acceleration amplification of the main system vs λ for ζ = 0, ∞ and the optimum, "
@@ -804,6 +913,11 @@ ITEMS = (
          None, "W_z vs equipment suspension frequency 0.5–15 Hz: the soft HSLDS design for the "
          "rigid modes against a bending absorber, with each body's best frequency",
          _equipment_frequency),
+    Item("hslds_tolerance", "Beyond: HSLDS mount tolerances", None,
+         "the HSLDS mount under disc-force (±5 %), equipment-mass (±10 %) and rubber (±15 %) "
+         "tolerances, as built and with the seat re-set: equilibrium offset, tangent "
+         "stiffness, working-range margin, and on the Exudyn model W_z and peak travel",
+         _hslds_tolerance),
 )
 
 

@@ -29,7 +29,8 @@ METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sp
     f"isolator.{key}" for key in ("travel_max_m", "stop_contact_fraction", "stop_force_max_n",
                                   "static_deflection_m", "equilibrium_offset_m",
                                   "tangent_stiffness_n_per_m", "tangent_error",
-                                  "working_range_margin_m")) + tuple(
+                                  "working_range_margin_m", "bump_stop_clearance_m",
+                                  "rebound_stop_clearance_m")) + tuple(
     f"peak_acceleration.{point}" for point in POINTS)
 #: Case keys: the scenario table's, the frequency-line window, the re-tuned absorber ratios and
 #: the HSLDS seat adjustment.
@@ -84,7 +85,8 @@ def evaluate_case(params: dict) -> dict:
     static = mount_tolerance_metrics(design_hslds_mounts(vehicle)) \
         if result.isolator == "hslds" else {}
     for key in ("static_deflection_m", "equilibrium_offset_m", "tangent_stiffness_n_per_m",
-                "tangent_error", "working_range_margin_m"):
+                "tangent_error", "working_range_margin_m", "bump_stop_clearance_m",
+                "rebound_stop_clearance_m"):
         out["isolator"][key] = static.get(key, math.nan)
     out["peak_acceleration"] = result.peak_acceleration()     # transient (events)
     return out

@@ -208,3 +208,38 @@ def test_study_on_the_sweep_machinery_matches_the_static_numbers_and_its_table(f
     assert re.search(r"\| equipment mass \+10 % \| as built \| \+3\d\.\d\d \|",
                      study.table_markdown())
     assert np.isfinite(doc["bump_stop_clearance_m"])
+
+
+def test_report_item_picks_or_freezes_the_mount_of_its_vehicle(tmp_path, frozen):
+    """The report's vehicle: with mount hardware itself; the paper's: the shipped frozen copy;
+    any other: its own automatic design frozen into a file the sweep varies."""
+    from types import SimpleNamespace
+
+    from rail_mbs.report.build import _tolerance_model
+    from rail_mbs.vehicle.definition import resolve_model_path
+
+    text = resolve_model_path("crh-trailer").read_text()
+    assert text.count("mass = 6000.0") == 1
+    path = tmp_path / "heavier.toml"
+    path.write_text(text.replace("mass = 6000.0", "mass = 6300.0"))
+    heavier = Vehicle.load(path)
+
+    def ctx(vehicle, model, is_paper):
+        return SimpleNamespace(vehicle=vehicle, model=model, is_paper=is_paper,
+                               out_dir=tmp_path / "out")
+
+    assert _tolerance_model(ctx(frozen, MODEL, False)) == MODEL
+    assert _tolerance_model(ctx(Vehicle.load("crh-trailer"), "crh-trailer", True)) == MODEL
+    model = _tolerance_model(ctx(heavier, str(path), False))
+    mine = Vehicle.load(model)
+    assert mine.absorber.mass == 6300.0 and mine.hslds_mount is not None
+    design = design_hslds_mounts(heavier)
+    for key, value in design.hardware().items():
+        assert getattr(mine.hslds_mount, key) == pytest.approx(value, rel=1e-12), key
+    # the frozen mount is the design: on it the nominal case sits at the design point
+    nominal = mount_tolerance_metrics(design_hslds_mounts(mine))
+    assert abs(nominal["equilibrium_offset_m"]) < 1e-9
+    assert nominal["tangent_stiffness_n_per_m"] == pytest.approx(
+        design.tangent_stiffness_n_per_m, rel=1e-9)
+    masses = [c.params.get("absorber.mass") for c in hslds_tolerance_sweep(model).expand()]
+    assert {m for m in masses if m} == {5670.0, 6930.0}

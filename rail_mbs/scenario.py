@@ -29,7 +29,8 @@ from .track.profile import X_UNITS, Z_UNITS, parse_columns
 
 __all__ = [
     "ScenarioKey", "SCENARIO_KEYS", "Scenario", "RunChoices", "scenario_from_mapping",
-    "key_names", "load_scenario", "MAX_TIME_STEP_S", "MAX_STEPS",
+    "key_names", "load_scenario", "MAX_TIME_STEP_S", "MAX_STEPS", "DEFAULT_TIME_STEP_S",
+    "WHEELSET_TIME_STEP_S",
 ]
 
 #: Largest time step accepted, s: the sensors sample every step; PSDs and ride indices need at
@@ -39,6 +40,11 @@ MAX_TIME_STEP_S = 0.01
 #: keeps ~1 kB (wheel-force table, Exudyn's sensor storage and the histories read from it).
 #: With the stored-sample limit of the run loop it admits 1200 s at 1 ms of every channel.
 MAX_STEPS = 2_500_000
+#: Default time step, s: the PSD error is ~0.6 % up to 30 Hz at 1 ms.
+DEFAULT_TIME_STEP_S = 1e-3
+#: Default (and largest advised) time step with wheelsets, s: each wheelset on its Hertzian
+#: contacts is a ~180 Hz mode, ~22 steps per period at 0.25 ms.
+WHEELSET_TIME_STEP_S = 2.5e-4
 
 
 @dataclass(frozen=True)
@@ -156,8 +162,9 @@ SCENARIO_KEYS = (
                 flag="--seed"),
     ScenarioKey("duration", "duration_s", "number", "positive", "s", 120.0,
                 "simulated time", flag="--duration"),
-    ScenarioKey("dt", "dt_s", "number", "positive", "s", 1e-3,
-                "integration (and sampling) time step", flag="--dt"),
+    ScenarioKey("dt", "dt_s", "number", "positive", "s", None,
+                "integration (and sampling) time step (default 0.001 s; 0.00025 s with "
+                "wheelsets)", flag="--dt"),
     ScenarioKey("scale", "scale", "number", "non_negative", "", 1.0,
                 "factor on the irregularity amplitude", flag="--scale"),
     ScenarioKey("fade_in", "fade_in_m", "number", "non_negative", "m", 50.0,
@@ -184,6 +191,10 @@ SCENARIO_KEYS = (
                 "height: it rises. 'at' is the chainage where it starts (on a synthesised "
                 "track 0 is the leading wheelset at t = 0); in a scenario file "
                 "[[track.events]] tables", flag="--event"),
+    ScenarioKey("wheelsets", "wheelsets", "bool", "", "", False,
+                "wheelsets as bodies (the vehicle's unsprung mass) on nonlinear Hertzian "
+                "wheel-rail contacts that may lose contact; without, each wheelset follows the "
+                "rail", flag="--wheelsets"),
     ScenarioKey("user_function", None, "choice", "", "", "symbolic",
                 "HSLDS force law as a compiled symbolic or a Python user function",
                 flag="--user-function", choices=("symbolic", "python")),
@@ -212,13 +223,15 @@ class Scenario:
     ``profile_columns``, ``profile_z_unit``, ``profile_x_unit``) instead of a synthesised
     track, and discrete ``events`` (:mod:`rail_mbs.track.events`; mappings and
     ``kind:key=value`` strings are converted). ``spectrum = "none"``: level track.
+    ``wheelsets``: the wheelsets are bodies on Hertzian contacts. ``dt_s`` None (the default)
+    is :data:`DEFAULT_TIME_STEP_S`, or :data:`WHEELSET_TIME_STEP_S` with wheelsets.
     """
 
     speed_kmh: float = 350.0
     spectrum: str = "german-high"
     seed: int = 0
     duration_s: float = 120.0
-    dt_s: float = 1e-3
+    dt_s: float | None = None
     scale: float = 1.0
     fade_in_m: float = 50.0
     profile: str | None = None
@@ -226,9 +239,15 @@ class Scenario:
     profile_z_unit: str = "m"
     profile_x_unit: str = "m"
     events: tuple = ()
+    wheelsets: bool = False
 
     def __post_init__(self):
         errors = []
+        # the step left to its default follows the model: the wheelset mode needs a finer one
+        object.__setattr__(self, "_dt_defaulted", self.dt_s is None)
+        if self.dt_s is None:
+            object.__setattr__(self, "dt_s", WHEELSET_TIME_STEP_S if self.wheelsets is True
+                               else DEFAULT_TIME_STEP_S)
         for f in fields(self):
             key = _key_of_field(f.name)
             value = getattr(self, f.name)
@@ -256,6 +275,20 @@ class Scenario:
             raise InputError("; ".join(errors))
 
     @property
+    def time_step_defaulted(self) -> bool:
+        """True when ``dt_s`` was not given (it is the default for the model)."""
+        return self._dt_defaulted
+
+    @property
+    def time_step_warning(self) -> str | None:
+        """Why this step is too coarse for the model, or None."""
+        if self.wheelsets and self.dt_s > WHEELSET_TIME_STEP_S * (1 + 1e-9):
+            return (f"dt = {self.dt_s:g} s with wheelsets: the wheelset on its Hertzian "
+                    f"contacts is a ~180 Hz mode that needs dt <= {WHEELSET_TIME_STEP_S:g} s "
+                    "(its wheel-rail forces and contact loss are not resolved at this step)")
+        return None
+
+    @property
     def steps(self) -> int:
         """Number of integration steps."""
         return max(1, int(round(self.duration_s / self.dt_s)))
@@ -274,6 +307,8 @@ class Scenario:
         for name, value in self.to_dict().items():
             key = _key_of_field(name)
             if name in ("profile", "profile_columns", "events") and not value:
+                continue
+            if name == "dt_s" and self.time_step_defaulted:   # stays the model's default
                 continue
             out[key.name] = value
         return out

@@ -174,7 +174,7 @@ def _help(key) -> str:
     unit = f" in {key.unit}" if key.unit else ""
     if key.required:
         default = " (required here or in the scenario file)"
-    elif key.default in (None, ()) or "default" in key.meaning:
+    elif key.default in (None, ()) or key.kind == "bool" or "default" in key.meaning:
         default = ""
     else:
         default = f" (default {key.default:g})" if isinstance(key.default, float) \
@@ -192,6 +192,8 @@ def scenario_option(key) -> dict:
         kw["choices"] = key.choices
     elif key.kind == "events":
         kw |= {"action": "append", "metavar": "KIND:KEY=V,..."}
+    elif key.kind == "bool":   # a switch: given means true, absent leaves the file's value
+        kw |= {"action": "store_const", "const": True}
     else:
         kw["type"] = _TYPES.get((key.kind, key.rule), str)
         kw["metavar"] = (_METAVARS.get(key.unit, key.name.upper())

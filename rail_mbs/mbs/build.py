@@ -47,7 +47,17 @@ One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehi
   and c_e the vehicle's absorber damping per support (c_e/(mounts/2) per mount, linear
   viscous). u is the elongation defined above: the mount's compression from its installed
   state, the configuration in which the model is assembled.
-* **Gravity**: ``LoadMassProportional`` on every body.
+* **Wheelsets** (``wheelsets=True``): each wheel end becomes a wheelset body, a
+  ``NodePoint2D`` + ``MassPoint2D`` of the unsprung mass m_w at the axle (x fixed), on which the
+  primary element ends. The wheelset stands on the rail through one ``CartesianSpringDamper``
+  whose compiled symbolic spring force is the two wheels' Hertz contact
+  ``2 C_H max(δ, 0)^{3/2}``, δ = z_r − z_w the contact compression (the rail height z_r under
+  the wheelset from the symbolic variable :data:`RAIL_HEIGHT_VARIABLES` [i], set once per step
+  by the pre-step function; z_w the wheelset's height from the reference, where the contact
+  just touches). The force is zero once the wheel lifts off (contact lost) and C¹ at touch-down
+  (dF/dδ ∝ δ^{1/2} → 0), so Newton converges through it. The primary element is then a plain
+  built-in spring-damper between bogie and wheelset, and no wheel-input load is applied.
+* **Gravity**: ``LoadMassProportional`` on every body (and wheelset).
 
 Static equilibrium (:meth:`ExudynVehicle.solve_static`): the initial state is set to the
 exact equilibrium of the small-angle equations (linear model with each HSLDS support replaced
@@ -86,6 +96,8 @@ __all__ = [
     "NEWTON_ABSOLUTE_TOLERANCE",
     "STATIC_POSITION_TOLERANCE_M",
     "WHEEL_FORCE_VARIABLES",
+    "RAIL_HEIGHT_VARIABLES",
+    "WheelsetContact",
 ]
 
 #: How the HSLDS force law is given to Exudyn: compiled symbolic expression or Python callback.
@@ -102,6 +114,9 @@ STATIC_NEWTON_ABSOLUTE_TOLERANCE = 1e-6
 STATIC_POSITION_TOLERANCE_M = 1e-6
 #: Exudyn symbolic variables holding the wheel-input force k_p z_w + c_p ż_w (N), front to back.
 WHEEL_FORCE_VARIABLES = tuple(f"rail_mbs_wheel_force_{i + 1}" for i in range(4))
+#: Exudyn symbolic variables holding the rail height under each wheelset (m), front to back,
+#: read by the wheel-rail contacts of a model with wheelsets.
+RAIL_HEIGHT_VARIABLES = tuple(f"rail_mbs_rail_height_{i + 1}" for i in range(4))
 
 # Output sensors (name -> what); units: m/s^2, rad/s^2, m, rad, N.
 
@@ -223,6 +238,60 @@ class IsolatorSupport:
 
 
 @dataclass
+class WheelsetContact:
+    """One wheelset of a model with wheelsets: a body on its two Hertzian wheel-rail contacts.
+
+    Attributes
+    ----------
+    name : str
+        ``"w1"`` … ``"w4"``, front to back.
+    wheel : int
+        Wheel index 0 … 3.
+    x_m : float
+        Axle position in the car-body frame, m.
+    mass_kg : float
+        Unsprung mass m_w, kg.
+    contact_coefficient : float
+        C_H of one wheel, N/m^1.5 (F = C_H δ^{3/2} per wheel, two wheels per wheelset).
+    node, mass_object, connector : int
+        Exudyn node, mass point and contact connector indices.
+    static_wheel_load_n : float
+        Load of one wheel on the rail at the static equilibrium, N (NaN before it).
+    static_deflection_m : float
+        Contact compression δ₀ at the static equilibrium, m (NaN before it).
+    """
+
+    name: str
+    wheel: int
+    x_m: float
+    mass_kg: float
+    contact_coefficient: float
+    node: int
+    mass_object: int
+    connector: int
+    static_wheel_load_n: float = math.nan
+    static_deflection_m: float = math.nan
+
+    def wheel_force(self, compression_m):
+        """Hertz force of one wheel, N, for contact compression δ (m; ≤ 0: no contact)."""
+        d = np.maximum(np.asarray(compression_m, dtype=float), 0.0)
+        return self.contact_coefficient * d * np.sqrt(d)
+
+    @property
+    def contact_stiffness_n_per_m(self) -> float:
+        """Tangent stiffness of one wheel's contact at the static equilibrium,
+        dF/dδ = 3/2 C_H δ₀^{1/2}, N/m."""
+        return 1.5 * self.contact_coefficient * math.sqrt(max(self.static_deflection_m, 0.0))
+
+    def to_json(self) -> dict:
+        return {"name": self.name, "x_m": self.x_m, "mass_kg": self.mass_kg,
+                "contact_coefficient_n_per_m1_5": self.contact_coefficient,
+                "static_wheel_load_n": self.static_wheel_load_n,
+                "static_deflection_m": self.static_deflection_m,
+                "contact_stiffness_n_per_m": self.contact_stiffness_n_per_m}
+
+
+@dataclass
 class _Sensor:
     index: int
     column: int        # column of GetSensorStoredData (0 = time)
@@ -257,7 +326,10 @@ class ExudynVehicle:
     design : IsolatorDesign or None
         The HSLDS design used (None if an isolator was passed in or for linear isolators).
     wheel_loads : list of (int, float, float)
-        (load index, k, c) of the primary element of each wheelset, front to back.
+        (load index, k, c) of the primary element of each wheelset, front to back (empty
+        with wheelsets).
+    wheelsets : list of WheelsetContact
+        The wheelset bodies, front to back (empty: each wheelset follows the rail).
     """
 
     vehicle: Vehicle | None
@@ -277,6 +349,7 @@ class ExudynVehicle:
     element_force_sensors: dict = field(default_factory=dict)
     static_coordinates: np.ndarray | None = None
     floor_nodes: dict = field(default_factory=dict)   # (body, x) -> floor node (flexible body)
+    wheelsets: list = field(default_factory=list)
     _symbolic: list = field(default_factory=list, repr=False)
     _python_functions: list = field(default_factory=list, repr=False)
 
@@ -308,6 +381,18 @@ class ExudynVehicle:
     def _check_open(self):
         if self.closed:
             raise RuntimeError("this ExudynVehicle was closed (SystemContainer reset)")
+
+    def wheel_input_channels(self) -> tuple[tuple, np.ndarray, np.ndarray]:
+        """How the track drives the model: ``(variables, k, c)``, one entry per wheel, front
+        to back. Each step variable i is set to ``k_i z_i + c_i ż_i`` with z_i the rail height
+        under wheel i: the primary force input (k_p, c_p of the element) when each wheelset
+        follows the rail, the rail height itself (1, 0) for the contacts of wheelset bodies."""
+        if self.wheelsets:
+            n = len(self.wheelsets)
+            return RAIL_HEIGHT_VARIABLES[:n], np.ones(n), np.zeros(n)
+        k = np.array([kw for _, kw, _ in self.wheel_loads], dtype=float)
+        c = np.array([cw for _, _, cw in self.wheel_loads], dtype=float)
+        return WHEEL_FORCE_VARIABLES[:len(self.wheel_loads)], k, c
 
     # ------------------------------------------------------------------ statics
     def solve_static(self) -> np.ndarray:
@@ -344,6 +429,10 @@ class ExudynVehicle:
         if not np.all(np.isfinite(q)):
             raise SimulationDivergedError("static equilibrium is not finite", 0.0)
         self.static_coordinates = q
+        for ws in self.wheelsets:   # contact compression and wheel load at equilibrium
+            y = float(np.ravel(mbs.GetNodeOutput(ws.node, exu.OutputVariableType.Coordinates))[0])
+            ws.static_deflection_m = -y
+            ws.static_wheel_load_n = float(ws.wheel_force(-y))
         for support in self.supports:
             u = float(mbs.GetObjectOutput(support.connector, exu.OutputVariableType.Displacement)[1])
             support.static_deflection_m = u
@@ -478,7 +567,7 @@ class ExudynVehicle:
 
 def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
                          user_function: str = "symbolic", isolator_model=None,
-                         with_sensors: bool = True) -> ExudynVehicle:
+                         with_sensors: bool = True, wheelsets: bool = False) -> ExudynVehicle:
     """Assemble the Exudyn model of ``vehicle`` (not yet in static equilibrium).
 
     Parameters
@@ -497,6 +586,9 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
         :class:`rail_mbs.isolator.model.HSLDSIsolator`. Implies ``isolator="hslds"``.
     with_sensors : bool
         Add the output sensors (car body, absorber, supports); off for modal analysis.
+    wheelsets : bool
+        Wheelsets as bodies (``vehicle.wheelset``: unsprung mass, Hertz coefficient) on
+        nonlinear wheel-rail contacts; default False: each wheelset follows the rail.
 
     Returns
     -------
@@ -529,7 +621,7 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
 
     return _build(bodies(vehicle), force_elements(vehicle), vehicle=vehicle, isolator=kind,
                   user_function=user_function, mount=mount, design=design,
-                  with_sensors=with_sensors)
+                  with_sensors=with_sensors, wheelsets=bool(wheelsets))
 
 
 def build_exudyn_system(body_list, element_list, *, with_sensors: bool = True) -> ExudynVehicle:
@@ -557,7 +649,7 @@ def build_exudyn_system(body_list, element_list, *, with_sensors: bool = True) -
 
 
 def _build(body_list, element_list, *, vehicle, isolator, user_function, mount, design,
-           with_sensors) -> ExudynVehicle:
+           with_sensors, wheelsets=False) -> ExudynVehicle:
     exu = _exudyn()
     from exudyn import itemInterface as ii
 
@@ -569,14 +661,15 @@ def _build(body_list, element_list, *, vehicle, isolator, user_function, mount, 
                           system_container=sc, mbs=mbs, nodes={}, objects={}, supports=[],
                           wheel_loads=[], design=design)
     try:
-        _assemble(model, ii, exu, mount, with_sensors)
+        _assemble(model, ii, exu, mount, with_sensors, wheelsets)
     except BaseException:
         model.close()
         raise
     return model
 
 
-def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
+def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool,
+              wheelsets: bool = False) -> None:
     vehicle, mbs = model.vehicle, model.mbs
     ground = mbs.AddObject(ii.ObjectGround())
     ground_node = mbs.AddNode(ii.NodePointGround())
@@ -584,6 +677,13 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
     body_list = model.body_list
     reference = {}
     initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mount)
+    wheel_heights = None
+    if wheelsets:   # start from the equilibrium on the compressed contacts
+        if vehicle is None:
+            raise InputError("wheelsets need a vehicle (its wheelset data)")
+        wheel_heights = -_static_contact_deflections(model, initial, vehicle)
+        initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mount,
+                                          wheel_z=wheel_heights)
     slices = dof_slices(body_list)
     for i, body in enumerate(body_list):
         z0, theta0 = initial[2 * i], initial[2 * i + 1]
@@ -613,7 +713,11 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
             raise InputError(f"element '{element.name}': a wheel end must be the lower end")
         upper_marker = _point_marker(model, ii, up.body, up.x_m, reference, initial)
         upper_ref = (reference[up.body][0] + up.x_m, reference[up.body][1])
-        if lo.is_wheel:
+        if lo.is_wheel and wheelsets:
+            lower_ref = (upper_ref[0], 0.0)   # the wheelset's reference: touching the rail
+            lower_marker = _add_wheelset(model, ii, ground, ground_x, element, lower_ref[0],
+                                         wheel_heights[lo.wheel])
+        elif lo.is_wheel:
             lower_ref = (upper_ref[0], 0.0)   # the rail under the axle
             lower_marker = mbs.AddMarker(ii.MarkerBodyPosition(
                 bodyNumber=ground, localPosition=[lower_ref[0], 0.0, 0.0]))
@@ -654,6 +758,10 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool) -> None:
         raise InputError(f"wheel ends must be wheels 0 ... 3 without gaps, got "
                          f"{sorted(wheel_loads)}")
     model.wheel_loads = [wheel_loads[i] for i in sorted(wheel_loads)]
+    model.wheelsets.sort(key=lambda ws: ws.wheel)
+    if [ws.wheel for ws in model.wheelsets] != list(range(len(model.wheelsets))):
+        raise InputError(f"wheel ends must be wheels 0 ... 3 without gaps, got "
+                         f"{[ws.wheel for ws in model.wheelsets]}")
     if with_sensors:
         _add_sensors(model, ii, exu)
     mbs.Assemble()
@@ -707,10 +815,87 @@ def _point_marker(model: ExudynVehicle, ii, body_name: str, x_m: float, referenc
     return mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=model.floor_nodes[key]))
 
 
+def _static_contact_deflections(model: ExudynVehicle, initial, vehicle) -> np.ndarray:
+    """Closed-form contact compression δ₀ = (W/C_H)^{2/3} of each wheel (m), wheel order.
+
+    W, one wheel's load, is half of what its wheelset carries: the primary element's static
+    force (from the small-angle equilibrium ``initial`` with the wheels on the rail) plus the
+    wheelset's own weight. The vehicle is statically determinate on its four wheelsets, so
+    the loads do not depend on the wheels' heights."""
+    ws = vehicle.wheelset
+    deflections = {}
+    for element in model.element_list:
+        if not element.lower.is_wheel:
+            continue
+        row = point_gradient(model.body_list, element.upper.body, element.upper.x_m)
+        primary_load = -element.stiffness * float(row @ initial)   # compression, N
+        wheel_load = 0.5 * (primary_load + ws.mass * GRAVITY)
+        deflections[element.lower.wheel] = (max(wheel_load, 0.0) / ws.hertz_coefficient) ** (2 / 3)
+    return np.array([deflections.get(i, 0.0) for i in range(4)])
+
+
+#: Rotation of a wheelset's 1D mass: its local axis (the node's coordinate) is global y, up.
+_VERTICAL_AXIS = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+
+
+def _add_wheelset(model: ExudynVehicle, ii, ground: int, ground_x: int, element, x_ref: float,
+                  z0: float) -> int:
+    """A wheelset body at x_ref (its reference on the rail, starting at height z0) on its two
+    Hertzian contacts; returns its position marker (the primary element's lower end)."""
+    mbs, ws = model.mbs, model.vehicle.wheelset
+    wheel = element.lower.wheel
+    # one coordinate, the height: a 1D mass whose local axis is the global vertical (no
+    # longitudinal coordinate to constrain)
+    node = mbs.AddNode(ii.Node1D(referenceCoordinates=[0.0], initialCoordinates=[float(z0)]))
+    mass = mbs.AddObject(ii.ObjectMass1D(nodeNumber=node, mass=ws.mass,
+                                         referencePosition=[x_ref, 0.0, 0.0],
+                                         referenceRotation=_VERTICAL_AXIS))
+    mbs.AddLoad(ii.LoadMassProportional(markerNumber=mbs.AddMarker(ii.MarkerBodyMass(
+        bodyNumber=mass)), loadVector=[0.0, -GRAVITY, 0.0]))
+    marker = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=mass, localPosition=[0.0, 0.0, 0.0]))
+    rail = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=ground,
+                                               localPosition=[x_ref, 0.0, 0.0]))
+    connector = mbs.AddObject(ii.CartesianSpringDamper(
+        markerNumbers=[rail, marker], stiffness=[0.0, 0.0, 0.0], damping=[0.0, 0.0, 0.0]))
+    contact = WheelsetContact(name=f"w{wheel + 1}", wheel=wheel, x_m=element.upper.x_m
+                              + next(b.x_m for b in model.body_list
+                                     if b.name == element.upper.body),
+                              mass_kg=ws.mass, contact_coefficient=ws.hertz_coefficient,
+                              node=node, mass_object=mass, connector=connector)
+    _attach_contact_law(model, connector, 2.0 * contact.contact_coefficient,
+                        RAIL_HEIGHT_VARIABLES[wheel])
+    model.wheelsets.append(contact)
+    model.nodes[f"wheelset_{wheel + 1}"] = node
+    return marker
+
+
+def _attach_contact_law(model: ExudynVehicle, connector: int, coefficient: float,
+                        variable: str) -> None:
+    """Spring force ``−C max(z_r − u, 0)^{3/2}`` in y (compiled): the Hertz contact of a
+    wheelset (C = both wheels' coefficient) on the rail at height z_r (the symbolic variable
+    ``variable``), u = the wheelset's height from where the contact just touches. The
+    connector's force on its upper marker (the wheelset) is minus the returned value: up."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+    esym = _exudyn().symbolic
+    coefficient = float(coefficient)
+
+    def wheel_rail_contact_force(mbs, t, itemNumber, displacement, velocity, stiffness,
+                                 damping, offset):
+        compression = esym.max(esym.variables.Get(variable) - displacement[1], esym.Real(0.0))
+        return [0.0, -coefficient * compression * esym.sqrt(compression), 0.0]
+
+    function = CreateSymbolicUserFunction(model.mbs, wheel_rail_contact_force,
+                                          "springForceUserFunction", connector)
+    model._symbolic.append(function)
+    model.mbs.SetObjectParameter(connector, "springForceUserFunction", function)
+
+
 def zero_wheel_forces() -> None:
-    """Set the wheel-input variables :data:`WHEEL_FORCE_VARIABLES` to 0 N."""
+    """Set the wheel-input variables (:data:`WHEEL_FORCE_VARIABLES`, N, and
+    :data:`RAIL_HEIGHT_VARIABLES`, m) to 0."""
     set_variable = _exudyn().symbolic.variables.Set
-    for name in WHEEL_FORCE_VARIABLES:
+    for name in WHEEL_FORCE_VARIABLES + RAIL_HEIGHT_VARIABLES:
         set_variable(name, 0.0)
 
 
@@ -761,7 +946,8 @@ def _attach_force_law(model: ExudynVehicle, connector: int, mount, count: int,
     model.mbs.SetObjectParameter(connector, "springForceUserFunction", function)
 
 
-def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -> np.ndarray:
+def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None,
+                            wheel_z=None) -> np.ndarray:
     """Static equilibrium of the small-angle equations in the project's DOFs (m, rad).
 
     Displacements from the assembled (reference) configuration under gravity, DOF order of
@@ -771,7 +957,8 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -
     With HSLDS mounts each absorber support enters with its secant stiffness
     ``(m_e g/2)/u_eq``, which carries the exact support force at u_eq (the absorber sits
     symmetrically on its two supports, so each carries m_e g/2 whatever the stiffness). This
-    is only the starting point of ``SolveStatic``.
+    is only the starting point of ``SolveStatic``. ``wheel_z`` (m, one per wheel): the
+    wheel ends displaced by that much (default 0, on the rail).
     """
     n = sum(2 + b.n_bending for b in body_list)
     K = np.zeros((n, n))
@@ -785,6 +972,7 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -
     if mount is not None and ab is not None:
         u_eq = float(mount.static_equilibrium(ab.mass * GRAVITY / ab.mounts))
         secant = ab.mass * GRAVITY / 2.0 / u_eq if u_eq > 0.0 else None
+    force = gravity.copy()
     for element in element_list:
         v = np.zeros(n)
         for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
@@ -794,8 +982,10 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None) -
         if element.stage == "absorber" and mount is not None:
             k = secant if secant is not None else element.stiffness
         K += k * np.outer(v, v)
+        if wheel_z is not None and element.lower.is_wheel:   # elongation v q − z_w
+            force += k * float(wheel_z[element.lower.wheel]) * v
     try:
-        return np.linalg.solve(K, gravity)
+        return np.linalg.solve(K, force)
     except np.linalg.LinAlgError:
         return np.zeros(n)
 
@@ -845,6 +1035,14 @@ def _add_sensors(model: ExudynVehicle, ii, exu) -> None:
                                               storeInternal=True,
                                               outputVariableType=exu.OutputVariableType.Force))
             model.element_force_sensors[element.name] = s
+    for ws in model.wheelsets:   # wheelset height from equilibrium, both wheels' contact force
+        s = mbs.AddSensor(ii.SensorNode(nodeNumber=ws.node, storeInternal=True,
+                                        outputVariableType=exu.OutputVariableType.Coordinates))
+        model.sensors[f"wheelset_{ws.wheel + 1}_z"] = _Sensor(
+            s, 1, static_of=(f"wheelset_{ws.wheel + 1}", 0))
+        s = mbs.AddSensor(ii.SensorObject(objectNumber=ws.connector, storeInternal=True,
+                                          outputVariableType=exu.OutputVariableType.Force))
+        model.sensors[f"wheel_rail_w{ws.wheel + 1}_force"] = _Sensor(s, 2, sign=-0.5)
     for support in model.supports:
         side = support.name.split()[-1]   # "front" / "rear"
         for what, var in (("deflection", exu.OutputVariableType.Displacement),

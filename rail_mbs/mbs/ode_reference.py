@@ -9,7 +9,10 @@ flexible car body)::
 
 q: displacements from the assembled configuration (so v_s·q is the compression u of support
 s from the installed state); ``K_lin`` and ``C`` from every element except the HSLDS spring
-part (the support damping c_e stays in C). Used by ``scripts/benchmark_exudyn.py`` for the
+part (the support damping c_e stays in C). With wheelsets (``scenario.wheelsets``) their
+heights z_w join q (after the bodies' DOFs), the primary elements end on them instead of on the
+rail, and each wheelset carries m_w and stands on the rail through its two Hertz contacts,
+``2 C_H max(z_r − z_w, 0)^{3/2}`` upward (z_w = 0 where the contact just touches). Used by ``scripts/benchmark_exudyn.py`` for the
 speed comparison and as an independent check of the Exudyn results (the two differ only by
 the O(θ²) geometry Exudyn keeps and by integration error).
 """
@@ -30,13 +33,15 @@ from .simulation import SimulationResult, track_inputs
 __all__ = ["solve_ivp_reference"]
 
 
-def _matrices(vehicle: Vehicle, hslds: bool):
+def _matrices(vehicle: Vehicle, hslds: bool, wheelsets: bool = False):
     """M, K, C, K_w, C_w in the public DOFs (a flexible car body's modal coordinates last,
-    its forces through the mode shapes), the HSLDS supports' rows v_s, gravity, and the rows
-    v of every absorber support (its compression v·q)."""
+    its forces through the mode shapes; with ``wheelsets`` the four wheelset heights after
+    them, K_w = C_w = 0), the HSLDS supports' rows v_s, gravity, and the rows v of every
+    absorber support (its compression v·q)."""
     body_list = bodies(vehicle)
     slices = dof_slices(body_list)
-    n = sum(2 + b.n_bending for b in body_list)
+    n_bodies = sum(2 + b.n_bending for b in body_list)
+    n = n_bodies + (4 if wheelsets else 0)
     M, K, C = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
     gravity = np.zeros(n)
     for b, (iz, ith, iq) in zip(body_list, slices.values()):
@@ -46,15 +51,21 @@ def _matrices(vehicle: Vehicle, hslds: bool):
             M[iq, iq] = b.bending.modal_mass()
             K[iq, iq] = b.bending.modal_stiffness()
             C[iq, iq] = b.bending.modal_damping()
+    if wheelsets:
+        for i in range(4):
+            M[n_bodies + i, n_bodies + i] = vehicle.wheelset.mass
+            gravity[n_bodies + i] = -GRAVITY * vehicle.wheelset.mass
     Kw, Cw = np.zeros((n, 4)), np.zeros((n, 4))
     supports, absorber_rows = [], []
     for element in force_elements(vehicle):
         v, w = np.zeros(n), np.zeros(4)
         for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
-            if attachment.is_wheel:
+            if attachment.is_wheel and wheelsets:
+                v[n_bodies + attachment.wheel] += sign
+            elif attachment.is_wheel:
                 w[attachment.wheel] -= sign
             else:
-                v += sign * point_gradient(body_list, attachment.body, attachment.x_m)
+                v[:n_bodies] += sign * point_gradient(body_list, attachment.body, attachment.x_m)
         C += element.damping * np.outer(v, v)
         Cw += element.damping * np.outer(v, w)
         if element.stage == "absorber":
@@ -65,7 +76,7 @@ def _matrices(vehicle: Vehicle, hslds: bool):
         K += element.stiffness * np.outer(v, v)
         Kw += element.stiffness * np.outer(v, w)
     return (body_list, M, K, C, Kw, Cw, np.array(supports).reshape(-1, n), gravity,
-            absorber_rows)
+            absorber_rows, n_bodies)
 
 
 def _mount_force(mount, u, u_rate):
@@ -118,23 +129,43 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     scenario = Scenario() if scenario is None else scenario
     started = time.perf_counter()
     hslds = isolator == "hslds" and vehicle.absorber is not None
-    body_list, M, K, C, Kw, Cw, V, gravity, absorber_rows = _matrices(vehicle, hslds)
+    wheelsets = bool(scenario.wheelsets)
+    body_list, M, K, C, Kw, Cw, V, gravity, absorber_rows, n_bodies = _matrices(
+        vehicle, hslds, wheelsets)
     n = M.shape[0]
+    contact = 2.0 * vehicle.wheelset.hertz_coefficient   # both wheels of a wheelset
     mount, count = None, 0.0
     if hslds:
         mount = design_hslds_mounts(vehicle).isolator if isolator_model is None \
             else isolator_model
         count = float(vehicle.absorber.mounts // 2)
     inputs = track_inputs(vehicle, scenario)
-    q0 = small_angle_equilibrium(body_list, force_elements(vehicle), vehicle, mount)
+    elements = force_elements(vehicle)
+    q0 = small_angle_equilibrium(body_list, elements, vehicle, mount)
+    if wheelsets:   # on the compressed contacts: δ₀ = (W/C_H)^{2/3} under each wheel's load W
+        wheel_load = np.zeros(4)
+        for element in elements:
+            if element.lower.is_wheel:
+                row = point_gradient(body_list, element.upper.body, element.upper.x_m)
+                wheel_load[element.lower.wheel] = 0.5 * (-element.stiffness * (row @ q0)
+                                                         + vehicle.wheelset.mass * GRAVITY)
+        z_w0 = -(wheel_load / (0.5 * contact)) ** (2 / 3)
+        q0 = np.concatenate([small_angle_equilibrium(body_list, elements, vehicle, mount,
+                                                     wheel_z=z_w0), z_w0])
     m_inv = 1.0 / np.diag(M)
     evaluate = inputs.evaluate_scalar
+
+    def contact_force(z_rail, q):   # upward on each wheelset, N (both wheels)
+        d = np.maximum(np.asarray(z_rail) - q[n_bodies:], 0.0)
+        return contact * d * np.sqrt(d)
 
     def generalized_force(t, q, qd):
         z, zd = evaluate(t)
         f = gravity - K @ q - C @ qd + Kw @ np.asarray(z) + Cw @ np.asarray(zd)
         if hslds:
             f = f - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
+        if wheelsets:
+            f[n_bodies:] += contact_force(z, q)
         return f
 
     def rhs(t, x):
@@ -154,9 +185,12 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     force = (gravity[:, None] - K @ q - C @ qd + Kw @ z.T + Cw @ zd.T)
     if hslds:
         force = force - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
+    if wheelsets:
+        wheel_rail = np.stack([contact_force(z[j], q[:, j]) for j in range(q.shape[1])], 1)
+        force[n_bodies:] += wheel_rail
     qdd = m_inv[:, None] * force
     lb = vehicle.car_body.bogie_half_spacing
-    floor = {name: point_gradient(body_list, "car_body", x) @ qdd
+    floor = {name: point_gradient(body_list, "car_body", x) @ qdd[:n_bodies]
              for name, x in (("centre", 0.0), ("leading", lb), ("trailing", -lb))}
     signals = {"car_body_acc_centre": floor["centre"], "car_body_acc_bounce": qdd[0],
                "car_body_acc_pitch": qdd[1], "car_body_acc_leading": floor["leading"],
@@ -164,6 +198,10 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     if vehicle.absorber is not None:   # support compression (front, rear) = v . q
         for side, v in zip(("front", "rear"), absorber_rows):
             signals[f"isolator_{side}_deflection"] = v @ q
+    if wheelsets:   # one wheel's force on the rail, and the heights from equilibrium
+        for i in range(4):
+            signals[f"wheel_rail_w{i + 1}_force"] = 0.5 * wheel_rail[i]
+            signals[f"wheelset_{i + 1}_z"] = q[n_bodies + i] - q0[n_bodies + i]
     return SimulationResult(
         time_s=t_eval, signals={k: np.ascontiguousarray(v) for k, v in signals.items()},
         fs_hz=1.0 / dt, scenario=scenario, vehicle_name=vehicle.name, vehicle=vehicle,

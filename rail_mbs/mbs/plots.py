@@ -185,13 +185,14 @@ def _no_data(ax, text):
 
 
 def plot_simulation(result, t_max: float | None = None):
-    """One run at a glance (``simulation.png``): 3 x 2 panels.
+    """One run at a glance (``simulation.png``): 3 x 2 panels (4 x 2 with wheelset bodies).
 
     Left, against time: car-body vertical acceleration at the centre and above the bogies
     (m/s²); the isolator travel about the static equilibrium (mm) with the working interval;
     bogie bounce (mm). Right: the Welch PSD of the three car-body points; the force of one
-    isolator mount (kN); the car-body bounce and pitch PSD. The run-in discarded from PSDs and
-    ride indices is shaded.
+    isolator mount (kN); the car-body bounce and pitch PSD. With wheelset bodies, a fourth row:
+    the force of one wheel of each wheelset on the rail (kN) and the wheelset heights (mm). The
+    run-in discarded from PSDs and ride indices is shaded.
 
     Parameters
     ----------
@@ -199,11 +200,12 @@ def plot_simulation(result, t_max: float | None = None):
     t_max : float, optional
         Last time shown in the time histories, s (default: the whole record).
     """
-    fig, axes = new_figure(3, 2, width=13.0, height=10.0)
+    sig = result.signals
+    wheels = [i for i in range(1, 5) if f"wheel_rail_w{i}_force" in sig]
+    fig, axes = new_figure(4 if wheels else 3, 2, width=13.0, height=13.0 if wheels else 10.0)
     t = result.time_s
     keep = slice(None) if t_max is None else t <= t_max
     discard = result.default_discard_s()
-    sig = result.signals
     # car-body accelerations
     ax = axes[0, 0]
     for point, name in _POINT_SIGNALS.items():
@@ -244,6 +246,24 @@ def plot_simulation(result, t_max: float | None = None):
     ax.set_title("bogie frames: bounce from equilibrium")
     if any(f"bogie_{p}_z" in sig for p in ("leading", "trailing")):
         ax.legend(fontsize=8, loc="upper right")
+    if wheels:   # wheelset bodies: one wheel's force on the rail, and the wheelset heights
+        ax, ax_z = axes[3, 0], axes[3, 1]
+        for i in wheels:
+            ax.plot(t[keep], sig[f"wheel_rail_w{i}_force"][keep] / 1e3, lw=0.5, label=f"w{i}")
+            if f"wheelset_{i}_z" in sig:
+                ax_z.plot(t[keep], 1e3 * sig[f"wheelset_{i}_z"][keep], lw=0.5, label=f"w{i}")
+        static = [w["static_wheel_load_n"] for w in result.wheelsets]
+        if static:
+            ax.axhline(static[0] / 1e3, color="0.3", ls="--", lw=0.8, label="static wheel load")
+        ax.set_ylabel("wheel-rail force,\none wheel (kN)")
+        ax.set_title("wheel-rail contact (0: contact lost)")
+        ax.legend(fontsize=8, loc="upper right", ncol=5)
+        ax_z.set_xlabel("time (s)")
+        ax_z.set_ylabel("wheelset height from\nequilibrium (mm)")
+        ax_z.set_title("wheelsets")
+        ax_z.legend(fontsize=8, loc="upper right", ncol=4)
+        if discard > 0:
+            ax_z.axvspan(t[0], discard, color="0.92", zorder=0)
     for ax in axes[:, 0]:
         ax.set_xlabel("time (s)")
         if discard > 0:

@@ -22,6 +22,10 @@ SIGNAL_UNITS = {
     "isolator_front_deflection": "m", "isolator_front_force": "N",
     "isolator_rear_deflection": "m", "isolator_rear_force": "N",
     "isolator_front_stop_force": "N", "isolator_rear_stop_force": "N",
+    # with wheelset bodies: each wheelset's height from its equilibrium, and the vertical
+    # force of one of its two wheels on the rail (positive pressing; 0 once contact is lost)
+    **{f"wheelset_{i}_z": "m" for i in range(1, 5)},
+    **{f"wheel_rail_w{i}_force": "N" for i in range(1, 5)},
 }
 #: Channels of the force elements, bogies and wheel inputs (written to history.npz beside the
 #: sensors above). Forces are the load an element carries, N, positive in the sense of its

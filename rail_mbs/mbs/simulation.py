@@ -44,7 +44,7 @@ from ..track.profile import WheelInputs, level_profile, load_profile_csv, synthe
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
-from .build import WHEEL_FORCE_VARIABLES, build_exudyn_vehicle, quiet_console, solver_settings
+from .build import build_exudyn_vehicle, quiet_console, solver_settings
 from .plots import plot_simulation
 from .signals import HISTORY_CHANNEL_UNITS, OUTPUT_SIGNALS, SIGNAL_UNITS
 
@@ -74,6 +74,10 @@ DEFAULT_DISCARD_S = 10.0
 DEFAULT_SEGMENT_S = 20.0
 #: A body acceleration above this (m/s², ~100 g) means the integration has diverged.
 ABSURD_ACCELERATION_M_S2 = 1.0e3
+#: Wheelset bodies on a rigid rail take impacts (a wheel landing after a jump, a dipped
+#: joint): their accelerations may reach hundreds of g; beyond this (m/s², ~2000 g) the
+#: integration has diverged.
+ABSURD_WHEELSET_ACCELERATION_M_S2 = 2.0e4
 #: A body moving this far (m) from its static equilibrium means the integration has diverged.
 ABSURD_DISPLACEMENT_M = 1.0
 #: Spectrum name for level track (no synthesised irregularity; events alone).
@@ -145,6 +149,13 @@ class SimulationResult:
         (:meth:`rail_mbs.track.profile.WheelInputs.event_schedule`).
     vehicle : Vehicle
         The vehicle that was run (its absorber's isolator kind as run).
+    wheelsets : list of dict
+        The wheelset bodies at the static equilibrium
+        (:meth:`rail_mbs.mbs.build.WheelsetContact.to_json`); empty when each wheelset
+        followed the rail.
+    warnings : list of str
+        What the run's set-up would have an engineer check (e.g. a time step too coarse for
+        the wheelsets).
     """
 
     time_s: np.ndarray
@@ -168,6 +179,8 @@ class SimulationResult:
     events: list = field(default_factory=list)
     interrupted: bool = False
     vehicle: Vehicle | None = field(default=None, repr=False)
+    wheelsets: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
 
     @property
     def vehicle_digest(self) -> str:
@@ -406,6 +419,46 @@ class SimulationResult:
                 out["stop_force_max_n"] = float(np.max(np.abs(f)))
         return out
 
+    def wheel_rail(self, discard_s: float | None = None) -> dict | None:
+        """Wheel-rail forces of a run with wheelsets, after :meth:`transient_start_s`.
+
+        Returns
+        -------
+        dict or None
+            None when each wheelset followed the rail. Else ``wheel_rail_force_max_n`` (the
+            largest force of one wheel on the rail, N), ``wheel_rail_force_min_n`` (the
+            smallest, 0 when a wheel lifted off), ``contact_loss_fraction`` (time share with at
+            least one wheel off the rail) and ``wheelsets``: per wheelset its ``name``,
+            ``static_wheel_load_n``, ``static_deflection_m``, ``contact_stiffness_n_per_m``,
+            ``wheel_rail_force_max_n``, ``wheel_rail_force_min_n``,
+            ``dynamic_load_factor_max`` (largest force over the static wheel load) and
+            ``contact_loss_fraction``.
+        """
+        if not self.wheelsets:
+            return None
+        per, lost_any = [], None
+        for ws in self.wheelsets:
+            f = self._transient(f"wheel_rail_{ws['name']}_force", discard_s)
+            if f.size == 0:
+                continue
+            lost = f <= 0.0
+            lost_any = lost if lost_any is None else (lost_any | lost)
+            static = ws["static_wheel_load_n"]
+            per.append({**{k: ws[k] for k in ("name", "static_wheel_load_n",
+                                              "static_deflection_m",
+                                              "contact_stiffness_n_per_m")},
+                        "wheel_rail_force_max_n": float(f.max()),
+                        "wheel_rail_force_min_n": float(f.min()),
+                        "dynamic_load_factor_max": float(f.max() / static) if static > 0
+                        else math.nan,
+                        "contact_loss_fraction": float(np.mean(lost))})
+        if not per:
+            return {"wheel_rail_force_max_n": math.nan, "wheel_rail_force_min_n": math.nan,
+                    "contact_loss_fraction": math.nan, "wheelsets": []}
+        return {"wheel_rail_force_max_n": max(w["wheel_rail_force_max_n"] for w in per),
+                "wheel_rail_force_min_n": min(w["wheel_rail_force_min_n"] for w in per),
+                "contact_loss_fraction": float(np.mean(lost_any)), "wheelsets": per}
+
     def _output_welch(self, discard: float, segment_s: float | None) -> PSDResult | None:
         """Welch PSD of summary.json and psd.csv: ``segment_s`` segments, shortened to the
         record after the run-in when that is shorter; None below a second (partial runs)."""
@@ -478,6 +531,13 @@ class SimulationResult:
         out["transient_start_s"] = self.transient_start_s(discard)
         out["isolators"] = self.isolator_motion(discard)
         out["supports"] = self.supports
+        # wheel-rail forces: null when each wheelset followed the rail (no contact modelled)
+        out["wheelsets_modelled"] = bool(self.wheelsets)
+        wheel_rail = self.wheel_rail(discard)
+        for key in ("wheel_rail_force_max_n", "wheel_rail_force_min_n", "contact_loss_fraction"):
+            out[key] = None if wheel_rail is None else _finite_or_none(wheel_rail[key])
+        out["wheelsets"] = [] if wheel_rail is None else wheel_rail["wheelsets"]
+        out["warnings"] = list(self.warnings)
         out["track"] = self.track_source
         if self.profile is not None:
             out["profile"] = self.profile
@@ -763,7 +823,7 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
     started = time.perf_counter()
     inputs = track_inputs(vehicle, scenario)
     model = build_exudyn_vehicle(vehicle, isolator, user_function=user_function,
-                                 isolator_model=isolator_model)
+                                 isolator_model=isolator_model, wheelsets=scenario.wheelsets)
     interrupted = None
     try:
         model.solve_static()
@@ -789,7 +849,8 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         design=model.design.to_json() if model.design is not None else None,
         completed=not run.failure, failure=run.failure, interrupted=interrupted is not None,
         track_source=inputs.profile.source, profile=inputs.profile.info,
-        events=inputs.event_schedule())
+        events=inputs.event_schedule(), wheelsets=[w.to_json() for w in model.wheelsets],
+        warnings=[w for w in (scenario.time_step_warning,) if w])
     if interrupted is not None:
         interrupted.partial_result = result
         raise interrupted
@@ -891,7 +952,8 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
         raise InputError(f"integrate_model: duration {float(duration_s):g} s at a step of "
                          f"{dt:g} s stores {len(model.sensors)} channels x {n_steps + 1} "
                          f"samples; at most {MAX_STORED_SAMPLES} stored samples are allowed")
-    n_wheels = len(model.wheel_loads)
+    variables, k, c = model.wheel_input_channels()
+    n_wheels = len(variables)
     t_grid = np.arange(n_steps + 1) * dt
     z, zdot = inputs.evaluate(t_grid)
     z = np.asarray(z, dtype=float).reshape(n_steps + 1, -1)
@@ -899,15 +961,13 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
     if z.shape[1] != n_wheels:
         raise InputError(f"integrate_model: the inputs have {z.shape[1]} wheels, the model "
                          f"{n_wheels}")
-    k = np.array([kw for _, kw, _ in model.wheel_loads], dtype=float)
-    c = np.array([cw for _, _, cw in model.wheel_loads], dtype=float)
-    forces = np.zeros((n_steps + 1, 4))
+    forces = np.zeros((n_steps + 1, 4))   # the variables' values per step (unused: 0)
     forces[:, :n_wheels] = z * k + zdot * c
     table = array.array("d", np.ascontiguousarray(forces).ravel().tobytes())
     monitor = _Monitor(model, model.static_coordinates, dt, n_steps, quiet, label)
     interrupt = _InterruptWatch()
-    model.mbs.SetPreStepUserFunction(_pre_step_function(inputs, table, dt, n_steps, k, c,
-                                                        monitor, interrupt))
+    model.mbs.SetPreStepUserFunction(_pre_step_function(inputs, table, dt, n_steps, variables,
+                                                        k, c, monitor, interrupt))
     settings = solver_settings(dt, n_steps * dt)
     failure = ""
     solve_start = time.perf_counter()
@@ -1006,6 +1066,11 @@ class _Monitor:
         self.failure_time = None
         # a quiet run inside a sweep that asks for nested progress shows it all the same
         show = (not quiet or nested_progress_wanted()) and n_steps >= _PROGRESS_MIN_STEPS
+        # acceleration limit per ODE2 coordinate: the wheelsets' own, higher one
+        self.acceleration_limit = np.full(self.q_static.size, ABSURD_ACCELERATION_M_S2)
+        for ws in getattr(model, "wheelsets", ()):
+            self.acceleration_limit[model.mbs.GetNodeODE2Index(ws.node)] = \
+                ABSURD_WHEELSET_ACCELERATION_M_S2
         self.bar = Progress(n_steps * dt, label or f"simulate {n_steps * dt:g} s",
                             quiet=not show)
 
@@ -1019,30 +1084,34 @@ class _Monitor:
         elif np.max(np.abs(q - self.q_static)) > ABSURD_DISPLACEMENT_M:
             self.failure = (f"a body moved {np.max(np.abs(q - self.q_static)):.3g} m from its "
                             f"static equilibrium (limit {ABSURD_DISPLACEMENT_M:g} m)")
-        elif np.max(np.abs(a)) > ABSURD_ACCELERATION_M_S2:
-            self.failure = (f"an acceleration of {np.max(np.abs(a)):.3g} m/s^2 (limit "
-                            f"{ABSURD_ACCELERATION_M_S2:g})")
+        elif np.any(np.abs(a) > self.acceleration_limit):
+            worst = int(np.argmax(np.abs(a) / self.acceleration_limit))
+            self.failure = (f"an acceleration of {abs(a[worst]):.3g} m/s^2 (limit "
+                            f"{self.acceleration_limit[worst]:g})")
         if self.failure:
             self.failure_time = float(t)
             return False
         return True
 
 
-def _pre_step_function(inputs, table, dt, n_steps, k, c, monitor, interrupt):
-    """The per-step input: look the wheel forces up (t = end of step), set four variables.
+def _pre_step_function(inputs, table, dt, n_steps, variables, k, c, monitor, interrupt):
+    """The per-step input: look the wheel inputs up (t = end of step), set the variables.
 
-    ``table`` holds four forces per step (unused wheels zero); ``k``, ``c`` are the primary
-    stiffness and damping of each wheel the model has, for the off-grid fallback. Installed
+    ``table`` holds four values per step (unused wheels zero): ``k z + c ż`` of each wheel
+    (:meth:`~rail_mbs.mbs.build.ExudynVehicle.wheel_input_channels`: the primary force input,
+    or the rail height under a wheelset body); ``variables``, ``k``, ``c`` are the symbolic
+    variables and gains of each wheel the model has, also for the off-grid fallback. Installed
     only for the time integration (:func:`integrate_model`), so the static solve never sees it.
     Returns False (the solver stops) on a failed check or once ``interrupt.requested``.
     """
 
     set_variable = __import__("exudyn").symbolic.variables.Set
-    v0, v1, v2, v3 = WHEEL_FORCE_VARIABLES
+    used = list(variables) + ["rail_mbs_unused_wheel_input"] * (4 - len(variables))
+    v0, v1, v2, v3 = used
     inv_dt = 1.0 / dt
     tolerance = 1e-6
     every = monitor.every
-    gains = list(zip(WHEEL_FORCE_VARIABLES, (float(x) for x in k), (float(x) for x in c)))
+    gains = list(zip(variables, (float(x) for x in k), (float(x) for x in c)))
     next_check = every
 
     def wheel_input_pre_step(mbs, t):
@@ -1100,7 +1169,8 @@ def _derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
 
     A primary element's Exudyn spring-damper runs from the ground under its axle, and the
     track enters as the load ``k_p z_w + c_p ż_w`` (the tabulated ``wheel_forces``), so the
-    element's own force ``k_p (z − z_w) + c_p (ż − ż_w)`` is the connector's minus that load.
+    element's own force ``k_p (z − z_w) + c_p (ż − ż_w)`` is the connector's minus that load
+    (with wheelset bodies the connector ends on the wheelset and is the element's force).
     The planar elements lump both sides of the vehicle: one side (secondary) or one axle box
     (primary) carries half; a support's mounts share its force equally (same compression).
     """
@@ -1119,7 +1189,9 @@ def _derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
         connector_force = connector_force[:n]
         if element.stage == "primary":
             wheel = element.lower.wheel
-            load = wheel_forces[:n, wheel] - connector_force   # upward on the bogie
+            # upward on the bogie; a wheelset body carries the whole element force itself
+            load = -connector_force if model.wheelsets else \
+                wheel_forces[:n, wheel] - connector_force
             out[f"primary_w{wheel + 1}_axle_box_force"] = 0.5 * load
         elif element.stage == "secondary":
             side = element.name.split()[-1]

@@ -31,7 +31,8 @@ METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sp
                                   "tangent_stiffness_n_per_m", "tangent_error",
                                   "working_range_margin_m", "bump_stop_clearance_m",
                                   "rebound_stop_clearance_m")) + tuple(
-    f"peak_acceleration.{point}" for point in POINTS)
+    f"peak_acceleration.{point}" for point in POINTS) + (
+    "wheel_rail_force_max_n", "contact_loss_fraction")
 #: Case keys: the scenario table's, the frequency-line window, the re-tuned absorber ratios and
 #: the HSLDS seat adjustment.
 CASE_KEYS = set(key_names(include_aliases=False)) | {"window_s", "mass_ratio", "inertia_ratio",
@@ -89,4 +90,7 @@ def evaluate_case(params: dict) -> dict:
                 "rebound_stop_clearance_m"):
         out["isolator"][key] = static.get(key, math.nan)
     out["peak_acceleration"] = result.peak_acceleration()     # transient (events)
+    wheel_rail = result.wheel_rail() or {}   # NaN when the wheelsets followed the rail
+    for key in ("wheel_rail_force_max_n", "contact_loss_fraction"):
+        out[key] = float(wheel_rail.get(key, math.nan))
     return out

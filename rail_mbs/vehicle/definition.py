@@ -30,6 +30,10 @@ __all__ = [
     "Suspension",
     "Absorber",
     "MountHardware",
+    "Wheelset",
+    "DEFAULT_WHEELSET_MASS",
+    "DEFAULT_WHEEL_RADIUS",
+    "hertz_coefficient",
     "PLAUSIBLE_RANGES",
     "available_models",
     "resolve_model_path",
@@ -42,8 +46,8 @@ GRAVITY = 9.81  # m/s^2, standard value used for all static loads
 MAX_BENDING_MODES = 10
 
 # Rules: "positive" (> 0, finite), "nonnegative" (>= 0, finite), "text", "isolator", "mounts",
-# "count" (integer >= 1). (section, key) -> (rule, unit, meaning). Sections "absorber" and
-# "hslds_mount" are optional.
+# "count" (integer >= 1). (section, key) -> (rule, unit, meaning). Sections "absorber",
+# "hslds_mount" and "wheelset" are optional.
 SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
     "meta": {
         "name": ("text", "", "short name"),
@@ -117,6 +121,15 @@ SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
         "max_disc_deflection": ("positive", "m", "largest deflection of each disc from free "
                                                  "the construction allows (default 2 h0)"),
     },
+    # the wheelsets as bodies on Hertzian wheel-rail contacts (a run with wheelsets = true)
+    "wheelset": {
+        "mass": ("positive", "kg", "unsprung mass of one wheelset m_w, with its axle boxes "
+                                   "(default 1900)"),
+        "wheel_radius": ("positive", "m", "wheel rolling radius R (default 0.43)"),
+        "contact_coefficient": ("positive", "N/m^1.5", "Hertz coefficient C_H of one wheel's "
+                                                       "contact, F = C_H delta^1.5 (default "
+                                                       "from R, Zhai's worn tread)"),
+    },
 }
 #: (section, key) -> (low, high): the range of values a railway vehicle can have, in the key's
 #: unit. A value outside is a unit or typing mistake (tonnes for kg, mm for m), not a study:
@@ -140,8 +153,11 @@ PLAUSIBLE_RANGES: dict[tuple[str, str], tuple[float, float]] = {
     ("absorber", "damping_per_side"): (0.0, 1.0e7),
     ("absorber", "half_support_span"): (0.01, 30.0),
     ("absorber", "working_range"): (1.0e-4, 0.5),
+    ("wheelset", "mass"): (100.0, 1.0e4),
+    ("wheelset", "wheel_radius"): (0.1, 1.0),
+    ("wheelset", "contact_coefficient"): (1.0e9, 1.0e13),
 }
-_OPTIONAL_SECTIONS = {"meta", "absorber", "hslds_mount"}
+_OPTIONAL_SECTIONS = {"meta", "absorber", "hslds_mount", "wheelset"}
 _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
     ("absorber", "isolator"), ("absorber", "mounts"), ("absorber", "working_range"),
     ("car_body", "length"), ("car_body", "bending_stiffness"),
@@ -149,11 +165,28 @@ _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
     ("hslds_mount", k) for k in ("youngs_modulus", "poisson_ratio", "preload_deflection",
                                  "seat_height", "bump_stop_damping", "rebound_stop_free_play",
                                  "rebound_stop_damping", "stop_smoothing",
-                                 "max_disc_deflection")}
+                                 "max_disc_deflection")} | {
+    ("wheelset", k) for k in SCHEMA["wheelset"]}
 #: Default modal damping ratio of the car body's bending modes (welded aluminium/steel car
 #: bodies measure 1-3 %).
 DEFAULT_BENDING_DAMPING_RATIO = 0.02
 ISOLATOR_KINDS = ("linear", "hslds")
+#: Unsprung mass of one wheelset of a high-speed trailer car (wheelset, axle boxes, brake
+#: discs), kg.
+DEFAULT_WHEELSET_MASS = 1900.0
+#: Rolling radius of a new high-speed wheel (860 mm diameter), m.
+DEFAULT_WHEEL_RADIUS = 0.43
+
+
+def hertz_coefficient(wheel_radius_m: float) -> float:
+    """Hertz coefficient C_H (N/m^1.5) of one wheel on the rail, F = C_H δ^1.5.
+
+    Zhai's constant for a worn (LM) tread on a 60 kg/m rail, G = 4.57 R^-0.149 × 10⁻⁸ m/N^(2/3)
+    with R the wheel radius in m, gives δ = G F^(2/3), i.e. C_H = G^-3/2 (8.5e10 N/m^1.5 for
+    R = 0.43 m; W. Zhai, Vehicle–Track Coupled Dynamics, 2020).
+    """
+    g = 4.57e-8 * float(wheel_radius_m) ** -0.149
+    return g ** -1.5
 
 
 @dataclass(frozen=True)
@@ -246,6 +279,27 @@ class MountHardware:
 
 
 @dataclass(frozen=True)
+class Wheelset:
+    """The wheelsets when they are bodies (a run with wheelsets): ``mass`` m_w (kg) of each,
+    ``wheel_radius`` R (m), and the ``contact_coefficient`` C_H (N/m^1.5) of each of its two
+    wheel-rail contacts (None: :func:`hertz_coefficient` of R)."""
+
+    mass: float = DEFAULT_WHEELSET_MASS
+    wheel_radius: float = DEFAULT_WHEEL_RADIUS
+    contact_coefficient: float | None = None
+
+    @property
+    def hertz_coefficient(self) -> float:
+        """C_H of one wheel, N/m^1.5: the given one, or Zhai's from the wheel radius."""
+        return self.contact_coefficient if self.contact_coefficient is not None \
+            else hertz_coefficient(self.wheel_radius)
+
+    def to_dict(self) -> dict:
+        """The ``[wheelset]`` table (keys not given left out)."""
+        return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+
+
+@dataclass(frozen=True)
 class Absorber:
     """Under-frame equipment as absorber: ``mass`` m_e (kg), ``pitch_inertia`` J_e (kg m^2),
     ``stiffness_per_side`` k_e (N/m) and ``damping_per_side`` c_e (N s/m) per support at
@@ -276,6 +330,7 @@ class Vehicle:
     description: str = ""
     path: str = ""
     hslds_mount: MountHardware | None = None
+    wheelset: Wheelset = Wheelset()
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -315,6 +370,7 @@ class Vehicle:
             description=meta.get("description", ""),
             path=origin,
             hslds_mount=_mount_hardware(data.get("hslds_mount")),
+            wheelset=Wheelset(**{k: float(v) for k, v in data.get("wheelset", {}).items()}),
         )
 
     def to_dict(self) -> dict:
@@ -332,6 +388,8 @@ class Vehicle:
             out["absorber"] = dataclasses.asdict(self.absorber)
         if self.hslds_mount is not None:
             out["hslds_mount"] = self.hslds_mount.to_dict()
+        if self.wheelset != Wheelset():   # the defaults are left out (digests stay as they were)
+            out["wheelset"] = self.wheelset.to_dict()
         return out
 
     @property

@@ -1,0 +1,172 @@
+"""Wheelsets as bodies on Hertzian wheel-rail contacts (``wheelsets = true``).
+
+Closed forms for the contact (Zhai's coefficient, the static wheel load of the statically
+determinate vehicle, δ₀ = (W/C_H)^{2/3}, the tangent 3/2 C_H δ₀^{1/2} in the linearised Exudyn
+model, the ~180 Hz wheelset mode), and the Exudyn model against an independent ``solve_ivp`` of
+the same equations over a cosine dip, with and without contact loss.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from rail_mbs.errors import VehicleFileError
+from rail_mbs.mbs.build import build_exudyn_vehicle
+from rail_mbs.mbs.ode_reference import solve_ivp_reference
+from rail_mbs.mbs.simulation import simulate
+from rail_mbs.scenario import (DEFAULT_TIME_STEP_S, WHEELSET_TIME_STEP_S, Scenario,
+                               load_scenario, scenario_from_mapping)
+from rail_mbs.vehicle.definition import GRAVITY, Vehicle, hertz_coefficient
+
+
+def _static_wheel_load(vehicle):
+    """One wheel's static load, N: a symmetric vehicle puts an eighth of its sprung weight on
+    each wheel, plus half its wheelset's own weight."""
+    sprung = vehicle.car_body.mass + 2 * vehicle.bogie.mass + vehicle.absorber.mass
+    return (sprung / 8 + vehicle.wheelset.mass / 2) * GRAVITY
+
+
+def test_hertz_coefficient_is_zhais_worn_tread_constant():
+    g = 4.57e-8 * 0.43 ** -0.149          # m/N^(2/3): delta = G F^(2/3)
+    assert hertz_coefficient(0.43) == pytest.approx(g ** -1.5, rel=1e-12)
+    assert hertz_coefficient(0.43) == pytest.approx(8.5e10, rel=0.01)
+    force = 7.0e4
+    delta = g * force ** (2 / 3)
+    assert hertz_coefficient(0.43) * delta ** 1.5 == pytest.approx(force, rel=1e-12)
+    assert Vehicle.load().wheelset.hertz_coefficient == hertz_coefficient(0.43)
+
+
+def test_static_contact_deflection_stiffness_and_wheelset_mode(vehicle):
+    c_h = vehicle.wheelset.hertz_coefficient
+    load = _static_wheel_load(vehicle)
+    delta0 = (load / c_h) ** (2 / 3)
+    k_contact = 1.5 * c_h * math.sqrt(delta0)            # one wheel, N/m
+    with build_exudyn_vehicle(vehicle, "linear", wheelsets=True, with_sensors=False) as model:
+        model.solve_static()
+        assert [w.name for w in model.wheelsets] == ["w1", "w2", "w3", "w4"]
+        for ws in model.wheelsets:
+            assert ws.static_wheel_load_n == pytest.approx(load, rel=1e-7)
+            assert ws.static_deflection_m == pytest.approx(delta0, rel=1e-7)
+            assert ws.contact_stiffness_n_per_m == pytest.approx(k_contact, rel=1e-7)
+        # the linearised model at equilibrium: both contacts and the primary element on the
+        # wheelset's coordinate
+        _, K, _ = model.mbs.ComputeLinearizedSystem(projectIntoConstraintNullspace=False)
+        K = np.asarray(K)
+        k_primary = 2 * vehicle.primary.stiffness
+        for ws in model.wheelsets:
+            i = model.mbs.GetNodeODE2Index(ws.node)
+            assert K[i, i] == pytest.approx(2 * k_contact + k_primary, rel=1e-4)
+        # the wheelset bouncing on its contacts against its (much heavier, slower) bogie
+        f = np.abs(model.complex_eigenvalues().imag) / (2 * math.pi)
+        f_closed = math.sqrt((2 * k_contact + k_primary) / vehicle.wheelset.mass) / (2 * math.pi)
+        assert 170.0 < f_closed < 190.0
+        high = f[f > 100.0]                 # four wheelsets, each a conjugate pair
+        assert high.size == 8 and np.allclose(high, f_closed, rtol=0.01)
+
+
+def _cosine_run(vehicle, length_m):
+    scenario = Scenario(speed_kmh=300.0, duration_s=0.8, spectrum="none", fade_in_m=0.0,
+                        wheelsets=True, events=(f"cosine:depth=0.002,length={length_m},at=10",))
+    exudyn = simulate(vehicle, scenario, isolator="linear")
+    reference = solve_ivp_reference(vehicle, scenario, isolator="linear", rtol=1e-8, atol=1e-11)
+    return exudyn, reference
+
+
+@pytest.mark.slow
+def test_cosine_dip_with_wheelsets_equals_solve_ivp(vehicle):
+    # 2 mm over 3 m at 300 km/h: the wheel force swings 18-132 kN, the wheels stay on the rail
+    exudyn, reference = _cosine_run(vehicle, 3.0)
+    assert exudyn.scenario.dt_s == WHEELSET_TIME_STEP_S
+    for name in ("car_body_acc_centre", "car_body_acc_leading", "car_body_acc_trailing",
+                 "wheel_rail_w1_force", "wheel_rail_w4_force", "wheelset_1_z"):
+        a, b = exudyn.signals[name], reference.signals[name]
+        assert np.max(np.abs(a)) == pytest.approx(np.max(np.abs(b)), rel=0.01), name
+    force = exudyn.signals["wheel_rail_w1_force"]
+    assert force.min() > 0.0
+    summary = exudyn.summary()
+    assert summary["contact_loss_fraction"] == 0.0
+    assert summary["wheel_rail_force_max_n"] == pytest.approx(
+        max(np.max(exudyn.signals[f"wheel_rail_w{i}_force"]) for i in range(1, 5)))
+    assert summary["wheel_rail_force_max_n"] > 1.5 * _static_wheel_load(vehicle)
+
+
+@pytest.mark.slow
+def test_short_dip_lifts_the_wheels_off_as_in_solve_ivp(vehicle):
+    # 2 mm over 1.6 m: the rail drops at up to (d/2)(2 pi V/L)^2 ~ 110 m/s^2, faster than the
+    # static wheel load can pull the wheelset down (~75 m/s^2): the wheels lift off
+    exudyn, reference = _cosine_run(vehicle, 1.6)
+    a, b = exudyn.signals["wheel_rail_w1_force"], reference.signals["wheel_rail_w1_force"]
+    assert a.min() == 0.0 and b.min() == 0.0
+    first_a = exudyn.time_s[np.argmax(a <= 0.0)]
+    first_b = reference.time_s[np.argmax(b <= 0.0)]
+    assert first_a == pytest.approx(first_b, abs=5e-4)   # lift-off within two steps
+    for name in ("car_body_acc_leading", "wheelset_1_z"):
+        x, y = exudyn.signals[name], reference.signals[name]
+        assert np.max(np.abs(x)) == pytest.approx(np.max(np.abs(y)), rel=0.03), name
+    wheel_rail = exudyn.wheel_rail()
+    lost = np.mean(np.any([exudyn.signals[f"wheel_rail_w{i}_force"] <= 0 for i in range(1, 5)],
+                          axis=0)[int(round(exudyn.transient_start_s() * exudyn.fs_hz)):])
+    assert wheel_rail["contact_loss_fraction"] == pytest.approx(lost) and lost > 0.0
+    assert [w["contact_loss_fraction"] > 0 for w in wheel_rail["wheelsets"]] == [True] * 4
+
+
+def test_time_step_follows_the_model_unless_given(tmp_path):
+    assert Scenario().dt_s == DEFAULT_TIME_STEP_S
+    assert Scenario(wheelsets=True).dt_s == WHEELSET_TIME_STEP_S
+    assert Scenario(wheelsets=True, dt_s=1e-4).dt_s == 1e-4
+    assert Scenario(wheelsets=True).time_step_warning is None
+    assert "180 Hz" in Scenario(wheelsets=True, dt_s=1e-3).time_step_warning
+    assert Scenario(dt_s=1e-3).time_step_warning is None
+    # a file without dt and --wheelsets over it: the wheelset step, not the file's default
+    path = tmp_path / "run.toml"
+    path.write_text("speed = 300.0\nduration = 2.0\n")
+    scenario, _, _ = load_scenario(path, {"wheelsets": True})
+    assert scenario.wheelsets and scenario.dt_s == WHEELSET_TIME_STEP_S
+    path.write_text("speed = 300.0\ndt = 0.0005\nwheelsets = true\n")
+    assert load_scenario(path)[0].dt_s == 5e-4
+    with pytest.raises(Exception, match="wheelsets = 'yes': must be true or false"):
+        scenario_from_mapping({"wheelsets": "yes"}, "f.toml")
+
+
+def test_wheelset_vehicle_keys_are_validated():
+    data = Vehicle.load().to_dict()
+    assert "wheelset" not in data                       # defaults: left out, digest unchanged
+    data["wheelset"] = {"mass": 1900.0, "wheel_radius": 0.43}
+    assert Vehicle.from_dict(data).digest == Vehicle.load().digest
+    data["wheelset"] = {"mass": 1400.0, "contact_coefficient": 1.0e11}
+    light = Vehicle.from_dict(data)
+    assert light.wheelset.mass == 1400.0 and light.wheelset.hertz_coefficient == 1.0e11
+    assert light.digest != Vehicle.load().digest
+    assert Vehicle.load().with_overrides({"wheelset.mass": 2100.0}).wheelset.mass == 2100.0
+    data["wheelset"] = {"mass": -5.0, "radius": 0.4}
+    with pytest.raises(VehicleFileError) as exc:
+        Vehicle.from_dict(data, origin="v.toml")
+    text = str(exc.value)
+    assert "v.toml: wheelset.mass = -5.0: must be positive" in text
+    assert "unknown key wheelset.radius" in text and "wheel_radius" in text
+
+
+def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_path):
+    out = tmp_path / "run"
+    status, _, err = run_cli("simulate", "--speed", "300", "--duration", "0.5", "--spectrum",
+                             "none", "--wheelsets", "--dt", "0.0005", "--event",
+                             "cosine:depth=0.002,length=3,at=5", "--out", out)
+    assert status == 0, err
+    assert "warning: dt = 0.0005 s with wheelsets" in err
+    assert "largest wheel-rail force" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["wheelsets_modelled"] is True and summary["time_step_s"] == 5e-4
+    assert [w["name"] for w in summary["wheelsets"]] == ["w1", "w2", "w3", "w4"]
+    assert summary["wheel_rail_force_max_n"] == max(w["wheel_rail_force_max_n"]
+                                                     for w in summary["wheelsets"])
+    assert summary["contact_loss_fraction"] == 0.0 and summary["warnings"]
+    history = np.load(out / "history.npz")
+    assert "wheel_rail_w1_force" in history.files and "wheelset_4_z" in history.files
+    # without wheelsets the keys are there, null: nothing was modelled
+    status, _, err = run_cli("simulate", "--speed", "300", "--duration", "0.5", "--spectrum",
+                             "none", "--out", tmp_path / "plain", "--quiet")
+    plain = json.loads((tmp_path / "plain" / "summary.json").read_text())
+    assert status == 0 and plain["wheel_rail_force_max_n"] is None
+    assert plain["contact_loss_fraction"] is None and plain["wheelsets"] == []

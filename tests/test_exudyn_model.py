@@ -328,7 +328,9 @@ def test_sweep_engine_case(vehicle):
     out = _flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
                                           "isolator": "hslds", "seed": 1}))
     assert set(METRICS) == set(out)
-    assert all(math.isfinite(v) for v in out.values())
+    wheel_rail = {"wheel_rail_force_max_n", "contact_loss_fraction"}   # no wheelset bodies
+    assert all(math.isfinite(v) for k, v in out.items() if k not in wheel_rail)
+    assert all(math.isnan(out[k]) for k in wheel_rail)
     with pytest.raises(Exception, match="did you mean 'duration'"):
         evaluate_case({"speed_kmh": 300.0, "duraton": 25.0})
 

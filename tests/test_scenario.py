@@ -18,10 +18,11 @@ from rail_mbs.scenario import (SCENARIO_KEYS, Scenario, key_names, load_scenario
 def test_scenario_fields_and_table_agree():
     fields = {k.field for k in SCENARIO_KEYS if k.field}
     assert fields == set(Scenario.__dataclass_fields__)
-    defaults = Scenario()
     for key in SCENARIO_KEYS:
         if key.field:
-            assert getattr(defaults, key.field) == key.default, key.name
+            assert Scenario.__dataclass_fields__[key.field].default == key.default, key.name
+    # a default left to the model (None in the table) is resolved on construction
+    assert Scenario().dt_s == 1e-3 and Scenario(wheelsets=True).dt_s == 2.5e-4
 
 
 def test_simulate_and_compare_options_come_from_the_table():

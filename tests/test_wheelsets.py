@@ -170,3 +170,17 @@ def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_
     plain = json.loads((tmp_path / "plain" / "summary.json").read_text())
     assert status == 0 and plain["wheel_rail_force_max_n"] is None
     assert plain["contact_loss_fraction"] is None and plain["wheelsets"] == []
+
+
+def test_exudyn_sweep_case_runs_wheelsets_and_reports_the_wheel_rail_metrics(vehicle):
+    from rail_mbs.studies.exudyn import evaluate_case
+
+    params = {"speed_kmh": 300.0, "duration": 6.5, "spectrum": "none", "wheelsets": True,
+              "isolator": "linear", "fade_in": 0.0,
+              "events": ["cosine:depth=0.002,length=3,at=5"]}
+    out = evaluate_case(params)
+    scenario, _, _ = scenario_from_mapping({k: v for k, v in params.items()
+                                            if k != "isolator"})
+    direct = simulate(vehicle, scenario, isolator="linear").wheel_rail()
+    assert out["wheel_rail_force_max_n"] == direct["wheel_rail_force_max_n"]
+    assert out["contact_loss_fraction"] == 0.0

@@ -94,6 +94,7 @@ __all__ = [
     "solver_settings",
     "USER_FUNCTION_KINDS",
     "NEWTON_ABSOLUTE_TOLERANCE",
+    "WHEELSET_NEWTON_ABSOLUTE_TOLERANCE",
     "STATIC_POSITION_TOLERANCE_M",
     "WHEEL_FORCE_VARIABLES",
     "RAIL_HEIGHT_VARIABLES",
@@ -107,6 +108,12 @@ USER_FUNCTION_KINDS = ("symbolic", "python")
 #: force, an acceleration error below 4e-6 m/s² on the lightest body) gives one Newton
 #: iteration per step and changed the car-body accelerations by < 2e-8 m/s² against 1e-6 N.
 NEWTON_ABSOLUTE_TOLERANCE = 1e-2
+#: Newton absolute tolerance of the time integration with wheelset bodies, N. The Hertz
+#: contacts make each step nonlinear (the modified Newton iteration contracts by ~1 % per
+#: iteration on the wheelsets' coordinates), and 1e-2 N costs a third iteration per step for
+#: nothing: 1 N is 1.4e-5 of a static wheel load and changed the car-body accelerations by
+#: ~1e-8 m/s² and the wheel-rail forces by ~2 N (german-high, 300 km/h, against 1e-5 N).
+WHEELSET_NEWTON_ABSOLUTE_TOLERANCE = 1.0
 #: Newton absolute tolerance of the static solve, N: tight, so the settled isolator
 #: deflections can be checked to :data:`STATIC_POSITION_TOLERANCE_M`.
 STATIC_NEWTON_ABSOLUTE_TOLERANCE = 1e-6
@@ -140,7 +147,8 @@ def quiet_console():
 
 
 def solver_settings(dt_s: float = 1e-3, end_time_s: float = 1.0, spectral_radius: float = 0.9,
-                    sensor_period_s: float | None = None):
+                    sensor_period_s: float | None = None,
+                    newton_tolerance_n: float = NEWTON_ABSOLUTE_TOLERANCE):
     """``exudyn.SimulationSettings`` for this model: generalized-α, fixed step, silent.
 
     Parameters
@@ -153,6 +161,10 @@ def solver_settings(dt_s: float = 1e-3, end_time_s: float = 1.0, spectral_radius
         Generalized-α spectral radius at infinite frequency (default 0.9).
     sensor_period_s : float, optional
         Sensor storage period, s; default every step.
+    newton_tolerance_n : float
+        Newton absolute tolerance of the time integration, N (default
+        :data:`NEWTON_ABSOLUTE_TOLERANCE`; :data:`WHEELSET_NEWTON_ABSOLUTE_TOLERANCE` with
+        wheelset bodies).
 
     Notes
     -----
@@ -168,7 +180,7 @@ def solver_settings(dt_s: float = 1e-3, end_time_s: float = 1.0, spectral_radius
     s.timeIntegration.generalizedAlpha.spectralRadius = float(spectral_radius)
     s.timeIntegration.verboseMode = 0
     s.timeIntegration.newton.useModifiedNewton = True
-    s.timeIntegration.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
+    s.timeIntegration.newton.absoluteTolerance = float(newton_tolerance_n)
     s.staticSolver.verboseMode = 0
     s.staticSolver.newton.absoluteTolerance = STATIC_NEWTON_ABSOLUTE_TOLERANCE
     s.solution.file.write = False
@@ -1035,14 +1047,13 @@ def _add_sensors(model: ExudynVehicle, ii, exu) -> None:
                                               storeInternal=True,
                                               outputVariableType=exu.OutputVariableType.Force))
             model.element_force_sensors[element.name] = s
-    for ws in model.wheelsets:   # wheelset height from equilibrium, both wheels' contact force
+    # wheelset heights from equilibrium (the wheel-rail forces follow from them and the rail:
+    # rail_mbs.mbs.simulation, no sensor re-evaluating the contact law every step)
+    for ws in model.wheelsets:
         s = mbs.AddSensor(ii.SensorNode(nodeNumber=ws.node, storeInternal=True,
                                         outputVariableType=exu.OutputVariableType.Coordinates))
         model.sensors[f"wheelset_{ws.wheel + 1}_z"] = _Sensor(
             s, 1, static_of=(f"wheelset_{ws.wheel + 1}", 0))
-        s = mbs.AddSensor(ii.SensorObject(objectNumber=ws.connector, storeInternal=True,
-                                          outputVariableType=exu.OutputVariableType.Force))
-        model.sensors[f"wheel_rail_w{ws.wheel + 1}_force"] = _Sensor(s, 2, sign=-0.5)
     for support in model.supports:
         side = support.name.split()[-1]   # "front" / "rear"
         for what, var in (("deflection", exu.OutputVariableType.Displacement),

@@ -41,5 +41,8 @@ HISTORY_CHANNEL_UNITS = {
     "bogie_leading_z": "m", "bogie_leading_theta": "rad",
     "bogie_trailing_z": "m", "bogie_trailing_theta": "rad",
     **{f"wheel_{i}_z": "m" for i in range(1, 5)},
+    # with wheelset bodies: the vertical force of one of the wheelset's two wheels on the rail
+    # (positive pressing; 0 once contact is lost)
+    **{f"wheel_rail_w{i}_force": "N" for i in range(1, 5)},
 }
 SIGNAL_UNITS.update(HISTORY_CHANNEL_UNITS)

@@ -44,7 +44,8 @@ from ..track.profile import WheelInputs, level_profile, load_profile_csv, synthe
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
-from .build import build_exudyn_vehicle, quiet_console, solver_settings
+from .build import (WHEELSET_NEWTON_ABSOLUTE_TOLERANCE, build_exudyn_vehicle, quiet_console,
+                    solver_settings)
 from .plots import plot_simulation
 from .signals import HISTORY_CHANNEL_UNITS, OUTPUT_SIGNALS, SIGNAL_UNITS
 
@@ -968,7 +969,8 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
     interrupt = _InterruptWatch()
     model.mbs.SetPreStepUserFunction(_pre_step_function(inputs, table, dt, n_steps, variables,
                                                         k, c, monitor, interrupt))
-    settings = solver_settings(dt, n_steps * dt)
+    settings = solver_settings(dt, n_steps * dt) if not model.wheelsets else solver_settings(
+        dt, n_steps * dt, newton_tolerance_n=WHEELSET_NEWTON_ABSOLUTE_TOLERANCE)
     failure = ""
     solve_start = time.perf_counter()
     try:
@@ -1180,6 +1182,13 @@ def _derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
     wheel_z, wheel_forces = (_rows(np.asarray(a), n) for a in (wheel_z, wheel_forces))
     for i in range(min(wheel_z.shape[1], 4)):
         out[f"wheel_{i + 1}_z"] = np.ascontiguousarray(wheel_z[:n, i])
+    for ws in model.wheelsets:   # one wheel's Hertz force from the rail and wheelset heights
+        name = f"wheelset_{ws.wheel + 1}_z"
+        if name in model.sensors:
+            _, rise = model.read_sensor(name)   # from the equilibrium, where z_w = -δ₀
+            if rise.size >= n:
+                compression = wheel_z[:n, ws.wheel] - (rise[:n] - ws.static_deflection_m)
+                out[f"wheel_rail_w{ws.wheel + 1}_force"] = ws.wheel_force(compression)
     for element in model.element_list:
         if element.name not in model.element_force_sensors:
             continue

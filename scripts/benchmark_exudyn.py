@@ -15,7 +15,9 @@ Then the full-travel mount (stops) side by side, interleaved so that a change of
 hits every variant alike: the loaded-branch law alone (the mount without stops) and the
 full-travel law at x0.25 (no stop contact), and the full-travel law at x4 (stops struck), each
 with integration CPU time per simulated second, simulated s per wall s, Newton iterations per
-step and Jacobian updates. Usage: python scripts/benchmark_exudyn.py [DURATION_S] (default 60)
+step and Jacobian updates. Last, the wheelsets: the run with each wheelset following the rail
+(1 ms and 0.25 ms) against wheelset bodies on Hertzian contacts (0.25 ms), target >= 15 simulated
+s per wall s. Usage: python scripts/benchmark_exudyn.py [DURATION_S] (default 60)
 """
 import os
 import sys
@@ -146,4 +148,41 @@ for text, ok in (("full-travel law without contact within 1.15x of the loaded-br
                   no_contact <= 1.15),
                  ("stops struck (x4) within 1.6x of the same run at x0.25", contact <= 1.6)):
     print(f"{'PASS' if ok else 'MISS'}  {text}")
+print(f"load average at the end: {os.getloadavg()[0]:.2f}")
+
+# -- wheelsets on Hertzian contacts ----------------------------------------------------------------
+# The same 350 km/h run with the wheelsets following the rail (1 ms, today's default) and as
+# bodies on their contacts (0.25 ms, the step their ~180 Hz mode needs), and the first again at
+# 0.25 ms to show what the step alone costs; interleaved, best of REPEATS by CPU time.
+wheelset_variants = {
+    "wheels follow the rail, 1 ms": Scenario(speed_kmh=350.0, duration_s=duration, seed=0),
+    "wheels follow the rail, 0.25 ms": Scenario(speed_kmh=350.0, duration_s=duration, seed=0,
+                                                dt_s=2.5e-4),
+    "wheelset bodies, Hertz contacts, 0.25 ms": Scenario(speed_kmh=350.0, duration_s=duration,
+                                                         seed=0, wheelsets=True),
+}
+best = {}
+for _ in range(REPEATS):
+    for name, sc in wheelset_variants.items():
+        cpu = time.process_time()
+        result = simulate(scenario=sc, isolator="hslds")
+        cpu = time.process_time() - cpu
+        if name not in best or cpu < best[name][1]:
+            best[name] = (result, cpu)
+print(f"\n{'wheelsets (HSLDS mounts)':<42} {'CPU s / sim s':>13} {'sim s / wall s':>14} "
+      f"{'Newton it/step':>14} {'centre 0.3-3 Hz':>15} {'max Q (kN)':>10}")
+base_psd = best["wheels follow the rail, 1 ms"][0].welch(segment_s=SEGMENT_S)
+for name, (result, cpu_s) in best.items():
+    ratio = result.welch(segment_s=SEGMENT_S).band_rms("centre", 0.3, 3.0) / \
+        base_psd.band_rms("centre", 0.3, 3.0)
+    wheel_rail = result.wheel_rail()
+    peak = f"{wheel_rail['wheel_rail_force_max_n'] / 1e3:10.1f}" if wheel_rail else f"{'-':>10}"
+    print(f"{name:<42} {cpu_s / result.simulated_time_s:13.4f} {result.speed_ratio:14.1f} "
+          f"{result.newton_iterations / result.steps:14.3f} {ratio:15.4f} {peak}")
+wheelset_run, wheelset_cpu = best["wheelset bodies, Hertz contacts, 0.25 ms"]
+print(f"wheelset bodies / wheels on the rail at the same 0.25 ms step: "
+      f"{wheelset_cpu / best['wheels follow the rail, 0.25 ms'][1]:.2f}x CPU time; "
+      f"CPU-bound speed {wheelset_run.simulated_time_s / wheelset_cpu:.1f} simulated s per CPU s")
+print(f"{'PASS' if wheelset_run.speed_ratio >= 15.0 else 'MISS'}  wheelsets on (0.25 ms) >= 15 "
+      f"simulated s per wall s ({wheelset_run.speed_ratio:.1f})")
 print(f"load average at the end: {os.getloadavg()[0]:.2f}")

@@ -184,3 +184,12 @@ def test_exudyn_sweep_case_runs_wheelsets_and_reports_the_wheel_rail_metrics(veh
     direct = simulate(vehicle, scenario, isolator="linear").wheel_rail()
     assert out["wheel_rail_force_max_n"] == direct["wheel_rail_force_max_n"]
     assert out["contact_loss_fraction"] == 0.0
+
+
+def test_shipped_wheelset_scenario_loads():
+    from pathlib import Path
+
+    path = Path(__file__).parent.parent / "scripts" / "scenarios" / "wheelsets_dipped_joint.toml"
+    scenario, _, _ = load_scenario(path)
+    assert scenario.wheelsets and scenario.dt_s == WHEELSET_TIME_STEP_S
+    assert [e.kind for e in scenario.events] == ["dipped-joint", "cosine"]

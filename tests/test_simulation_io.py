@@ -117,8 +117,8 @@ def test_history_npz_is_compressed_and_describes_itself(hslds_run, tmp_path):
         assert dict(zip(channels, units))["isolator_front_mount_force"] == "N"
         for name, unit in zip(channels[1:], units[1:]):
             assert unit == SIGNAL_UNITS[name]
-        for name in HISTORY_CHANNEL_UNITS:
-            assert name in channels, name
+        for name in HISTORY_CHANNEL_UNITS:   # wheel-rail forces: only with wheelset bodies
+            assert name in channels or name.startswith("wheel_rail_"), name
 
 
 def test_load_simulation_returns_the_result_exactly(hslds_run, tmp_path):

@@ -15,7 +15,7 @@ import pytest
 from rail_mbs.errors import VehicleFileError
 from rail_mbs.mbs.build import build_exudyn_vehicle
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
-from rail_mbs.mbs.simulation import simulate
+from rail_mbs.mbs.simulation import load_simulation, simulate
 from rail_mbs.scenario import (DEFAULT_TIME_STEP_S, WHEELSET_TIME_STEP_S, Scenario,
                                load_scenario, scenario_from_mapping)
 from rail_mbs.vehicle.definition import GRAVITY, Vehicle, hertz_coefficient
@@ -26,6 +26,12 @@ def _static_wheel_load(vehicle):
     each wheel, plus half its wheelset's own weight."""
     sprung = vehicle.car_body.mass + 2 * vehicle.bogie.mass + vehicle.absorber.mass
     return (sprung / 8 + vehicle.wheelset.mass / 2) * GRAVITY
+
+
+def static_data(wheelsets):
+    """Name, static wheel load, deflection and contact stiffness of each wheelset in a list."""
+    keys = ("name", "static_wheel_load_n", "static_deflection_m", "contact_stiffness_n_per_m")
+    return [{k: w[k] for k in keys} for w in wheelsets]
 
 
 def test_hertz_coefficient_is_zhais_worn_tread_constant():
@@ -164,6 +170,10 @@ def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_
     assert summary["contact_loss_fraction"] == 0.0 and summary["warnings"]
     history = np.load(out / "history.npz")
     assert "wheel_rail_w1_force" in history.files and "wheelset_4_z" in history.files
+    loaded = load_simulation(out)                     # the run folder reads back whole
+    assert loaded.scenario.wheelsets
+    assert static_data(loaded.wheelsets) == static_data(summary["wheelsets"])
+    assert loaded.wheel_rail()["wheel_rail_force_max_n"] == summary["wheel_rail_force_max_n"]
     # without wheelsets the keys are there, null: nothing was modelled
     status, _, err = run_cli("simulate", "--speed", "300", "--duration", "0.5", "--spectrum",
                              "none", "--out", tmp_path / "plain", "--quiet")

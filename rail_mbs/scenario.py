@@ -30,7 +30,7 @@ from .track.profile import X_UNITS, Z_UNITS, parse_columns
 __all__ = [
     "ScenarioKey", "SCENARIO_KEYS", "Scenario", "RunChoices", "scenario_from_mapping",
     "key_names", "load_scenario", "MAX_TIME_STEP_S", "MAX_STEPS", "DEFAULT_TIME_STEP_S",
-    "WHEELSET_TIME_STEP_S",
+    "WHEELSET_TIME_STEP_S", "MAX_WHEELSET_TIME_STEP_S",
 ]
 
 #: Largest time step accepted, s: the sensors sample every step; PSDs and ride indices need at
@@ -45,6 +45,10 @@ DEFAULT_TIME_STEP_S = 1e-3
 #: Default (and largest advised) time step with wheelsets, s: each wheelset on its Hertzian
 #: contacts is a ~180 Hz mode, ~22 steps per period at 0.25 ms.
 WHEELSET_TIME_STEP_S = 2.5e-4
+#: Largest time step accepted with wheelsets, s: at 1 ms (5.6 steps per period of the wheelset
+#: mode) the wheel-rail forces come out ~12 % low and the car body is still right; at 4 ms the
+#: run is meaningless (forces of MN, the wheels off the rail most of the time).
+MAX_WHEELSET_TIME_STEP_S = 1e-3
 
 
 @dataclass(frozen=True)
@@ -164,7 +168,7 @@ SCENARIO_KEYS = (
                 "simulated time", flag="--duration"),
     ScenarioKey("dt", "dt_s", "number", "positive", "s", None,
                 "integration (and sampling) time step (default 0.001 s; 0.00025 s with "
-                "wheelsets)", flag="--dt"),
+                "wheelsets, at most 0.001 s with them)", flag="--dt"),
     ScenarioKey("scale", "scale", "number", "non_negative", "", 1.0,
                 "factor on the irregularity amplitude", flag="--scale"),
     ScenarioKey("fade_in", "fade_in_m", "number", "non_negative", "m", 50.0,
@@ -194,7 +198,7 @@ SCENARIO_KEYS = (
     ScenarioKey("wheelsets", "wheelsets", "bool", "", "", False,
                 "wheelsets as bodies (the vehicle's unsprung mass) on nonlinear Hertzian "
                 "wheel-rail contacts that may lose contact; without, each wheelset follows the "
-                "rail", flag="--wheelsets"),
+                "rail (--no-wheelsets: over a scenario file's true)", flag="--wheelsets"),
     ScenarioKey("user_function", None, "choice", "", "", "symbolic",
                 "HSLDS force law as a compiled symbolic or a Python user function",
                 flag="--user-function", choices=("symbolic", "python")),
@@ -263,6 +267,11 @@ class Scenario:
             errors.append(f"scenario dt = {self.dt_s:g} s: at most {MAX_TIME_STEP_S:g} s (the "
                           "sensors sample every step; PSDs and ride indices need at least "
                           "100 Hz, and the PSD error is ~15 % already at 5 ms)")
+        if not errors and self.wheelsets and self.dt_s > MAX_WHEELSET_TIME_STEP_S * (1 + 1e-9):
+            errors.append(f"scenario dt = {self.dt_s:g} s with wheelsets: at most "
+                          f"{MAX_WHEELSET_TIME_STEP_S:g} s (the wheelset on its Hertzian contacts "
+                          f"is a ~180 Hz mode; {WHEELSET_TIME_STEP_S:g} s, the default, "
+                          "resolves it)")
         if not errors and self.dt_s > self.duration_s:
             errors.append(f"scenario dt = {self.dt_s:g} s is longer than duration = "
                           f"{self.duration_s:g} s")

@@ -322,13 +322,14 @@ def test_result_save_and_welch_outputs(vehicle, tmp_path):
 
 
 def test_sweep_engine_case(vehicle):
+    from rail_mbs.mbs.simulation import WHEEL_RAIL_METRICS
     from rail_mbs.studies.exudyn import METRICS, evaluate_case
     from rail_mbs.sweep.run import _flatten_metrics
 
     out = _flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
                                           "isolator": "hslds", "seed": 1}))
     assert set(METRICS) == set(out)
-    wheel_rail = {"wheel_rail_force_max_n", "contact_loss_fraction"}   # no wheelset bodies
+    wheel_rail = set(WHEEL_RAIL_METRICS)   # null: no wheelset bodies
     assert all(math.isfinite(v) for k, v in out.items() if k not in wheel_rail)
     assert all(math.isnan(out[k]) for k in wheel_rail)
     with pytest.raises(Exception, match="did you mean 'duration'"):

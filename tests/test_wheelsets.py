@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from rail_mbs.errors import VehicleFileError
+from rail_mbs.errors import InputError, VehicleFileError
 from rail_mbs.mbs.build import build_exudyn_vehicle
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
 from rail_mbs.mbs.simulation import load_simulation, simulate
@@ -89,6 +89,9 @@ def test_cosine_dip_with_wheelsets_equals_solve_ivp(vehicle):
                  "wheel_rail_w1_force", "wheel_rail_w4_force", "wheelset_1_z"):
         a, b = exudyn.signals[name], reference.signals[name]
         assert np.max(np.abs(a)) == pytest.approx(np.max(np.abs(b)), rel=0.01), name
+    for name in ("car_body_acc_centre", "car_body_acc_leading", "wheelset_1_z"):
+        a, b = exudyn.signals[name], reference.signals[name]   # sample by sample
+        assert np.max(np.abs(a - b)) < 0.02 * np.max(np.abs(b)), name
     force = exudyn.signals["wheel_rail_w1_force"]
     assert force.min() > 0.0
     summary = exudyn.summary()
@@ -116,6 +119,15 @@ def test_short_dip_lifts_the_wheels_off_as_in_solve_ivp(vehicle):
                           axis=0)[int(round(exudyn.transient_start_s() * exudyn.fs_hz)):])
     assert wheel_rail["contact_loss_fraction"] == pytest.approx(lost) and lost > 0.0
     assert [w["contact_loss_fraction"] > 0 for w in wheel_rail["wheelsets"]] == [True] * 4
+    assert wheel_rail["contact_loss_time_s"] == pytest.approx(lost * (
+        exudyn.time_s.size - round(exudyn.transient_start_s() * exudyn.fs_hz)) / exudyn.fs_hz)
+    # the solve_ivp result carries the same static data and metrics
+    independent = reference.wheel_rail()
+    for got, want in zip(reference.wheelset_contacts, exudyn.wheelset_contacts):
+        assert got["static_wheel_load_n"] == pytest.approx(want["static_wheel_load_n"], rel=1e-9)
+        assert got["static_deflection_m"] == pytest.approx(want["static_deflection_m"], rel=1e-6)
+    assert independent["contact_loss_fraction"] == pytest.approx(
+        wheel_rail["contact_loss_fraction"], rel=0.2)
 
 
 def test_time_step_follows_the_model_unless_given(tmp_path):
@@ -134,6 +146,9 @@ def test_time_step_follows_the_model_unless_given(tmp_path):
     assert load_scenario(path)[0].dt_s == 5e-4
     with pytest.raises(Exception, match="wheelsets = 'yes': must be true or false"):
         scenario_from_mapping({"wheelsets": "yes"}, "f.toml")
+    with pytest.raises(InputError, match=r"dt = 0.002 s with wheelsets: at most 0.001 s"):
+        Scenario(wheelsets=True, dt_s=2e-3)
+    assert Scenario(dt_s=2e-3).dt_s == 2e-3                  # without wheelsets: as before
 
 
 def test_wheelset_vehicle_keys_are_validated():
@@ -158,28 +173,32 @@ def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_
     out = tmp_path / "run"
     status, _, err = run_cli("simulate", "--speed", "300", "--duration", "0.5", "--spectrum",
                              "none", "--wheelsets", "--dt", "0.0005", "--event",
-                             "cosine:depth=0.002,length=3,at=5", "--out", out)
+                             "cosine:depth=0.002,length=3,at=5", "--out", out, "--quiet")
     assert status == 0, err
-    assert "warning: dt = 0.0005 s with wheelsets" in err
-    assert "largest wheel-rail force" in err
+    assert err.startswith("warning: dt = 0.0005 s with wheelsets")   # said before the run
     summary = json.loads((out / "summary.json").read_text())
     assert summary["wheelsets_modelled"] is True and summary["time_step_s"] == 5e-4
-    assert [w["name"] for w in summary["wheelsets"]] == ["w1", "w2", "w3", "w4"]
-    assert summary["wheel_rail_force_max_n"] == max(w["wheel_rail_force_max_n"]
-                                                     for w in summary["wheelsets"])
+    assert [w["name"] for w in summary["wheelset_contacts"]] == ["w1", "w2", "w3", "w4"]
     assert summary["contact_loss_fraction"] == 0.0 and summary["warnings"]
     history = np.load(out / "history.npz")
     assert "wheel_rail_w1_force" in history.files and "wheelset_4_z" in history.files
+    window = history["time_s"] >= summary["transient_start_s"] - 1e-12
+    forces = np.array([history[f"wheel_rail_w{i}_force"][window] for i in range(1, 5)])
+    assert summary["wheel_rail_force_max_n"] == forces.max()
+    assert summary["wheel_rail_force_min_n"] == forces.min() > 0.0
+    static = summary["wheelset_contacts"][0]["static_wheel_load_n"]
+    assert summary["dynamic_load_factor_max"] == pytest.approx(forces.max() / static)
     loaded = load_simulation(out)                     # the run folder reads back whole
     assert loaded.scenario.wheelsets
-    assert static_data(loaded.wheelsets) == static_data(summary["wheelsets"])
+    assert static_data(loaded.wheelset_contacts) == static_data(summary["wheelset_contacts"])
     assert loaded.wheel_rail()["wheel_rail_force_max_n"] == summary["wheel_rail_force_max_n"]
     # without wheelsets the keys are there, null: nothing was modelled
     status, _, err = run_cli("simulate", "--speed", "300", "--duration", "0.5", "--spectrum",
                              "none", "--out", tmp_path / "plain", "--quiet")
     plain = json.loads((tmp_path / "plain" / "summary.json").read_text())
     assert status == 0 and plain["wheel_rail_force_max_n"] is None
-    assert plain["contact_loss_fraction"] is None and plain["wheelsets"] == []
+    assert plain["contact_loss_fraction"] is None and plain["wheelset_contacts"] == []
+    assert plain["wheelsets_modelled"] is False
 
 
 def test_exudyn_sweep_case_runs_wheelsets_and_reports_the_wheel_rail_metrics(vehicle):
@@ -203,3 +222,30 @@ def test_shipped_wheelset_scenario_loads():
     scenario, _, _ = load_scenario(path)
     assert scenario.wheelsets and scenario.dt_s == WHEELSET_TIME_STEP_S
     assert [e.kind for e in scenario.events] == ["dipped-joint", "cosine"]
+
+
+def test_sweep_cases_are_keyed_on_wheelsets_and_checked_at_load(tmp_path):
+    from rail_mbs.sweep.run import sweep_from_dict
+
+    sweep = sweep_from_dict({"engine": "exudyn", "metrics": ["wheel_rail_force_max_n"],
+                             "base": {"speed_kmh": 300.0, "duration": 6.0},
+                             "grid": {"wheelsets": [False, True],
+                                      "wheelset.mass": [1900.0, 2100.0]}})
+    keys = [case.key for case in sweep.expand()]
+    assert len(set(keys)) == 4                        # each changes what is computed
+    for grid, match in (({"wheelsets": [1]}, r"wheelsets = 1: must be true or false"),
+                        ({"wheelsets": [True], "duration": [700.0]},
+                         r"steps; at most 2500000")):
+        with pytest.raises(InputError, match=match):
+            sweep_from_dict({"engine": "exudyn", "metrics": ["wheel_rail_force_max_n"],
+                             "base": {"speed_kmh": 300.0}, "grid": grid}, origin="s.toml")
+
+
+def test_no_wheelsets_flag_overrides_the_scenario_file(run_cli, tmp_path):
+    path = tmp_path / "run.toml"
+    path.write_text('speed = 300.0\nduration = 0.3\nspectrum = "none"\nwheelsets = true\n')
+    status, _, err = run_cli("simulate", "--scenario", path, "--no-wheelsets", "--quiet",
+                             "--out", tmp_path / "o")
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert status == 0, err
+    assert summary["wheelsets_modelled"] is False and summary["time_step_s"] == 1e-3

@@ -172,6 +172,9 @@ _TYPES = {("number", "positive"): positive_float, ("number", "non_negative"): no
 
 def _help(key) -> str:
     unit = f" in {key.unit}" if key.unit else ""
+    if unit and " (default" in key.meaning:   # the unit with the quantity, before its default
+        meaning, _, rest = key.meaning.partition(" (default")
+        return f"{meaning}{unit} (default{rest}"
     if key.required:
         default = " (required here or in the scenario file)"
     elif key.default in (None, ()) or key.kind == "bool" or "default" in key.meaning:
@@ -192,8 +195,8 @@ def scenario_option(key) -> dict:
         kw["choices"] = key.choices
     elif key.kind == "events":
         kw |= {"action": "append", "metavar": "KIND:KEY=V,..."}
-    elif key.kind == "bool":   # a switch: given means true, absent leaves the file's value
-        kw |= {"action": "store_const", "const": True}
+    elif key.kind == "bool":   # --key / --no-key; absent leaves the file's value
+        kw["action"] = argparse.BooleanOptionalAction
     else:
         kw["type"] = _TYPES.get((key.kind, key.rule), str)
         kw["metavar"] = (_METAVARS.get(key.unit, key.name.upper())

@@ -113,9 +113,13 @@ def _keep_only(out, written) -> None:
 
 
 def _prepare(args):
-    """Inputs resolved and the output folder proved writable, before any work."""
+    """Inputs resolved and the output folder proved writable, before any work; a step too
+    coarse for the model is said before the run (also with --quiet: it is not progress)."""
     check_writable(args.out)
-    return resolve(args)
+    vehicle, scenario, choices = resolve(args)
+    if scenario.time_step_warning:
+        print(f"warning: {scenario.time_step_warning}", file=sys.stderr)
+    return vehicle, scenario, choices
 
 
 def _run(args, vehicle, scenario, choices):
@@ -175,8 +179,7 @@ def run_simulate(args) -> int:
             text += (f"; largest wheel-rail force {wheel_rail['wheel_rail_force_max_n'] / 1e3:.1f}"
                      f" kN, contact lost {100 * wheel_rail['contact_loss_fraction']:.2f} % of "
                      "the time")
-        for warning in result.warnings:
-            print(f"warning: {warning}", file=sys.stderr)
+
         print(f"simulated {result.simulated_time_s:g} s in {result.integration_wall_time_s:.2f} s "
               f"({result.speed_ratio:.0f} simulated s per s), {result.isolator} isolators; "
               f"{text}; wrote {args.out}", file=sys.stderr)

@@ -249,7 +249,8 @@ class PemComparison:
     def to_json(self) -> dict:
         """The ``comparison.json`` document."""
         keys = ("speed_kmh", "spectrum", "seed", "scale", "isolator", "vehicle",
-                "simulated_time_s", "time_step_s", "discard_s", "wall_time_s", "seeds")
+                "simulated_time_s", "time_step_s", "discard_s", "wall_time_s", "seeds",
+                "wheelsets_modelled")   # the Exudyn side's wheelsets (the PEM's follow the rail)
         return {"bands_hz": [list(b) for b in self.bands], "ratios": self.ratios,
                 "band_rms": self.rms(),
                 "welch_segment_s": self.welch.meta.get("segment_s"),

@@ -47,9 +47,10 @@ One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehi
   and c_e the vehicle's absorber damping per support (c_e/(mounts/2) per mount, linear
   viscous). u is the elongation defined above: the mount's compression from its installed
   state, the configuration in which the model is assembled.
-* **Wheelsets** (``wheelsets=True``): each wheel end becomes a wheelset body, a
-  ``NodePoint2D`` + ``MassPoint2D`` of the unsprung mass m_w at the axle (x fixed), on which the
-  primary element ends. The wheelset stands on the rail through one ``CartesianSpringDamper``
+* **Wheelsets** (``wheelsets=True``): each wheel end becomes a wheelset body, a ``Node1D`` +
+  ``ObjectMass1D`` of the unsprung mass m_w at the axle whose one coordinate is its height (the
+  mass's local axis turned to the vertical: no longitudinal coordinate), on which the primary
+  element ends. The wheelset stands on the rail through one ``CartesianSpringDamper``
   whose compiled symbolic spring force is the two wheels' Hertz contact
   ``2 C_H max(δ, 0)^{3/2}``, δ = z_r − z_w the contact compression (the rail height z_r under
   the wheelset from the symbolic variable :data:`RAIL_HEIGHT_VARIABLES` [i], set once per step
@@ -88,6 +89,7 @@ __all__ = [
     "build_exudyn_vehicle",
     "build_exudyn_system",
     "small_angle_equilibrium",
+    "static_wheel_loads",
     "zero_wheel_forces",
     "quiet_console",
     "design_hslds_mounts",
@@ -835,15 +837,21 @@ def _static_contact_deflections(model: ExudynVehicle, initial, vehicle) -> np.nd
     wheelset's own weight. The vehicle is statically determinate on its four wheelsets, so
     the loads do not depend on the wheels' heights."""
     ws = vehicle.wheelset
-    deflections = {}
-    for element in model.element_list:
-        if not element.lower.is_wheel:
-            continue
-        row = point_gradient(model.body_list, element.upper.body, element.upper.x_m)
-        primary_load = -element.stiffness * float(row @ initial)   # compression, N
-        wheel_load = 0.5 * (primary_load + ws.mass * GRAVITY)
-        deflections[element.lower.wheel] = (max(wheel_load, 0.0) / ws.hertz_coefficient) ** (2 / 3)
-    return np.array([deflections.get(i, 0.0) for i in range(4)])
+    loads = static_wheel_loads(model.body_list, model.element_list, initial, ws.mass)
+    return (np.maximum(loads, 0.0) / ws.hertz_coefficient) ** (2 / 3)
+
+
+def static_wheel_loads(body_list, element_list, equilibrium, wheelset_mass_kg: float):
+    """Static load of one wheel of each wheelset (N, wheel order, 0 for a wheel without a
+    primary element): half of the primary element's compression force at ``equilibrium``
+    (small-angle DOFs, the wheels on the rail) plus half the wheelset's weight."""
+    loads = np.zeros(4)
+    for element in element_list:
+        if element.lower.is_wheel:
+            row = point_gradient(body_list, element.upper.body, element.upper.x_m)
+            primary = -element.stiffness * float(row @ equilibrium[:row.size])   # compression
+            loads[element.lower.wheel] = 0.5 * (primary + wheelset_mass_kg * GRAVITY)
+    return loads
 
 
 #: Rotation of a wheelset's 1D mass: its local axis (the node's coordinate) is global y, up.
@@ -869,9 +877,7 @@ def _add_wheelset(model: ExudynVehicle, ii, ground: int, ground_x: int, element,
                                                localPosition=[x_ref, 0.0, 0.0]))
     connector = mbs.AddObject(ii.CartesianSpringDamper(
         markerNumbers=[rail, marker], stiffness=[0.0, 0.0, 0.0], damping=[0.0, 0.0, 0.0]))
-    contact = WheelsetContact(name=f"w{wheel + 1}", wheel=wheel, x_m=element.upper.x_m
-                              + next(b.x_m for b in model.body_list
-                                     if b.name == element.upper.body),
+    contact = WheelsetContact(name=f"w{wheel + 1}", wheel=wheel, x_m=float(x_ref),
                               mass_kg=ws.mass, contact_coefficient=ws.hertz_coefficient,
                               node=node, mass_object=mass, connector=connector)
     _attach_contact_law(model, connector, 2.0 * contact.contact_coefficient,

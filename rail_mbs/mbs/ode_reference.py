@@ -19,6 +19,7 @@ the O(θ²) geometry Exudyn keeps and by integration error).
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -27,7 +28,7 @@ from ..checks import check_choice
 from ..scenario import Scenario
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
-from .build import design_hslds_mounts, small_angle_equilibrium
+from .build import design_hslds_mounts, small_angle_equilibrium, static_wheel_loads
 from .simulation import SimulationResult, track_inputs
 
 __all__ = ["solve_ivp_reference"]
@@ -143,12 +144,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     elements = force_elements(vehicle)
     q0 = small_angle_equilibrium(body_list, elements, vehicle, mount)
     if wheelsets:   # on the compressed contacts: δ₀ = (W/C_H)^{2/3} under each wheel's load W
-        wheel_load = np.zeros(4)
-        for element in elements:
-            if element.lower.is_wheel:
-                row = point_gradient(body_list, element.upper.body, element.upper.x_m)
-                wheel_load[element.lower.wheel] = 0.5 * (-element.stiffness * (row @ q0)
-                                                         + vehicle.wheelset.mass * GRAVITY)
+        wheel_load = static_wheel_loads(body_list, elements, q0, vehicle.wheelset.mass)
         z_w0 = -(wheel_load / (0.5 * contact)) ** (2 / 3)
         q0 = np.concatenate([small_angle_equilibrium(body_list, elements, vehicle, mount,
                                                      wheel_z=z_w0), z_w0])
@@ -209,4 +205,12 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         user_function=f"solve_ivp {method}", wall_time_s=time.perf_counter() - started,
         integration_wall_time_s=wall, steps=int(solution.t.size - 1),
         newton_iterations=int(solution.nfev), track_source=inputs.profile.source,
-        profile=inputs.profile.info, events=inputs.event_schedule())
+        profile=inputs.profile.info, events=inputs.event_schedule(),
+        wheelset_contacts=[] if not wheelsets else [
+            {"name": f"w{i + 1}", "x_m": vehicle.wheel_positions_m[i],
+             "mass_kg": vehicle.wheelset.mass,
+             "contact_coefficient_n_per_m1_5": 0.5 * contact,
+             "static_wheel_load_n": float(wheel_load[i]),
+             "static_deflection_m": float(-z_w0[i]),
+             "contact_stiffness_n_per_m": float(0.75 * contact * math.sqrt(-z_w0[i]))}
+            for i in range(4)])

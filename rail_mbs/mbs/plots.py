@@ -191,8 +191,9 @@ def plot_simulation(result, t_max: float | None = None):
     (m/s²); the isolator travel about the static equilibrium (mm) with the working interval;
     bogie bounce (mm). Right: the Welch PSD of the three car-body points; the force of one
     isolator mount (kN); the car-body bounce and pitch PSD. With wheelset bodies, a fourth row:
-    the force of one wheel of each wheelset on the rail (kN) and the wheelset heights (mm). The
-    run-in discarded from PSDs and ride indices is shaded.
+    the force of one wheel of each wheelset on the rail (kN) and the wheelset heights (mm),
+    shaded up to the start of the window of the wheel-rail metrics. The run-in discarded from
+    PSDs and ride indices is shaded.
 
     Parameters
     ----------
@@ -252,9 +253,10 @@ def plot_simulation(result, t_max: float | None = None):
             ax.plot(t[keep], sig[f"wheel_rail_w{i}_force"][keep] / 1e3, lw=0.5, label=f"w{i}")
             if f"wheelset_{i}_z" in sig:
                 ax_z.plot(t[keep], 1e3 * sig[f"wheelset_{i}_z"][keep], lw=0.5, label=f"w{i}")
-        static = [w["static_wheel_load_n"] for w in result.wheelsets]
-        if static:
-            ax.axhline(static[0] / 1e3, color="0.3", ls="--", lw=0.8, label="static wheel load")
+        static = sorted({round(w["static_wheel_load_n"], 1) for w in result.wheelset_contacts})
+        for j, load in enumerate(static):   # one line per distinct static load
+            ax.axhline(load / 1e3, color="0.3", ls="--", lw=0.8,
+                       label="static wheel load" if j == 0 else None)
         ax.set_ylabel("wheel-rail force,\none wheel (kN)")
         ax.set_title("wheel-rail contact (0: contact lost)")
         ax.legend(fontsize=8, loc="upper right", ncol=5)
@@ -262,12 +264,17 @@ def plot_simulation(result, t_max: float | None = None):
         ax_z.set_ylabel("wheelset height from\nequilibrium (mm)")
         ax_z.set_title("wheelsets")
         ax_z.legend(fontsize=8, loc="upper right", ncol=4)
-        if discard > 0:
-            ax_z.axvspan(t[0], discard, color="0.92", zorder=0)
-    for ax in axes[:, 0]:
+        # the wheel-rail metrics count from the transient window's start (the first event)
+        transient = result.transient_start_s()
+        for a in (ax, ax_z):
+            if transient > 0:
+                a.axvspan(t[0], transient, color="0.92", zorder=0)
+    for ax in axes[:3, 0]:
         ax.set_xlabel("time (s)")
         if discard > 0:
             ax.axvspan(t[0] if t.size else 0.0, discard, color="0.92", zorder=0)
+    if wheels:
+        axes[3, 0].set_xlabel("time (s)")
     # isolator force per mount
     ax = axes[1, 1]
     forces = [(name.split("_")[1], sig[name]) for name in

@@ -67,6 +67,7 @@ __all__ = [
     "BANDS_HZ",
     "NO_SPECTRUM",
     "SETTLING_FRACTION",
+    "WHEEL_RAIL_METRICS",
 ]
 
 #: Run-in discarded before PSDs and ride indices, s (capped at a fifth of the record).
@@ -88,6 +89,10 @@ NO_SPECTRUM = "none"
 SETTLING_FRACTION = 0.05
 #: Largest time step accepted, s.
 MAX_TIME_STEP_S = 0.01
+#: The wheel-rail metrics of a run with wheelsets (:meth:`SimulationResult.wheel_rail`;
+#: null in summary.json without them).
+WHEEL_RAIL_METRICS = ("wheel_rail_force_max_n", "wheel_rail_force_min_n",
+                      "dynamic_load_factor_max", "contact_loss_fraction", "contact_loss_time_s")
 #: Highest frequency written to psd.csv, Hz.
 PSD_CSV_MAX_HZ = 100.0
 #: Most stored samples in one run, channels x (steps + 1), checked before the integration
@@ -150,8 +155,8 @@ class SimulationResult:
         (:meth:`rail_mbs.track.profile.WheelInputs.event_schedule`).
     vehicle : Vehicle
         The vehicle that was run (its absorber's isolator kind as run).
-    wheelsets : list of dict
-        The wheelset bodies at the static equilibrium
+    wheelset_contacts : list of dict
+        The wheelset bodies on their contacts at the static equilibrium
         (:meth:`rail_mbs.mbs.build.WheelsetContact.to_json`); empty when each wheelset
         followed the rail.
     warnings : list of str
@@ -180,7 +185,7 @@ class SimulationResult:
     events: list = field(default_factory=list)
     interrupted: bool = False
     vehicle: Vehicle | None = field(default=None, repr=False)
-    wheelsets: list = field(default_factory=list)
+    wheelset_contacts: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
 
     @property
@@ -428,17 +433,19 @@ class SimulationResult:
         dict or None
             None when each wheelset followed the rail. Else ``wheel_rail_force_max_n`` (the
             largest force of one wheel on the rail, N), ``wheel_rail_force_min_n`` (the
-            smallest, 0 when a wheel lifted off), ``contact_loss_fraction`` (time share with at
-            least one wheel off the rail) and ``wheelsets``: per wheelset its ``name``,
-            ``static_wheel_load_n``, ``static_deflection_m``, ``contact_stiffness_n_per_m``,
-            ``wheel_rail_force_max_n``, ``wheel_rail_force_min_n``,
-            ``dynamic_load_factor_max`` (largest force over the static wheel load) and
-            ``contact_loss_fraction``.
+            smallest, 0 when a wheel lifted off), ``dynamic_load_factor_max`` (largest force
+            over that wheel's static load), ``contact_loss_fraction`` (share of the window with
+            at least one wheel off the rail), ``contact_loss_time_s`` (how long that was, s:
+            unlike the share, independent of the record's length) and ``wheelsets``: per
+            wheelset its ``name``, ``static_wheel_load_n``, ``static_deflection_m``,
+            ``contact_stiffness_n_per_m``, ``wheel_rail_force_max_n``,
+            ``wheel_rail_force_min_n``, ``dynamic_load_factor_max``, ``contact_loss_fraction``
+            and ``contact_loss_time_s``.
         """
-        if not self.wheelsets:
+        if not self.wheelset_contacts:
             return None
         per, lost_any = [], None
-        for ws in self.wheelsets:
+        for ws in self.wheelset_contacts:
             f = self._transient(f"wheel_rail_{ws['name']}_force", discard_s)
             if f.size == 0:
                 continue
@@ -452,13 +459,16 @@ class SimulationResult:
                         "wheel_rail_force_min_n": float(f.min()),
                         "dynamic_load_factor_max": float(f.max() / static) if static > 0
                         else math.nan,
-                        "contact_loss_fraction": float(np.mean(lost))})
+                        "contact_loss_fraction": float(np.mean(lost)),
+                        "contact_loss_time_s": float(np.count_nonzero(lost) / self.fs_hz)})
         if not per:
-            return {"wheel_rail_force_max_n": math.nan, "wheel_rail_force_min_n": math.nan,
-                    "contact_loss_fraction": math.nan, "wheelsets": []}
+            return {key: math.nan for key in WHEEL_RAIL_METRICS} | {"wheelsets": []}
         return {"wheel_rail_force_max_n": max(w["wheel_rail_force_max_n"] for w in per),
                 "wheel_rail_force_min_n": min(w["wheel_rail_force_min_n"] for w in per),
-                "contact_loss_fraction": float(np.mean(lost_any)), "wheelsets": per}
+                "dynamic_load_factor_max": max(w["dynamic_load_factor_max"] for w in per),
+                "contact_loss_fraction": float(np.mean(lost_any)),
+                "contact_loss_time_s": float(np.count_nonzero(lost_any) / self.fs_hz),
+                "wheelsets": per}
 
     def _output_welch(self, discard: float, segment_s: float | None) -> PSDResult | None:
         """Welch PSD of summary.json and psd.csv: ``segment_s`` segments, shortened to the
@@ -533,11 +543,11 @@ class SimulationResult:
         out["isolators"] = self.isolator_motion(discard)
         out["supports"] = self.supports
         # wheel-rail forces: null when each wheelset followed the rail (no contact modelled)
-        out["wheelsets_modelled"] = bool(self.wheelsets)
+        out["wheelsets_modelled"] = bool(self.wheelset_contacts)
         wheel_rail = self.wheel_rail(discard)
-        for key in ("wheel_rail_force_max_n", "wheel_rail_force_min_n", "contact_loss_fraction"):
+        for key in WHEEL_RAIL_METRICS:
             out[key] = None if wheel_rail is None else _finite_or_none(wheel_rail[key])
-        out["wheelsets"] = [] if wheel_rail is None else wheel_rail["wheelsets"]
+        out["wheelset_contacts"] = [] if wheel_rail is None else wheel_rail["wheelsets"]
         out["warnings"] = list(self.warnings)
         out["track"] = self.track_source
         if self.profile is not None:
@@ -613,6 +623,8 @@ class SimulationResult:
                  f"{sc.speed_kmh:g} km/h", sc.spectrum]
         if sc.scale != 1.0:
             parts.append(f"x{sc.scale:g}")
+        if sc.wheelsets:
+            parts.append("wheelsets")
         parts.append(f"seed {sc.seed}")
         return ", ".join(p for p in parts if p)
 
@@ -850,7 +862,8 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         design=model.design.to_json() if model.design is not None else None,
         completed=not run.failure, failure=run.failure, interrupted=interrupted is not None,
         track_source=inputs.profile.source, profile=inputs.profile.info,
-        events=inputs.event_schedule(), wheelsets=[w.to_json() for w in model.wheelsets],
+        events=inputs.event_schedule(),
+        wheelset_contacts=[w.to_json() for w in model.wheelsets],
         warnings=[w for w in (scenario.time_step_warning,) if w])
     if interrupted is not None:
         interrupted.partial_result = result

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 from ..isolator.design import design_hslds_mounts, mount_tolerance_metrics, with_seat_adjusted
-from ..mbs.simulation import simulate
+from ..mbs.simulation import WHEEL_RAIL_METRICS, simulate
 from ..ride.psd import band_rms
 from ..scenario import key_names, scenario_from_mapping
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
@@ -31,8 +31,7 @@ METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sp
                                   "tangent_stiffness_n_per_m", "tangent_error",
                                   "working_range_margin_m", "bump_stop_clearance_m",
                                   "rebound_stop_clearance_m")) + tuple(
-    f"peak_acceleration.{point}" for point in POINTS) + (
-    "wheel_rail_force_max_n", "contact_loss_fraction")
+    f"peak_acceleration.{point}" for point in POINTS) + WHEEL_RAIL_METRICS
 #: Case keys: the scenario table's, the frequency-line window, the re-tuned absorber ratios and
 #: the HSLDS seat adjustment.
 CASE_KEYS = set(key_names(include_aliases=False)) | {"window_s", "mass_ratio", "inertia_ratio",
@@ -91,6 +90,6 @@ def evaluate_case(params: dict) -> dict:
         out["isolator"][key] = static.get(key, math.nan)
     out["peak_acceleration"] = result.peak_acceleration()     # transient (events)
     wheel_rail = result.wheel_rail() or {}   # NaN when the wheelsets followed the rail
-    for key in ("wheel_rail_force_max_n", "contact_loss_fraction"):
+    for key in WHEEL_RAIL_METRICS:
         out[key] = float(wheel_rail.get(key, math.nan))
     return out

@@ -128,7 +128,8 @@ _REQUIRED = {"linear": ("speed_kmh",), "exudyn": ("speed_kmh",)}
 _INPUT_FILE_KEYS = {"spectrum": "german-high", "profile": None}
 # Sweep keys -> Scenario fields (the time-domain engines build their Scenario from these).
 _SCENARIO_FIELDS = {"speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
-                    "duration": "duration_s", "dt": "dt_s", "scale": "scale"}
+                    "duration": "duration_s", "dt": "dt_s", "scale": "scale",
+                    "wheelsets": "wheelsets"}
 
 #: Known case keys (besides the vehicle's dotted keys) and what they mean; which an engine
 #: takes is its own business (see :func:`engine_keys`). The scenario's keys and meanings are

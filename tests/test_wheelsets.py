@@ -199,6 +199,12 @@ def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_
     assert status == 0 and plain["wheel_rail_force_max_n"] is None
     assert plain["contact_loss_fraction"] is None and plain["wheelset_contacts"] == []
     assert plain["wheelsets_modelled"] is False
+    # short event runs overlay too: what the record is too short for is NaN and named
+    status, _, err = run_cli("plot", out, tmp_path / "plain", "--out", tmp_path / "plots")
+    assert status == 0, err
+    assert "not computed: sperling_cubic" in err and "record too short" in err
+    rows = (tmp_path / "plots" / "ride.csv").read_text().splitlines()
+    assert len(rows) == 7 and "wheelsets" in rows[1] and rows[1].split(",")[-1] == "nan"
 
 
 def test_exudyn_sweep_case_runs_wheelsets_and_reports_the_wheel_rail_metrics(vehicle):

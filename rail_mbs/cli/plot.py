@@ -9,6 +9,8 @@ each run is labelled by its vehicle and scenario.
 
 from __future__ import annotations
 
+import sys
+
 from ..errors import InputError
 from ..io import save_figure, write_text
 from ..mbs.plots import _distinct_labels, plot_runs
@@ -48,10 +50,14 @@ def run(args) -> int:
     out = Path(args.out)
     rows = []
     for run_dir, result, label in zip(args.runs, results, labels):
-        try:
-            ride = result.ride()
+        try:   # an index the record is too short for: NaN here, named below
+            ride = result.ride(missing_ok=True)
         except InputError as exc:
             raise InputError(f"{run_dir}: {exc}") from None
+        missing = result.ride_missing(ride)
+        if missing:
+            print(f"{run_dir}: not computed: {', '.join(missing)} "
+                  f"({next(iter(missing.values()))})", file=sys.stderr)
         for point in ("centre", "leading", "trailing"):
             r = ride[point]
             rows.append({"run": label, "folder": str(run_dir), "point": point,

@@ -397,9 +397,9 @@ def plot_runs(results, labels=None, t_max: float | None = 10.0):
     x = np.arange(len(points))
     width = 0.8 / max(len(results), 1)
     for j, (result, label) in enumerate(zip(results, labels)):
-        try:
-            ride = result.ride()
-        except InputError:   # too short a record: no bars for this run
+        try:   # an index the record is too short for is NaN: no bar
+            ride = result.ride(missing_ok=True)
+        except InputError:   # nothing after the run-in: no bars for this run
             continue
         offset = (j - (len(results) - 1) / 2) * width
         axes[0].bar(x + offset, [ride[p].sperling for p in points], width=width, label=label)

@@ -255,3 +255,24 @@ def test_no_wheelsets_flag_overrides_the_scenario_file(run_cli, tmp_path):
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert status == 0, err
     assert summary["wheelsets_modelled"] is False and summary["time_step_s"] == 1e-3
+
+
+def test_sweep_events_are_lists_checked_at_load_and_shown_in_the_table():
+    from rail_mbs.sweep.run import _format_value, sweep_from_dict
+
+    data = {"engine": "exudyn", "metrics": ["wheel_rail_force_max_n"],
+            "base": {"speed_kmh": 300.0, "duration": 2.0, "spectrum": "none",
+                     "wheelsets": True},
+            "grid": {"events": [["cosine:depth=0.001,length=3,at=5"],
+                                ["cosine:depth=0.002,length=3,at=5",
+                                 {"kind": "step", "height": 0.001, "at": 100.0}]]}}
+    cases = sweep_from_dict(data).expand()
+    assert len({c.key for c in cases}) == 2
+    assert _format_value(cases[1].columns["events"]) == \
+        "cosine:depth=0.002,length=3,at=5; step:height=0.001,at=100.0"
+    data["grid"]["events"][0] = ["cosine:depth=0.001,at=5"]        # no length
+    with pytest.raises(InputError, match=r"s.toml: \[grid\] events\[0\].*length"):
+        sweep_from_dict(data, origin="s.toml")
+    data["grid"]["events"] = ["cosine:depth=0.001,length=3,at=5"]  # not a list of lists
+    with pytest.raises(InputError, match=r"must be a list of events"):
+        sweep_from_dict(data, origin="s.toml")

@@ -61,7 +61,7 @@ def evaluate_case(params: dict) -> dict:
     result = simulate(vehicle, scenario, isolator=choices.isolator,
                       user_function=choices.user_function)
     window = float(params.get("window_s", 5.0))
-    ride = result.ride(window_s=window)
+    ride = result.ride(window_s=window, missing_ok=True)   # short event runs: NaN, not a failure
     psd = result.welch()
     rms = result.rms()
     out = {

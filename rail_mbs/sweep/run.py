@@ -84,6 +84,7 @@ from ..progress import Progress
 from ..scenario import SCENARIO_KEYS as TABLE_KEYS
 from ..scenario import Scenario, key_names, scenario_from_mapping
 from ..studies.linear import case_vehicle
+from ..track.events import events_from_list
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import SCHEMA, resolve_model_path
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS, band_suffix
@@ -307,7 +308,7 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
 
     for key, value in base.items():
         errors += _check_key(f"{origin}: [base] {key}", key, allowed, engine)
-        scalar = _check_scalar(f"{origin}: [base] {key}", value)
+        scalar = _check_case_value(f"{origin}: [base] {key}", key, value)
         errors += scalar
         if not scalar:
             base[key] = resolved(f"{origin}: [base] {key}", key, value)
@@ -317,8 +318,8 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
         if not isinstance(values, list) or not values:
             errors.append(f"{where}: must be a non-empty list of values")
             continue
-        scalar = [e for i, value in enumerate(values) for e in _check_scalar(f"{where}[{i}]",
-                                                                                value)]
+        scalar = [e for i, value in enumerate(values)
+                  for e in _check_case_value(f"{where}[{i}]", key, value)]
         errors += scalar
         if scalar:
             continue  # (a NaN cannot be compared, nor hashed)
@@ -332,7 +333,7 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
         for key, value in case.items():
             where = f"{origin}: cases[{i}] {key}"
             errors += _check_key(where, key, allowed, engine)
-            scalar = _check_scalar(where, value)
+            scalar = _check_case_value(where, key, value)
             errors += scalar
             if key in grid:
                 errors.append(f"{where}: also a [grid] key (give it in one place)")
@@ -575,6 +576,21 @@ def _check_key(where: str, key: str, allowed: dict, engine) -> list:
                 f"'{engine}': {', '.join(taken)}, or a vehicle parameter section.key"]
     if allowed[key]:
         return [f"{where}: not available with engine '{engine}': {allowed[key]}"]
+    return []
+
+
+def _check_case_value(where: str, key: str, value) -> list:
+    """A case value: a scalar, or for ``events`` a list of events (``kind:key=value`` strings
+    or tables, as in a scenario file; in ``[grid]`` one such list per value)."""
+    if key != "events":
+        return _check_scalar(where, value)
+    if not isinstance(value, list):
+        return [f"{where} = {value!r}: must be a list of events, e.g. "
+                "[\"cosine:depth=0.01,length=20,at=300\"] (in [grid]: a list of such lists)"]
+    try:
+        events_from_list(value, where)
+    except InputError as exc:
+        return [_one_line_text(exc)]
     return []
 
 
@@ -1282,6 +1298,12 @@ def _check_first_metrics(sweep: Sweep, records) -> None:
 def _format_value(value) -> str:
     if value is None:
         return ""
+    if isinstance(value, list):   # events: "kind:key=value,..." each, "; " between
+        return "; ".join(_format_value(v) for v in value)
+    if isinstance(value, dict):
+        rest = {k: v for k, v in value.items() if k != "kind"}
+        return f"{value.get('kind', '')}:" + ",".join(f"{k}={_format_value(v)}"
+                                                      for k, v in rest.items())
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float):

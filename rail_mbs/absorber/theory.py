@@ -66,6 +66,7 @@ import scipy.linalg
 
 from ..checks import positive as _positive
 from ..errors import InputError
+from ..lazy import scipy_optimize
 
 __all__ = [
     "amplification_squared",
@@ -95,12 +96,6 @@ __all__ = [
 # ------------------------------------------------------------------------------------------
 
 
-def _optimize():
-    """:mod:`scipy.optimize`, imported on first use (the optimum searches need it; the
-    commands that only evaluate the model should not pay for its import)."""
-    import scipy.optimize
-
-    return scipy.optimize
 
 def amplification_squared(lam, mass_ratio, frequency_ratio, damping_ratio):
     """Squared acceleration amplification ``|A/θ_st|²`` of the main mass (docs/theory.md §5).
@@ -229,7 +224,7 @@ def _local_peak(lo, hi, mu, beta, zeta, n=2001):
     if not np.isfinite(val[i]):
         return float(lam[i]), math.inf
     a, b = lam[max(i - 1, 0)], lam[min(i + 1, n - 1)]
-    res = _optimize().minimize_scalar(
+    res = scipy_optimize().minimize_scalar(
         lambda s: -amplification_squared(s, mu, beta, zeta), bounds=(a, b),
         method="bounded", options={"xatol": 1e-13 * max(1.0, b)})
     if -res.fun >= val[i]:
@@ -291,9 +286,9 @@ def _optimal_damping(mu):
     # at ζ_Q the reverse. The minimax is where the two peaks are equal.
     lo, hi = zeta_p, zeta_q
     if unbalance(lo) < 0 < unbalance(hi):
-        zeta = _optimize().brentq(unbalance, lo, hi, xtol=1e-14, rtol=1e-13)
+        zeta = scipy_optimize().brentq(unbalance, lo, hi, xtol=1e-14, rtol=1e-13)
     else:  # not expected; fall back to a direct minimax
-        res = _optimize().minimize_scalar(
+        res = scipy_optimize().minimize_scalar(
             lambda z: peak_amplification(mu, beta, z), bounds=(0.5 * lo, 1.5 * hi),
             method="bounded", options={"xatol": 1e-12})
         zeta = float(res.x)
@@ -477,7 +472,7 @@ def _h2_optimum(mu, response):
     def objective(v):
         return math.log(h2_variance(mu, math.exp(v[0]), math.exp(v[1]), response))
 
-    res = _optimize().minimize(
+    res = scipy_optimize().minimize(
         objective, x0=[math.log(start.frequency_ratio), math.log(start.damping_ratio)],
         method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14, "maxiter": 4000})
     beta, zeta = (math.exp(v) for v in res.x)

@@ -61,6 +61,7 @@ import numpy as np
 
 from ..checks import positive
 from ..errors import InputError, IsolatorDesignError, SnapThroughError
+from ..lazy import scipy_optimize
 from ..plotting import new_figure
 from .disc_spring import DiscStack
 
@@ -307,12 +308,6 @@ class MountCurve:
 
 
 
-def _brentq():
-    """:func:`scipy.optimize.brentq`, imported on first use (only the equilibrium and range
-    searches need scipy.optimize; the commands that never design a mount should not import it)."""
-    from scipy.optimize import brentq
-
-    return brentq
 
 class HSLDSIsolator:
     """Rubber of stiffness k_z in parallel with a pre-compressed disc stack.
@@ -582,7 +577,7 @@ class HSLDSIsolator:
             elif f_right == 0.0:
                 candidate = right
             elif f_left * f_right < 0.0:
-                candidate = _brentq()(lambda u: float(self.force_law(u)) - load, left, right,
+                candidate = scipy_optimize().brentq(lambda u: float(self.force_law(u)) - load, left, right,
                                    xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
             else:
                 continue
@@ -744,7 +739,7 @@ class HSLDSIsolator:
         if bounds[0] <= k_end <= bounds[1]:
             return end
         bound = bounds[1] if k_end > bounds[1] else bounds[0]
-        return _brentq()(lambda u: float(self.tangent_stiffness(u)) - bound, u_eq, end,
+        return scipy_optimize().brentq(lambda u: float(self.tangent_stiffness(u)) - bound, u_eq, end,
                       xtol=1e-12, maxiter=200)
 
     def working_amplitude(self, load_n, tolerance=0.2, reference_stiffness_n_per_m=None) -> float:

@@ -12,15 +12,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..ride.psd import PSDResult
+from ..units import kmh
 from .model import LinearModel
 
 __all__ = ["default_frequency_grid", "wheel_time_lags", "pem_psd", "pem_psd_speeds",
            "output_receptance", "output_acceleration_response", "kmh"]
-
-
-def kmh(speed_kmh: float) -> float:
-    """km/h -> m/s."""
-    return float(speed_kmh) / 3.6
 
 
 def default_frequency_grid(f_min: float = 0.1, f_max: float = 40.0, fine_step: float = 0.005,

@@ -35,7 +35,7 @@ import numpy as np
 from ..errors import InputError, ProfileError, RunInterrupted, SimulationDivergedError
 from ..io import remove_files, save_npz, write_csv, write_json
 from ..isolator.model import MountStops
-from ..linear.pem import kmh
+from ..units import kmh
 from ..progress import Progress, nested_progress_wanted
 from ..ride.indices import ride_indices, welch_psd
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms

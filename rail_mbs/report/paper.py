@@ -39,7 +39,8 @@ from ..data import data_dir, load_toml
 from ..errors import InputError
 from ..linear.covariance import sperling_covariance
 from ..linear.model import LinearModel
-from ..linear.pem import default_frequency_grid, kmh, pem_psd
+from ..linear.pem import default_frequency_grid, pem_psd
+from ..units import kmh
 from ..ride.indices import sperling_cubic_from_psd, sperling_from_psd, sperling_gbt5599_from_psd
 from ..studies.linear import linear_modes, peak_reduction, retune_absorber
 from ..vehicle.definition import Vehicle

@@ -65,6 +65,7 @@ import numpy as np
 
 from ..checks import non_negative as _non_negative, positive as _positive
 from ..errors import InputError
+from ..lazy import scipy_signal
 
 __all__ = [
     "SPERLING_PREFACTOR",
@@ -135,12 +136,6 @@ _TWO_PI = 2.0 * math.pi
 # ------------------------------------------------------------------------------------------
 
 
-def _signal():
-    """:mod:`scipy.signal`, imported on first use: only the time-history routes need it, and
-    its import costs more than the whole frequency-domain analysis."""
-    import scipy.signal
-
-    return scipy.signal
 
 def sperling_weighting(f_hz):
     """Sperling frequency weighting B(f), Garg & Dukkipati form with prefactor 0.588.
@@ -765,7 +760,7 @@ def weighted_signal(a, fs_hz, weighting):
             em1 = np.expm1(pt)
             g0 = em1 / p
             g1 = (em1 - pt) / (p * pt)
-        state = _signal().lfilter([g1, g0 - g1], [1.0, -np.exp(pt)], u.astype(complex))
+        state = scipy_signal().lfilter([g1, g0 - g1], [1.0, -np.exp(pt)], u.astype(complex))
         y += (residue * state).real
     return y
 
@@ -1079,7 +1074,7 @@ def welch_psd(a, fs_hz, segment_s=20.0, discard_s=0.0):
     rest = _after_run_in(x, fs, discard_s, need_s=segment_s,
                          what=f"a Welch PSD with {segment_s:g} s segments")
     nperseg = int(round(segment_s * fs))
-    f, p = _signal().welch(rest, fs=fs, window="hann", nperseg=nperseg,
+    f, p = scipy_signal().welch(rest, fs=fs, window="hann", nperseg=nperseg,
                               noverlap=nperseg // 2, detrend="constant",
                               scaling="density", return_onesided=True)
     return f, p

@@ -16,7 +16,8 @@ from ..errors import InputError, closest
 from ..linear.covariance import sperling_covariance
 from ..linear.modal import modal_analysis
 from ..linear.model import LinearModel
-from ..linear.pem import default_frequency_grid, kmh, pem_psd, pem_psd_speeds
+from ..linear.pem import default_frequency_grid, pem_psd, pem_psd_speeds
+from ..units import kmh
 from ..plotting import new_figure
 from ..ride.indices import ride_indices
 from ..track.spectra import load_spectrum

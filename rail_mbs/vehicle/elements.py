@@ -27,6 +27,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..lazy import scipy_optimize
 from .definition import Vehicle
 
 __all__ = ["Body", "BeamBending", "Attachment", "SpringDamper", "bodies", "force_elements",
@@ -47,11 +48,9 @@ def free_free_beta_l(k: int) -> float:
     """
     if k < 1:
         raise ValueError(f"bending mode number {k}: must be >= 1")
-    from scipy.optimize import brentq  # on first use: most vehicles have no bending modes
-
     guess = (k + 0.5) * math.pi
     # cos x - 1/cosh x, with 1/cosh x = 2 e^-x / (1 + e^-2x): no overflow for large x
-    return brentq(lambda x: math.cos(x) - 2.0 * math.exp(-x) / (1.0 + math.exp(-2.0 * x)),
+    return scipy_optimize().brentq(lambda x: math.cos(x) - 2.0 * math.exp(-x) / (1.0 + math.exp(-2.0 * x)),
                   guess - 0.4, guess + 0.4, xtol=1e-14)
 
 

@@ -324,7 +324,7 @@ def test_result_save_and_welch_outputs(vehicle, tmp_path):
 def test_sweep_engine_case(vehicle):
     from rail_mbs.mbs.simulation import WHEEL_RAIL_METRICS
     from rail_mbs.studies.exudyn import METRICS, evaluate_case
-    from rail_mbs.sweep.run import _flatten_metrics
+    from rail_mbs.sweep.engines import _flatten_metrics
 
     out = _flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
                                           "isolator": "hslds", "seed": 1}))

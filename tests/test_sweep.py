@@ -247,11 +247,11 @@ DRIVER = ("import sys, rail_mbs.sweep.run as s; s.register_engine('gated', 'gate
 @pytest.fixture
 def gated(monkeypatch):
     """The gated test engine, registered in this process (workers import it by name)."""
-    import rail_mbs.sweep.run as sweep_module
+    import rail_mbs.sweep.engines as engines
 
     monkeypatch.syspath_prepend(str(TESTS))
-    monkeypatch.setitem(sweep_module._ENGINE_MODULES, "gated", "gated_engine")
-    monkeypatch.setitem(sweep_module._IGNORED, "gated", ())
+    monkeypatch.setitem(engines._ENGINE_MODULES, "gated", "gated_engine")
+    monkeypatch.setitem(engines._IGNORED, "gated", ())
 
 
 def gated_sweep(xs, **base) -> str:
@@ -374,9 +374,9 @@ def test_keyboard_interrupt_in_process_keeps_finished(tmp_path, monkeypatch):
 
 
 def test_metric_missing_from_results_is_an_input_error(tmp_path, monkeypatch):
-    import rail_mbs.sweep.run as sweep_module
+    import rail_mbs.sweep.definition as definition_module
 
-    monkeypatch.setattr(sweep_module, "engine_metrics", lambda engine: ())
+    monkeypatch.setattr(definition_module, "engine_metrics", lambda engine: ())
     sweep = sweep_from_dict({"metrics": ["sperling.middle"], "grid": {"speed_kmh": [300]}})
     with pytest.raises(InputError, match="metric 'sperling.middle' is not returned by engine "
                                          "'linear'.*available: "):
@@ -637,19 +637,20 @@ def test_an_edited_spectrum_file_is_not_answered_from_the_cache(tmp_path):
     for before, after in zip(first.values("wb_rms.centre"), second.values("wb_rms.centre")):
         assert after / before == pytest.approx(10 ** 0.5, rel=1e-9)
     # the shipped spectra are hashed by content too: the same name, another content, another key
-    import rail_mbs.sweep.run as sweep_module
+    import rail_mbs.sweep.definition as definition_module
 
     definition = {"metrics": ["wb_rms.centre"], "grid": {"speed_kmh": [300]}}
     key = sweep_from_dict(definition).expand()[0].key
     shipped = tmp_path / "irregularity"
     shipped.mkdir()
     (shipped / "german-high.toml").write_text(SPECTRUM.format(a_v=1.0e-6))
-    real = sweep_module.data_dir
+    real = definition_module.data_dir
     try:
-        sweep_module.data_dir = lambda kind: shipped if kind == "irregularity" else real(kind)
+        definition_module.data_dir = lambda kind: shipped if kind == "irregularity" \
+            else real(kind)
         assert sweep_from_dict(definition).expand()[0].key != key
     finally:
-        sweep_module.data_dir = real
+        definition_module.data_dir = real
 
 
 def test_paths_in_a_sweep_file_are_relative_to_the_file(tmp_path, monkeypatch):
@@ -751,10 +752,10 @@ def test_a_dask_address_that_is_no_scheduler_fails_cleanly(monkeypatch):
     import threading
 
     pytest.importorskip("distributed", reason="'distributed' is not installed")
-    import rail_mbs.sweep.run as sweep_module
+    import rail_mbs.sweep.executors as executors
     from rail_mbs.errors import RunError
 
-    monkeypatch.setattr(sweep_module, "_DASK_TIMEOUT_S", 1)
+    monkeypatch.setattr(executors, "_DASK_TIMEOUT_S", 1)
     silent = socket.create_server(("127.0.0.1", 0))
     http = socket.create_server(("127.0.0.1", 0))
 

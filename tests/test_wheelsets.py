@@ -258,7 +258,7 @@ def test_no_wheelsets_flag_overrides_the_scenario_file(run_cli, tmp_path):
 
 
 def test_sweep_events_are_lists_checked_at_load_and_shown_in_the_table():
-    from rail_mbs.sweep.run import _format_value, sweep_from_dict
+    from rail_mbs.sweep.definition import _format_value, sweep_from_dict
 
     data = {"engine": "exudyn", "metrics": ["wheel_rail_force_max_n"],
             "base": {"speed_kmh": 300.0, "duration": 2.0, "spectrum": "none",

@@ -5,7 +5,8 @@ from __future__ import annotations
 import sys
 from ..errors import InputError
 from ..io import save_figure
-from ..sweep.run import (SweepInterrupted, _IGNORED, available_cpus, check_x_key, load_sweep,
+from ..sweep.engines import ignored_keys
+from ..sweep.run import (SweepInterrupted, available_cpus, check_x_key, load_sweep,
                          plot_sweep, run_sweep)
 
 
@@ -98,4 +99,4 @@ def run(args) -> int:
 def _ignored_keys(sweep):
 
     keys = set(sweep.base) | set(sweep.grid) | {k for c in sweep.cases for k in c}
-    return [k for k in _IGNORED.get(sweep.engine, ()) if k in keys]
+    return [k for k in ignored_keys(sweep.engine) if k in keys]

@@ -53,7 +53,9 @@ from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
 from ..vehicle.elements import bodies
 from ..vehicle.outputs import POINT_TITLES, POINTS, RIGID_BAND_HZ, band_label
-from .run import SweepResult, _flatten_metrics, run_sweep, sweep_from_dict
+from .definition import sweep_from_dict
+from .engines import _flatten_metrics
+from .run import SweepResult, run_sweep
 
 __all__ = [
     "POINTS",

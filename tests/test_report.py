@@ -374,3 +374,19 @@ def test_paper_comparison_covers_every_quotation(quick_report):
     assert k["reproduced"] == results["equipment_optimum_stiffness_per_mount_n_per_m"]
     md = (out / "report.md").read_text()
     assert md.index("Fidelity summary") < md.index("## Summary")
+
+
+@pytest.mark.slow
+def test_wheel_rail_item_shows_its_study(quick_report):
+    """The wheel-rail item's numbers are its study's, and its figure is written."""
+    out, _ = quick_report
+    item = json.loads((out / "results.json").read_text())["items"]["wheel_rail"]
+    assert item["status"] == "ok" and item["figures"] == ["wheel_rail_forces.png"]
+    assert (out / "wheel_rail_forces.png").is_file()
+    doc = item["numbers"]
+    loads = [q / f for q, f in zip(doc["wheel_rail_force_max_n"], doc["dynamic_load_factor_max"])]
+    assert loads == pytest.approx([doc["static_wheel_load_n"]] * len(loads), rel=1e-9)
+    assert doc["wheel_rail_force_max_n"] == sorted(doc["wheel_rail_force_max_n"])  # deeper, harder
+    md = (out / "report.md").read_text()
+    assert "### Beyond: wheel-rail forces over a dipped joint" in md
+    assert f"{doc['static_wheel_load_n'] / 1e3:.1f} kN" in md

@@ -276,3 +276,25 @@ def test_sweep_events_are_lists_checked_at_load_and_shown_in_the_table():
     data["grid"]["events"] = ["cosine:depth=0.001,length=3,at=5"]  # not a list of lists
     with pytest.raises(InputError, match=r"must be a list of events"):
         sweep_from_dict(data, origin="s.toml")
+
+
+def test_wheel_rail_study_is_the_runs_it_names(vehicle):
+    from rail_mbs.sweep.studies import wheel_rail_study
+
+    study = wheel_rail_study(depths_m=(0.5e-3, 1.5e-3), duration_s=1.5, progress=False,
+                             workers=1)
+    assert study.static_wheel_load_n == pytest.approx(_static_wheel_load(vehicle), rel=1e-9)
+    for i, depth in enumerate(study.depths_m):   # each row is the run of its joint
+        scenario = Scenario(speed_kmh=300.0, duration_s=1.5, spectrum="none", fade_in_m=0.0,
+                            wheelsets=True,
+                            events=(f"dipped-joint:depth={depth:g},half_length=1,at=50",))
+        direct = simulate(vehicle, scenario).wheel_rail()
+        assert study.force_max_n[i] == direct["wheel_rail_force_max_n"]
+        assert study.contact_loss_time_s[i] == direct["contact_loss_time_s"]
+    assert study.contact_loss_time_s[0] == 0.0 < study.contact_loss_time_s[1]
+    assert study.first_loss_depth_m == 1.5e-3
+    doc = study.to_json()
+    assert doc["wheel_rail_force_max_n"] == study.force_max_n
+    rows = study.table_markdown().splitlines()[2:]
+    assert [r.split("|")[1].strip() for r in rows] == ["0.5", "1.5"]
+    assert float(rows[0].split("|")[3]) == pytest.approx(study.force_max_n[0] / 1e3, abs=0.05)

@@ -61,7 +61,7 @@ from ..sweep.run import open_executor
 from ..sweep.studies import (
     BENDING_FREQUENCIES_HZ, EQUIPMENT_FREQUENCIES_HZ, _md_table, bending_frequency_study,
     equipment_frequency_study, equipment_stiffness_study, hslds_tolerance_study,
-    monte_carlo_study, optimise_absorber, ratio_study, speed_study,
+    monte_carlo_study, optimise_absorber, ratio_study, speed_study, wheel_rail_study,
 )
 from ..track.check import plot_fig4
 from ..track.spectra import load_spectrum
@@ -96,6 +96,7 @@ class Settings:
     optimise_evaluations: int
     speed_step_kmh: float
     hslds_tolerance_duration_s: float
+    wheel_rail_duration_s: float
 
 
 FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_duration_s=120.0,
@@ -104,13 +105,15 @@ FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_durati
                 sweep16_duration_s=120.0, monte_carlo_seeds=tuple(range(1, 33)),
                 monte_carlo_duration_s=120.0,
                 optimise_speeds_kmh=tuple(float(v) for v in range(200, 401, 25)),
-                optimise_evaluations=300, speed_step_kmh=10.0, hslds_tolerance_duration_s=60.0)
+                optimise_evaluations=300, speed_step_kmh=10.0, hslds_tolerance_duration_s=60.0,
+                wheel_rail_duration_s=3.0)
 QUICK = Settings("quick", fig15_duration_s=60.0, fig15_seed=1, fig16_check_duration_s=40.0,
                  amplitude_duration_s=40.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
                  sweep16_per_mount=(12e3, 18e3, 23.5e3, 32e3, 45e3), sweep16_duration_s=40.0,
                  monte_carlo_seeds=(1, 2, 3, 4), monte_carlo_duration_s=40.0,
                  optimise_speeds_kmh=(200.0, 300.0, 400.0), optimise_evaluations=60,
-                 speed_step_kmh=25.0, hslds_tolerance_duration_s=20.0)
+                 speed_step_kmh=25.0, hslds_tolerance_duration_s=20.0,
+                 wheel_rail_duration_s=2.0)
 
 
 #: Resolution of the report's figures (PNG, dots per inch).
@@ -770,6 +773,39 @@ def _tolerance_model(ctx) -> str:
                                   f"{Path(ctx.vehicle.path).stem}-frozen-mount.toml"))
 
 
+def _wheel_rail(ctx, out):
+
+    st = ctx.settings
+    study = wheel_rail_study(ctx.model, duration_s=st.wheel_rail_duration_s,
+                             **ctx.sweep_options())
+    out.table(study.table_markdown(), "One wheel's force on the rail over a dipped joint "
+              f"(two straight ramps of {study.half_length_m:g} m) on level track at "
+              f"{study.speed_kmh:g} km/h, the wheelsets as bodies on their Hertzian contacts")
+    out.figure(study.plot(), "wheel_rail_forces.png",
+               "Wheel-rail forces and time off the rail against the dipped-joint depth")
+    out.numbers.update(study.to_json())
+    r = study.result
+    out.provenance.update({"speed_kmh": study.speed_kmh, "duration_s": st.wheel_rail_duration_s,
+                           "cases": len(r.cases), "executor": r.executor})
+    first = study.first_loss_depth_m
+    i = study.depths_m.index(0.5e-3) if 0.5e-3 in study.depths_m else 0
+    findings = (f"The static wheel load is {study.static_wheel_load_n / 1e3:.1f} kN. "
+                f"A {1e3 * study.depths_m[i]:g} mm joint raises the largest wheel force to "
+                f"{study.load_factor_max[i]:.2f} times that"
+                + (f"; from {1e3 * first:g} mm on a wheel lifts off the rail"
+                   if first is not None else "; no depth here lifts a wheel off the rail")
+                + ". ")
+    out.how(f"`rail_mbs.sweep.studies.wheel_rail_study`: {len(r.cases)} Exudyn runs "
+            f"({st.wheel_rail_duration_s:g} s, level track, one dipped joint each) with "
+            "`wheelsets = true`: each wheelset a body of its unsprung mass on its two wheels' "
+            "Hertz contacts F = C_H δ^{3/2} (Zhai's coefficient; docs/theory.md §9), at the "
+            f"0.25 ms step their ~180 Hz mode needs, through the sweep machinery on "
+            f"{r.executor or 'cached results'}. " + findings +
+            "The rail is rigid (no pad, sleeper or ballast): past lift-off the wheelset lands "
+            "and rings on its contacts with little damping, so the larger depths give a "
+            "rigid-track upper bound of the forces, not a prediction of track loading.")
+
+
 def _hslds_tolerance(ctx, out):
 
     st = ctx.settings
@@ -913,6 +949,9 @@ ITEMS = (
          None, "W_z vs equipment suspension frequency 0.5–15 Hz: the soft HSLDS design for the "
          "rigid modes against a bending absorber, with each body's best frequency",
          _equipment_frequency),
+    Item("wheel_rail", "Beyond: wheel-rail forces over a dipped joint", None,
+         "the wheelsets as bodies on Hertzian contacts: largest and smallest wheel force and "
+         "contact loss against the joint depth", _wheel_rail),
     Item("hslds_tolerance", "Beyond: HSLDS mount tolerances", None,
          "the HSLDS mount under disc-force (±5 %), equipment-mass (±10 %) and rubber (±15 %) "
          "tolerances, as built and with the seat re-set: equilibrium offset, tangent "

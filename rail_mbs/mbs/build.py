@@ -90,6 +90,7 @@ __all__ = [
     "build_exudyn_system",
     "small_angle_equilibrium",
     "static_wheel_loads",
+    "static_contact_deflections",
     "zero_wheel_forces",
     "quiet_console",
     "design_hslds_mounts",
@@ -267,8 +268,8 @@ class WheelsetContact:
         Unsprung mass m_w, kg.
     contact_coefficient : float
         C_H of one wheel, N/m^1.5 (F = C_H δ^{3/2} per wheel, two wheels per wheelset).
-    node, mass_object, connector : int
-        Exudyn node, mass point and contact connector indices.
+    node, connector : int
+        Exudyn node (its one coordinate is the height) and contact connector indices.
     static_wheel_load_n : float
         Load of one wheel on the rail at the static equilibrium, N (NaN before it).
     static_deflection_m : float
@@ -281,7 +282,6 @@ class WheelsetContact:
     mass_kg: float
     contact_coefficient: float
     node: int
-    mass_object: int
     connector: int
     static_wheel_load_n: float = math.nan
     static_deflection_m: float = math.nan
@@ -395,6 +395,12 @@ class ExudynVehicle:
     def _check_open(self):
         if self.closed:
             raise RuntimeError("this ExudynVehicle was closed (SystemContainer reset)")
+
+    @property
+    def newton_tolerance_n(self) -> float:
+        """Newton absolute tolerance of this model's time integration, N."""
+        return WHEELSET_NEWTON_ABSOLUTE_TOLERANCE if self.wheelsets \
+            else NEWTON_ABSOLUTE_TOLERANCE
 
     def wheel_input_channels(self) -> tuple[tuple, np.ndarray, np.ndarray]:
         """How the track drives the model: ``(variables, k, c)``, one entry per wheel, front
@@ -695,7 +701,8 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool,
     if wheelsets:   # start from the equilibrium on the compressed contacts
         if vehicle is None:
             raise InputError("wheelsets need a vehicle (its wheelset data)")
-        wheel_heights = -_static_contact_deflections(model, initial, vehicle)
+        wheel_heights = -static_contact_deflections(model.body_list, model.element_list,
+                                                    initial, vehicle.wheelset)
         initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mount,
                                           wheel_z=wheel_heights)
     slices = dof_slices(body_list)
@@ -727,12 +734,12 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool,
             raise InputError(f"element '{element.name}': a wheel end must be the lower end")
         upper_marker = _point_marker(model, ii, up.body, up.x_m, reference, initial)
         upper_ref = (reference[up.body][0] + up.x_m, reference[up.body][1])
+        if lo.is_wheel:   # the rail under the axle (a wheelset's reference: touching it)
+            lower_ref = (upper_ref[0], 0.0)
         if lo.is_wheel and wheelsets:
-            lower_ref = (upper_ref[0], 0.0)   # the wheelset's reference: touching the rail
-            lower_marker = _add_wheelset(model, ii, ground, ground_x, element, lower_ref[0],
+            lower_marker = _add_wheelset(model, ii, ground, element, lower_ref[0],
                                          wheel_heights[lo.wheel])
         elif lo.is_wheel:
-            lower_ref = (upper_ref[0], 0.0)   # the rail under the axle
             lower_marker = mbs.AddMarker(ii.MarkerBodyPosition(
                 bodyNumber=ground, localPosition=[lower_ref[0], 0.0, 0.0]))
             load = mbs.AddLoad(ii.LoadForceVector(markerNumber=upper_marker,
@@ -829,16 +836,15 @@ def _point_marker(model: ExudynVehicle, ii, body_name: str, x_m: float, referenc
     return mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=model.floor_nodes[key]))
 
 
-def _static_contact_deflections(model: ExudynVehicle, initial, vehicle) -> np.ndarray:
+def static_contact_deflections(body_list, element_list, equilibrium, wheelset) -> np.ndarray:
     """Closed-form contact compression δ₀ = (W/C_H)^{2/3} of each wheel (m), wheel order.
 
-    W, one wheel's load, is half of what its wheelset carries: the primary element's static
-    force (from the small-angle equilibrium ``initial`` with the wheels on the rail) plus the
-    wheelset's own weight. The vehicle is statically determinate on its four wheelsets, so
-    the loads do not depend on the wheels' heights."""
-    ws = vehicle.wheelset
-    loads = static_wheel_loads(model.body_list, model.element_list, initial, ws.mass)
-    return (np.maximum(loads, 0.0) / ws.hertz_coefficient) ** (2 / 3)
+    W, one wheel's load, is :func:`static_wheel_loads` at ``equilibrium`` (small-angle DOFs,
+    the wheels on the rail); ``wheelset``: the vehicle's (mass, C_H). The vehicle is
+    statically determinate on its four wheelsets, so the loads do not depend on the wheels'
+    heights."""
+    loads = static_wheel_loads(body_list, element_list, equilibrium, wheelset.mass)
+    return (np.maximum(loads, 0.0) / wheelset.hertz_coefficient) ** (2 / 3)
 
 
 def static_wheel_loads(body_list, element_list, equilibrium, wheelset_mass_kg: float):
@@ -858,7 +864,7 @@ def static_wheel_loads(body_list, element_list, equilibrium, wheelset_mass_kg: f
 _VERTICAL_AXIS = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
 
 
-def _add_wheelset(model: ExudynVehicle, ii, ground: int, ground_x: int, element, x_ref: float,
+def _add_wheelset(model: ExudynVehicle, ii, ground: int, element, x_ref: float,
                   z0: float) -> int:
     """A wheelset body at x_ref (its reference on the rail, starting at height z0) on its two
     Hertzian contacts; returns its position marker (the primary element's lower end)."""
@@ -879,12 +885,22 @@ def _add_wheelset(model: ExudynVehicle, ii, ground: int, ground_x: int, element,
         markerNumbers=[rail, marker], stiffness=[0.0, 0.0, 0.0], damping=[0.0, 0.0, 0.0]))
     contact = WheelsetContact(name=f"w{wheel + 1}", wheel=wheel, x_m=float(x_ref),
                               mass_kg=ws.mass, contact_coefficient=ws.hertz_coefficient,
-                              node=node, mass_object=mass, connector=connector)
+                              node=node, connector=connector)
     _attach_contact_law(model, connector, 2.0 * contact.contact_coefficient,
                         RAIL_HEIGHT_VARIABLES[wheel])
     model.wheelsets.append(contact)
     model.nodes[f"wheelset_{wheel + 1}"] = node
     return marker
+
+
+def _compiled(model: ExudynVehicle, function, parameter: str, item: int):
+    """``function`` compiled into an Exudyn symbolic user function for ``parameter`` of item
+    ``item``; the model keeps it (the expression tree must outlive the run)."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+    compiled = CreateSymbolicUserFunction(model.mbs, function, parameter, item)
+    model._symbolic.append(compiled)
+    return compiled
 
 
 def _attach_contact_law(model: ExudynVehicle, connector: int, coefficient: float,
@@ -893,8 +909,6 @@ def _attach_contact_law(model: ExudynVehicle, connector: int, coefficient: float
     wheelset (C = both wheels' coefficient) on the rail at height z_r (the symbolic variable
     ``variable``), u = the wheelset's height from where the contact just touches. The
     connector's force on its upper marker (the wheelset) is minus the returned value: up."""
-    from exudyn.advancedUtilities import CreateSymbolicUserFunction
-
     esym = _exudyn().symbolic
     coefficient = float(coefficient)
 
@@ -903,10 +917,8 @@ def _attach_contact_law(model: ExudynVehicle, connector: int, coefficient: float
         compression = esym.max(esym.variables.Get(variable) - displacement[1], esym.Real(0.0))
         return [0.0, -coefficient * compression * esym.sqrt(compression), 0.0]
 
-    function = CreateSymbolicUserFunction(model.mbs, wheel_rail_contact_force,
-                                          "springForceUserFunction", connector)
-    model._symbolic.append(function)
-    model.mbs.SetObjectParameter(connector, "springForceUserFunction", function)
+    model.mbs.SetObjectParameter(connector, "springForceUserFunction", _compiled(
+        model, wheel_rail_contact_force, "springForceUserFunction", connector))
 
 
 def zero_wheel_forces() -> None:
@@ -919,17 +931,13 @@ def zero_wheel_forces() -> None:
 
 def _attach_wheel_force(model: ExudynVehicle, load: int, variable: str) -> None:
     """Load vector ``[0, f, 0]`` with f the symbolic variable ``variable`` (N), compiled."""
-    from exudyn.advancedUtilities import CreateSymbolicUserFunction
-
     esym = _exudyn().symbolic
 
     def wheel_input_force(mbs, t, loadVector):
         return [0.0, esym.variables.Get(variable), 0.0]
 
-    function = CreateSymbolicUserFunction(model.mbs, wheel_input_force,
-                                          "loadVectorUserFunction", load)
-    model._symbolic.append(function)
-    model.mbs.SetLoadParameter(load, "loadVectorUserFunction", function)
+    model.mbs.SetLoadParameter(load, "loadVectorUserFunction", _compiled(
+        model, wheel_input_force, "loadVectorUserFunction", load))
 
 
 def _attach_force_law(model: ExudynVehicle, connector: int, mount, count: int,
@@ -953,11 +961,8 @@ def _attach_force_law(model: ExudynVehicle, connector: int, mount, count: int,
         return [0.0, force, 0.0]
 
     if model.user_function == "symbolic":
-        from exudyn.advancedUtilities import CreateSymbolicUserFunction
-
-        function = CreateSymbolicUserFunction(model.mbs, hslds_support_force,
-                                              "springForceUserFunction", connector)
-        model._symbolic.append(function)   # the expression tree must outlive the run
+        function = _compiled(model, hslds_support_force, "springForceUserFunction",
+                             connector)
     else:
         function = hslds_support_force
         model._python_functions.append(function)

@@ -28,7 +28,8 @@ from ..checks import check_choice
 from ..scenario import Scenario
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
-from .build import design_hslds_mounts, small_angle_equilibrium, static_wheel_loads
+from .build import (design_hslds_mounts, small_angle_equilibrium, static_contact_deflections,
+                    static_wheel_loads)
 from .simulation import SimulationResult, track_inputs
 
 __all__ = ["solve_ivp_reference"]
@@ -145,7 +146,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     q0 = small_angle_equilibrium(body_list, elements, vehicle, mount)
     if wheelsets:   # on the compressed contacts: δ₀ = (W/C_H)^{2/3} under each wheel's load W
         wheel_load = static_wheel_loads(body_list, elements, q0, vehicle.wheelset.mass)
-        z_w0 = -(wheel_load / (0.5 * contact)) ** (2 / 3)
+        z_w0 = -static_contact_deflections(body_list, elements, q0, vehicle.wheelset)
         q0 = np.concatenate([small_angle_equilibrium(body_list, elements, vehicle, mount,
                                                      wheel_z=z_w0), z_w0])
     m_inv = 1.0 / np.diag(M)

@@ -44,8 +44,7 @@ from ..track.profile import WheelInputs, level_profile, load_profile_csv, synthe
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
-from .build import (WHEELSET_NEWTON_ABSOLUTE_TOLERANCE, build_exudyn_vehicle, quiet_console,
-                    solver_settings)
+from .build import build_exudyn_vehicle, quiet_console, solver_settings
 from .plots import plot_simulation
 from .signals import HISTORY_CHANNEL_UNITS, OUTPUT_SIGNALS, SIGNAL_UNITS
 
@@ -982,8 +981,7 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
     interrupt = _InterruptWatch()
     model.mbs.SetPreStepUserFunction(_pre_step_function(inputs, table, dt, n_steps, variables,
                                                         k, c, monitor, interrupt))
-    settings = solver_settings(dt, n_steps * dt) if not model.wheelsets else solver_settings(
-        dt, n_steps * dt, newton_tolerance_n=WHEELSET_NEWTON_ABSOLUTE_TOLERANCE)
+    settings = solver_settings(dt, n_steps * dt, newton_tolerance_n=model.newton_tolerance_n)
     failure = ""
     solve_start = time.perf_counter()
     try:
@@ -1083,7 +1081,7 @@ class _Monitor:
         show = (not quiet or nested_progress_wanted()) and n_steps >= _PROGRESS_MIN_STEPS
         # acceleration limit per ODE2 coordinate: the wheelsets' own, higher one
         self.acceleration_limit = np.full(self.q_static.size, ABSURD_ACCELERATION_M_S2)
-        for ws in getattr(model, "wheelsets", ()):
+        for ws in getattr(model, "wheelsets", ()):   # (a bare monitor has no model)
             self.acceleration_limit[model.mbs.GetNodeODE2Index(ws.node)] = \
                 ABSURD_WHEELSET_ACCELERATION_M_S2
         self.bar = Progress(n_steps * dt, label or f"simulate {n_steps * dt:g} s",

@@ -15,8 +15,9 @@ A scenario TOML (``--scenario FILE``) holds the same keys as the flags — ``mod
 ``seed``, ``duration`` (s), ``dt`` (s), ``scale``, ``fade_in`` (m), ``profile`` (a measured
 profile CSV), ``profile_columns``, ``profile_z_unit``, ``profile_x_unit``, ``wheelsets``
 (bool: wheelset bodies on Hertzian contacts) and ``[[track.events]]`` tables (discrete events,
-like ``--event``); flags given on the command line override it. A run that diverges saves what it computed and exits with status 1; Ctrl-C
-saves what it computed, prints "interrupted at t = ... s" and exits with status 130.
+like ``--event``); flags given on the command line override it. A run that diverges saves what
+it computed and exits with status 1; Ctrl-C saves what it computed, prints "interrupted at
+t = ... s" and exits with status 130.
 """
 
 from __future__ import annotations
@@ -47,9 +48,8 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
                    help="scenario file with the same keys as these options (speed, spectrum, "
                         "seed, duration, dt, scale, fade_in, profile, profile_columns, "
                         "profile_z_unit, profile_x_unit, wheelsets, [[track.events]] tables, "
-                        "model, "
-                        "absorber, isolator, user_function); paths in it are relative to it; "
-                        "options override it")
+                        "model, absorber, isolator, user_function); paths in it are relative "
+                        "to it; options override it")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
     p.add_argument("--json", action="store_true",
@@ -179,7 +179,6 @@ def run_simulate(args) -> int:
             text += (f"; largest wheel-rail force {wheel_rail['wheel_rail_force_max_n'] / 1e3:.1f}"
                      f" kN, contact lost {100 * wheel_rail['contact_loss_fraction']:.2f} % of "
                      "the time")
-
         print(f"simulated {result.simulated_time_s:g} s in {result.integration_wall_time_s:.2f} s "
               f"({result.speed_ratio:.0f} simulated s per s), {result.isolator} isolators; "
               f"{text}; wrote {args.out}", file=sys.stderr)

@@ -52,7 +52,7 @@ from ..linear.modal import modes_to_json
 from ..linear.model import LinearModel
 from ..linear.pem import pem_psd
 from ..mbs.analysis import amplitude_study, compare_modes, compare_with_pem, exudyn_modes
-from ..scenario import Scenario
+from ..scenario import WHEELSET_TIME_STEP_S, Scenario
 from ..studies.linear import (
     DEFAULT_SPEEDS_KMH, linear_modes, modal_table_markdown, peak_reduction, plot_fig5, plot_fig6,
     plot_fig8, ride_vs_speed,
@@ -799,7 +799,8 @@ def _wheel_rail(ctx, out):
             f"({st.wheel_rail_duration_s:g} s, level track, one dipped joint each) with "
             "`wheelsets = true`: each wheelset a body of its unsprung mass on its two wheels' "
             "Hertz contacts F = C_H δ^{3/2} (Zhai's coefficient; docs/theory.md §9), at the "
-            f"0.25 ms step their ~180 Hz mode needs, through the sweep machinery on "
+            f"{1e3 * r.cases[0].params.get('dt', WHEELSET_TIME_STEP_S):g} ms step their "
+            f"~180 Hz mode needs, through the sweep machinery on "
             f"{r.executor or 'cached results'}. " + findings +
             "The rail is rigid (no pad, sleeper or ballast): past lift-off the wheelset lands "
             "and rings on its contacts with little damping, so the larger depths give a "

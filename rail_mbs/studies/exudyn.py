@@ -21,16 +21,17 @@ from .linear import case_vehicle
 
 __all__ = ["METRICS", "CASE_KEYS", "evaluate_case"]
 
+#: The mount's static numbers (:func:`rail_mbs.isolator.design.mount_tolerance_metrics`).
+_MOUNT_STATIC_KEYS = ("static_deflection_m", "equilibrium_offset_m", "tangent_stiffness_n_per_m",
+                      "tangent_error", "working_range_margin_m", "bump_stop_clearance_m",
+                      "rebound_stop_clearance_m")
 METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sperling_gbt5599",
                                                "wb_rms", "nmv_z", "rms_acceleration")
                 for point in POINTS) + tuple(
     f"band_rms.{o}_{band}" for o in OUTPUTS for band in ("0.3_3", "3_20")) + (
     "isolator.amplitude_m", "isolator.working_range_used") + tuple(
     f"isolator.{key}" for key in ("travel_max_m", "stop_contact_fraction", "stop_force_max_n",
-                                  "static_deflection_m", "equilibrium_offset_m",
-                                  "tangent_stiffness_n_per_m", "tangent_error",
-                                  "working_range_margin_m", "bump_stop_clearance_m",
-                                  "rebound_stop_clearance_m")) + tuple(
+                                  *_MOUNT_STATIC_KEYS)) + tuple(
     f"peak_acceleration.{point}" for point in POINTS) + WHEEL_RAIL_METRICS
 #: Case keys: the scenario table's, the frequency-line window, the re-tuned absorber ratios and
 #: the HSLDS seat adjustment.
@@ -84,9 +85,7 @@ def evaluate_case(params: dict) -> dict:
         out["isolator"][key] = max((m.get(key, math.nan) for m in motion), default=math.nan)
     static = mount_tolerance_metrics(design_hslds_mounts(vehicle)) \
         if result.isolator == "hslds" else {}
-    for key in ("static_deflection_m", "equilibrium_offset_m", "tangent_stiffness_n_per_m",
-                "tangent_error", "working_range_margin_m", "bump_stop_clearance_m",
-                "rebound_stop_clearance_m"):
+    for key in _MOUNT_STATIC_KEYS:
         out["isolator"][key] = static.get(key, math.nan)
     out["peak_acceleration"] = result.peak_acceleration()     # transient (events)
     wheel_rail = result.wheel_rail() or {}   # NaN when the wheelsets followed the rail

@@ -1,4 +1,4 @@
-"""Benchmark: one 350 km/h run of the vehicle, side by side (docs/theory.md §7; targets in the README).
+"""Benchmark: one 350 km/h run of the vehicle, side by side (docs/theory.md §7).
 
 1. HSLDS vehicle in Exudyn, symbolic (compiled) user functions;
 2. the same with Python user functions;
@@ -17,13 +17,15 @@ full-travel law at x0.25 (no stop contact), and the full-travel law at x4 (stops
 with integration CPU time per simulated second, simulated s per wall s, Newton iterations per
 step and Jacobian updates. Last, the wheelsets: the run with each wheelset following the rail
 (1 ms and 0.25 ms) against wheelset bodies on Hertzian contacts (0.25 ms), target >= 15 simulated
-s per wall s. Usage: python scripts/benchmark_exudyn.py [DURATION_S] (default 60)
+s per wall s. Usage: python scripts/benchmark_exudyn.py [DURATION_S] (default 60); writes its
+section of docs/performance.md.
 """
 import os
 import sys
 import time
 
 import numpy as np
+from perfdoc import performance_section
 
 from rail_mbs.isolator.design import design_hslds_mounts
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
@@ -31,6 +33,8 @@ from rail_mbs.mbs.simulation import simulate
 from rail_mbs.scenario import Scenario
 from rail_mbs.vehicle.definition import Vehicle
 
+record = performance_section(__file__, "Exudyn model: one run side by side, flexible body, "
+                             "stops, wheelsets")
 duration = float(sys.argv[1]) if len(sys.argv) > 1 else 60.0
 REPEATS = 3
 scenario = Scenario(speed_kmh=350.0, duration_s=duration, seed=0)
@@ -186,3 +190,4 @@ print(f"wheelset bodies / wheels on the rail at the same 0.25 ms step: "
 print(f"{'PASS' if wheelset_run.speed_ratio >= 15.0 else 'MISS'}  wheelsets on (0.25 ms) >= 15 "
       f"simulated s per wall s ({wheelset_run.speed_ratio:.1f})")
 print(f"load average at the end: {os.getloadavg()[0]:.2f}")
+record.finish()

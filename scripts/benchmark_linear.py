@@ -3,12 +3,13 @@
 4 000 frequencies x 5 speeds x both variants (with / without absorber): PSDs of the five outputs
 and the Sperling index at three points. Prints both timings and the ratio. Then the same
 batched PEM on the flexible car body (3 bending modes) against the rigid one, side by side.
-Usage: python scripts/benchmark_linear.py
+Usage: python scripts/benchmark_linear.py (writes its section of docs/performance.md)
 """
 
 import time
 
 import numpy as np
+from perfdoc import performance_section
 
 from rail_mbs.linear.model import LinearModel
 from rail_mbs.studies.linear import POINTS
@@ -80,4 +81,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    with performance_section(__file__, "Linear model: batched PEM against a per-frequency "
+                                       "loop"):
+        main()

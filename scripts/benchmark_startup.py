@@ -1,6 +1,6 @@
 """Benchmark: start-up of a frequency-domain command as a whole process, side by side.
 
-Usage: python scripts/benchmark_startup.py [--repeat N]
+Usage: python scripts/benchmark_startup.py [--repeat N] (writes its section of docs/performance.md)
 
 Runs, interleaved N times each, (a) ``python -c "import numpy, scipy.linalg"`` — the floor any
 command of this package pays — and (b) ``rail-mbs ride --speeds 200,250,300,350,400 --json``
@@ -12,6 +12,8 @@ import statistics
 import subprocess
 import sys
 import time
+
+from perfdoc import performance_section
 
 BASELINE = [sys.executable, "-c", "import numpy, scipy.linalg"]
 RIDE = [sys.executable, "-m", "rail_mbs", "ride", "--speeds", "200,250,300,350,400", "--json"]
@@ -43,4 +45,5 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    with performance_section(__file__, "Start-up of a command"):
+        main()

@@ -12,6 +12,7 @@ overhead of the Dask path against the local pool — from the Exudyn sweep and f
 linear cases (where the run time is nearly all dispatch).
 
 Usage: python scripts/benchmark_sweep.py [--cases 16] [--duration 60] [--no-dask] [--json OUT]
+(writes its section of docs/performance.md)
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from perfdoc import performance_section
 from rail_mbs.sweep.run import open_executor, run_sweep, sweep_from_dict
 
 
@@ -122,4 +124,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    with performance_section(__file__, "Sweeps: 1 and 2 workers, local pool and Dask"):
+        status = main()
+    sys.exit(status)

@@ -1,6 +1,6 @@
 """Benchmark of the track module: synthesis, vectorised and scalar wheel-input evaluation.
 
-Usage: python scripts/benchmark_track.py [--repeat N]
+Usage: python scripts/benchmark_track.py [--repeat N] (writes its section of docs/performance.md)
 
 Prints a table: synthesis of a 50 km german-high profile at dx = 0.05 m (1e6 points, z and the
 exact slope), WheelInputs.evaluate for 1e6 time points (4 wheelsets, z and zdot), and the cost
@@ -11,6 +11,7 @@ import platform
 import time
 
 import numpy as np
+from perfdoc import performance_section
 
 from rail_mbs.track.spectra import load_spectrum
 from rail_mbs.track.profile import WheelInputs, synthesize_profile
@@ -70,4 +71,5 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    with performance_section(__file__, "Track: synthesis and wheel inputs"):
+        main()

@@ -147,7 +147,7 @@ def test_the_face_version_and_main_names():
     assert result.meta["vehicle_digest"] == vehicle.digest
 
 
-_HIDDEN = re.compile(r"\bSPEC\b|EXUDYN_NOTES|shared/|\bissue \d|issue's|DEVELOPERS\.md")
+_HIDDEN = re.compile(r"\bSPEC\b|EXUDYN_NOTES|shared/|\b[Ii]ssue \d|[Ii]ssue's|DEVELOPERS\.md")
 
 
 def test_user_facing_text_cites_nothing_a_user_cannot_see():

@@ -125,13 +125,13 @@ def test_a_sweep_reports_its_cases_in_a_log(tmp_path, monkeypatch):
 
 
 def test_a_quiet_run_shows_its_progress_under_a_sweep_that_asks_for_it():
-    from rail_mbs.mbs import simulation
+    from rail_mbs.mbs import integrate
 
     clock, log = Clock(), io.StringIO()
-    steps = simulation._PROGRESS_MIN_STEPS
+    steps = integrate.PROGRESS_MIN_STEPS
 
     def monitor_shows(quiet):
-        monitor = simulation._Monitor(None, [0.0], 1e-3, steps, quiet, "case")
+        monitor = integrate.RunMonitor(None, [0.0], 1e-3, steps, quiet, "case")
         shown = monitor.bar.enabled
         monitor.bar.close()
         return shown

@@ -13,7 +13,7 @@ import signal
 import numpy as np
 import pytest
 
-from rail_mbs.mbs import simulation
+from rail_mbs.mbs import integrate, simulation
 from rail_mbs.errors import RunInterrupted, SimulationDivergedError
 from rail_mbs.mbs.simulation import Scenario, simulate
 
@@ -21,14 +21,14 @@ from rail_mbs.mbs.simulation import Scenario, simulate
 def _interrupt_after(monkeypatch, t_s: float, send=None):
     """Deliver SIGINT to this process from the run's own 0.5 s check once t > t_s: a
     deterministic Ctrl-C in the middle of the integration (no timing, no second process)."""
-    check = simulation._Monitor.check
+    check = integrate.RunMonitor.check
 
     def check_then_interrupt(self, t):
         if t > t_s:
             (send or (lambda: os.kill(os.getpid(), signal.SIGINT)))()
         return check(self, t)
 
-    monkeypatch.setattr(simulation._Monitor, "check", check_then_interrupt)
+    monkeypatch.setattr(integrate.RunMonitor, "check", check_then_interrupt)
 
 
 # ------------------------------------------------------------------------------ Ctrl-C
@@ -147,7 +147,7 @@ def test_step_and_sample_limits_are_checked_before_any_work(run_cli, tmp_path, m
     monkeypatch.setattr(simulation, "simulate", no_work)
     status, _, err = run_cli("simulate", "--speed", 1, "--duration", 1e6, "--out", tmp_path)
     assert status == 2 and len(err.strip().splitlines()) == 1
-    assert f"at most {simulation.MAX_STEPS} steps" in err and "duration = 1e+06 s" in err
+    assert f"at most {integrate.MAX_STEPS} steps" in err and "duration = 1e+06 s" in err
     # the limits admit a 1200 s record at 1 ms with every channel the vehicle model stores
     assert Scenario(duration_s=1200.0).steps == 1_200_000   # accepted
     model = build_exudyn_vehicle(vehicle, "hslds")
@@ -156,8 +156,8 @@ def test_step_and_sample_limits_are_checked_before_any_work(run_cli, tmp_path, m
     finally:
         model.close()
     assert channels <= len(simulation.SIGNAL_UNITS)
-    assert (1_200_000 + 1) * len(simulation.SIGNAL_UNITS) <= simulation.MAX_STORED_SAMPLES
-    assert 1_200_000 <= simulation.MAX_STEPS
+    assert (1_200_000 + 1) * len(simulation.SIGNAL_UNITS) <= integrate.MAX_STORED_SAMPLES
+    assert 1_200_000 <= integrate.MAX_STEPS
 
 
 @pytest.mark.parametrize("argv, needle", [

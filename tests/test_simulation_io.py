@@ -239,11 +239,11 @@ def test_channel_tables_follow_the_sensor_sample_count():
     """A long run's sensors may hold one sample more than the nominal step grid (Exudyn's
     time accumulates round-off; a 600 s run at 1 ms gave 600002 samples against 600001
     table rows): the tabulated wheel inputs are held at their last row, never misaligned."""
-    from rail_mbs.mbs.simulation import _rows
+    from rail_mbs.mbs.integrate import held_rows
 
     table = np.arange(12.0).reshape(6, 2)
-    longer = _rows(table, 8)
+    longer = held_rows(table, 8)
     assert longer.shape == (8, 2)
     np.testing.assert_array_equal(longer[:6], table)
     np.testing.assert_array_equal(longer[6:], [table[-1], table[-1]])
-    np.testing.assert_array_equal(_rows(table, 4), table[:4])
+    np.testing.assert_array_equal(held_rows(table, 4), table[:4])

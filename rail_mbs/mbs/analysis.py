@@ -37,7 +37,8 @@ from ..vehicle.elements import dof_names
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, band_label
 from .build import build_exudyn_vehicle
 from .plots import plot_amplitude_study, plot_pem_comparison
-from .simulation import SimulationResult, simulate
+from .result import SimulationResult
+from .simulation import simulate
 
 __all__ = [
     "ExudynLinearization", "exudyn_linearization", "exudyn_modes", "compare_modes",

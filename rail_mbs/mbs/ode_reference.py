@@ -28,9 +28,10 @@ from ..checks import check_choice
 from ..scenario import Scenario
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
-from .build import (design_hslds_mounts, small_angle_equilibrium, static_contact_deflections,
-                    static_wheel_loads)
-from .simulation import SimulationResult, track_inputs
+from ..isolator.design import design_hslds_mounts
+from .result import SimulationResult
+from .simulation import track_inputs
+from .statics import small_angle_equilibrium, static_contact_deflections, static_wheel_loads
 
 __all__ = ["solve_ivp_reference"]
 

@@ -1,0 +1,485 @@
+"""Time integration of an assembled Exudyn vehicle driven by wheel inputs (docs/theory.md §7).
+
+:func:`integrate_model` tabulates the wheel inputs once on the time grid ``t_n = n dt``
+(one vectorised :meth:`WheelInputs.evaluate`), installs the pre-step user function
+(:func:`wheel_input_pre_step_function`), which Exudyn calls with t = the END of the step —
+exact for the implicit integrator — and which writes the values into the symbolic variables
+read by the wheel loads or contacts (:mod:`rail_mbs.mbs.model`); a step that falls off the
+grid (the solver reduced it) falls back to :meth:`WheelInputs.evaluate_scalar`. The same
+pre-step function, every 0.5 s of simulated time, updates the progress bar and checks that
+the state is finite and not absurd (:class:`RunMonitor`); Ctrl-C stops the solver at the next
+step (:class:`InterruptWatch`). After the run the sensors are read and the derived channels
+(element forces, mount forces, wheel inputs, wheel-rail forces) computed; the record is cut at
+the first bad sample (:class:`RunRecord`).
+"""
+
+from __future__ import annotations
+
+import array
+import signal
+import threading
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError, RunInterrupted
+from ..progress import Progress, nested_progress_wanted
+from ..scenario import MAX_STEPS
+from .model import exudyn_module, quiet_console, solver_settings
+
+__all__ = [
+    "integrate_model",
+    "tabulate_wheel_inputs",
+    "RunRecord",
+    "RunMonitor",
+    "InterruptWatch",
+    "wheel_input_pre_step_function",
+    "read_sensors",
+    "derived_channels",
+    "first_bad_sample",
+    "held_rows",
+    "stop_force_signals",
+    "ABSURD_ACCELERATION_M_S2",
+    "ABSURD_WHEELSET_ACCELERATION_M_S2",
+    "ABSURD_DISPLACEMENT_M",
+    "MAX_STORED_SAMPLES",
+    "CHECK_INTERVAL_S",
+    "PROGRESS_MIN_STEPS",
+]
+
+#: A body acceleration above this (m/s², ~100 g) means the integration has diverged.
+ABSURD_ACCELERATION_M_S2 = 1.0e3
+#: Wheelset bodies on a rigid rail take impacts (a wheel landing after a jump, a dipped
+#: joint): their accelerations may reach hundreds of g; beyond this (m/s², ~2000 g) the
+#: integration has diverged.
+ABSURD_WHEELSET_ACCELERATION_M_S2 = 2.0e4
+#: A body moving this far (m) from its static equilibrium means the integration has diverged.
+ABSURD_DISPLACEMENT_M = 1.0
+#: Most stored samples in one run, channels x (steps + 1), checked before the integration
+#: against the model's own channels; admits a 1200 s record at 1 ms of every channel a model
+#: can have (:data:`SIGNAL_UNITS`; the long Welch and Monte Carlo records).
+MAX_STORED_SAMPLES = 50_000_000
+CHECK_INTERVAL_S = 0.5
+PROGRESS_MIN_STEPS = 100_000   # a bar for runs of more than ~2 s wall time
+
+
+def stop_force_signals(model, signals: dict, dt_s: float) -> dict:
+    """``isolator_<side>_stop_force`` (N): the stops' share of each HSLDS support's force,
+    from its deflection history and the mounts' full-travel law (the stop damping from the
+    deflection rate by central differences). Empty for supports without stops."""
+    out = {}
+    for support in model.supports:
+        stops = getattr(support.isolator, "stops", None)
+        side = support.name.split()[-1]
+        u = signals.get(f"isolator_{side}_deflection")
+        if stops is None or u is None:
+            continue
+        rate = np.gradient(u, dt_s) if stops.damped and u.size > 1 else np.zeros_like(u)
+        out[f"isolator_{side}_stop_force"] = support.mounts * (
+            stops.elastic_force(u) + stops.damping_force(u, rate))
+    return out
+
+
+@dataclass
+class RunRecord:
+    """What :func:`integrate_model` returns: the sensor histories and how the run went.
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times, s (every step from 0; cut before the first bad sample on failure).
+    signals : dict of name -> ndarray
+        Every sensor of the model (:data:`SIGNAL_UNITS`).
+    steps : int
+        Steps in the record.
+    wall_time_s : float
+        Wall time of the integration, s.
+    newton_iterations, jacobian_updates : int
+    failure : str
+        "" or why the run failed (solver failure, non-finite or absurd state).
+    failure_time_s : float or None
+        Simulated time of the failure, s.
+    """
+
+    time_s: np.ndarray
+    signals: dict
+    steps: int
+    wall_time_s: float
+    newton_iterations: int = 0
+    jacobian_updates: int = 0
+    failure: str = ""
+    failure_time_s: float | None = None
+
+
+def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
+                    quiet: bool = True, label: str = "") -> RunRecord:
+    """Integrate an assembled model in static equilibrium, driven by wheel inputs.
+
+    Parameters
+    ----------
+    model : rail_mbs.mbs.build.ExudynVehicle
+        After :meth:`~rail_mbs.mbs.build.ExudynVehicle.solve_static`. Not closed here.
+    inputs : object
+        The wheel inputs: ``evaluate(t) -> (z, zdot)`` with shapes (len(t), n_wheels) in m
+        and m/s, and ``evaluate_scalar(t)`` for one time (like
+        :class:`rail_mbs.track.profile.WheelInputs`); one column per wheel of the model.
+    duration_s, dt_s : float
+        Simulated time and fixed step, s.
+    quiet : bool
+        No progress bar.
+    label : str
+        Progress-bar label.
+
+    Returns
+    -------
+    RunRecord
+        Failures do not raise here: they are reported in ``failure`` with the record cut at
+        the first bad sample.
+
+    Raises
+    ------
+    RunInterrupted
+        Ctrl-C during the integration: the solver is stopped at the next step and the record
+        so far is attached as ``exc.record`` (its ``failure`` says "interrupted at t = ...").
+    """
+    n_steps = _checked_steps(model, duration_s, dt_s)
+    dt = float(dt_s)
+    variables, k, c = model.wheel_input_channels()
+    z, forces, table = tabulate_wheel_inputs(model, inputs, n_steps, dt)
+    monitor = RunMonitor(model, model.static_coordinates, dt, n_steps, quiet, label)
+    interrupt = InterruptWatch()
+    model.mbs.SetPreStepUserFunction(wheel_input_pre_step_function(
+        inputs, table, dt, n_steps, variables, k, c, monitor, interrupt))
+    settings = solver_settings(dt, n_steps * dt, newton_tolerance_n=model.newton_tolerance_n)
+    solve_start = time.perf_counter()
+    failure = _solve(model, settings, monitor, interrupt)
+    wall = time.perf_counter() - solve_start
+    failure, failure_time, it = _solver_outcome(model, failure, monitor)
+    time_s, signals = read_sensors(model)
+    signals.update(derived_channels(model, time_s.size, z, forces))
+    statistics = {"wall_time_s": wall,
+                  "newton_iterations": int(it.newtonStepsCount) if it is not None else 0,
+                  "jacobian_updates": int(it.newtonJacobiCount) if it is not None else 0}
+    if interrupt.requested:   # an interrupt, not a divergence: keep the steps done
+        raise _interrupted(time_s, signals, statistics)
+    return _cut_record(time_s, signals, n_steps, failure, failure_time, statistics)
+
+
+def _checked_steps(model, duration_s: float, dt_s: float) -> int:
+    """The run's step count, after checking the model is in equilibrium and the run within
+    :data:`MAX_STEPS` and :data:`MAX_STORED_SAMPLES` (``InputError`` otherwise)."""
+    if model.static_coordinates is None:
+        raise InputError("integrate_model: solve the static equilibrium first (solve_static)")
+    dt = float(dt_s)
+    n_steps = max(1, int(round(float(duration_s) / dt)))
+    if n_steps > MAX_STEPS:
+        raise InputError(f"integrate_model: {n_steps} steps; at most {MAX_STEPS} are allowed")
+    if (n_steps + 1) * len(model.sensors) > MAX_STORED_SAMPLES:
+        raise InputError(f"integrate_model: duration {float(duration_s):g} s at a step of "
+                         f"{dt:g} s stores {len(model.sensors)} channels x {n_steps + 1} "
+                         f"samples; at most {MAX_STORED_SAMPLES} stored samples are allowed")
+    return n_steps
+
+
+def tabulate_wheel_inputs(model, inputs, n_steps: int, dt: float):
+    """The wheel inputs on the step grid ``t_n = n dt``, n = 0 … n_steps.
+
+    Returns
+    -------
+    z : ndarray (n_steps + 1, n_wheels)
+        Rail height under each wheel, m.
+    forces : ndarray (n_steps + 1, 4)
+        The values of the model's wheel-input variables, ``k z + c ż`` per wheel
+        (:meth:`~rail_mbs.mbs.model.ExudynVehicle.wheel_input_channels`; unused wheels 0).
+    table : array.array
+        ``forces`` flattened row by row, for the pre-step function's look-up.
+    """
+    variables, k, c = model.wheel_input_channels()
+    n_wheels = len(variables)
+    t_grid = np.arange(n_steps + 1) * dt
+    z, zdot = inputs.evaluate(t_grid)
+    z = np.asarray(z, dtype=float).reshape(n_steps + 1, -1)
+    zdot = np.asarray(zdot, dtype=float).reshape(n_steps + 1, -1)
+    if z.shape[1] != n_wheels:
+        raise InputError(f"integrate_model: the inputs have {z.shape[1]} wheels, the model "
+                         f"{n_wheels}")
+    forces = np.zeros((n_steps + 1, 4))   # the variables' values per step (unused: 0)
+    forces[:, :n_wheels] = z * k + zdot * c
+    table = array.array("d", np.ascontiguousarray(forces).ravel().tobytes())
+    return z, forces, table
+
+
+def _solve(model, settings, monitor, interrupt) -> str:
+    """``SolveDynamic`` with the interrupt watch and progress bar on; "" or why it failed.
+    The pre-step function is removed afterwards: the input stops with the run."""
+    exu = exudyn_module()
+    failure = ""
+    try:
+        with interrupt, monitor.bar:
+            try:
+                with quiet_console():
+                    model.mbs.SolveDynamic(settings)
+            except exu.SolverError as exc:
+                failure = f"solver failed: {' '.join(str(exc).split())}"
+            except Exception as exc:   # an error raised inside the pre-step function
+                failure = f"{type(exc).__name__}: {exc}"
+                if "KeyboardInterrupt" in failure:   # raised in a user function, e.g. by a
+                    interrupt.requested = True       # signal handler other than ours
+    finally:   # the input stops with the run: no pre-step function outside it
+        model.mbs.SetPreStepUserFunction(0)
+    return failure
+
+
+def _solver_outcome(model, failure: str, monitor):
+    """(failure, failure time or None, the solver's iteration statistics or None): a solver
+    failure with the solver's own account, a failed monitor check over it."""
+    solver = model.mbs.sys.get("dynamicSolver")
+    it = solver.it if solver is not None else None
+    failure_time = None
+    if failure.startswith("solver failed") and solver is not None:
+        detail = " ".join(str(solver.GetErrorString()).split())
+        failure = (f"solver failed: {detail or 'no convergence'} (Newton residual "
+                   f"{float(solver.conv.residual):.3g}); the state ran away or the step is "
+                   "too large")
+        failure_time = float(it.currentTime)
+    if monitor.failure:
+        failure, failure_time = monitor.failure, monitor.failure_time
+    return failure, failure_time, it
+
+
+def _interrupted(time_s, signals: dict, statistics: dict) -> RunInterrupted:
+    """The ``RunInterrupted`` of a run stopped by Ctrl-C, the record of the good steps done
+    attached as ``exc.record``."""
+    bad_index, _ = first_bad_sample(signals)
+    n_good = bad_index if bad_index is not None else time_s.size
+    time_s = time_s[:n_good]
+    signals = {name: values[:n_good] for name, values in signals.items()}
+    reached = round(float(time_s[-1]), 9) if time_s.size else 0.0
+    exc = RunInterrupted(reached)
+    exc.record = RunRecord(time_s=time_s, signals=signals, steps=max(time_s.size - 1, 0),
+                           failure=str(exc), failure_time_s=reached, **statistics)
+    return exc
+
+
+def _cut_record(time_s, signals: dict, n_steps: int, failure: str, failure_time,
+                statistics: dict) -> RunRecord:
+    """The run's record; a failed run (solver, check, bad sample, missing steps) cut before
+    its first bad sample, with the failure and its time."""
+    bad_index, bad_reason = first_bad_sample(signals)
+    if bad_index is not None and not failure:
+        failure = bad_reason
+    if not failure and time_s.size - 1 < n_steps:
+        failure = f"the run stopped after {time_s.size - 1} of {n_steps} steps"
+    if failure:
+        n_good = bad_index if bad_index is not None else time_s.size
+        if failure_time is None:
+            failure_time = float(time_s[min(n_good, time_s.size - 1)]) if time_s.size else 0.0
+        time_s = time_s[:n_good]
+        signals = {name: values[:n_good] for name, values in signals.items()}
+    return RunRecord(time_s=time_s, signals=signals, steps=max(time_s.size - 1, 0),
+                     failure=failure, failure_time_s=failure_time, **statistics)
+
+
+class InterruptWatch:
+    """Ctrl-C during ``SolveDynamic``: Exudyn swallows a KeyboardInterrupt raised inside a user
+    function, so SIGINT only sets ``requested`` here and the pre-step function stops the
+    solver at the next step. Installed in the main thread over Python's default handler only
+    (a process that ignores SIGINT or handles it itself keeps its handler)."""
+
+    def __init__(self):
+        self.requested = False
+        self._previous = None
+
+    def _handler(self, signum, frame):
+        self.requested = True
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread() \
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+        return False
+
+
+class RunMonitor:
+    """Progress bar and divergence watch, run from the pre-step function every 0.5 s."""
+
+    def __init__(self, model, q_static, dt, n_steps, quiet, label):
+        self.model = model
+        self.q_static = np.asarray(q_static)
+        self.every = max(1, int(round(CHECK_INTERVAL_S / dt)))
+        self.failure = ""
+        self.failure_time = None
+        # a quiet run inside a sweep that asks for nested progress shows it all the same
+        show = (not quiet or nested_progress_wanted()) and n_steps >= PROGRESS_MIN_STEPS
+        # acceleration limit per ODE2 coordinate: the wheelsets' own, higher one
+        self.acceleration_limit = np.full(self.q_static.size, ABSURD_ACCELERATION_M_S2)
+        for ws in getattr(model, "wheelsets", ()):   # (a bare monitor has no model)
+            self.acceleration_limit[model.mbs.GetNodeODE2Index(ws.node)] = \
+                ABSURD_WHEELSET_ACCELERATION_M_S2
+        self.bar = Progress(n_steps * dt, label or f"simulate {n_steps * dt:g} s",
+                            quiet=not show)
+
+    def check(self, t) -> bool:
+        self.bar.update(t)
+        data = self.model.mbs.systemData
+        q = np.asarray(data.GetODE2Coordinates())
+        a = np.asarray(data.GetODE2Coordinates_tt())
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(a))):
+            self.failure = "the state is not finite (NaN or inf)"
+        elif np.max(np.abs(q - self.q_static)) > ABSURD_DISPLACEMENT_M:
+            self.failure = (f"a body moved {np.max(np.abs(q - self.q_static)):.3g} m from its "
+                            f"static equilibrium (limit {ABSURD_DISPLACEMENT_M:g} m)")
+        elif np.any(np.abs(a) > self.acceleration_limit):
+            worst = int(np.argmax(np.abs(a) / self.acceleration_limit))
+            self.failure = (f"an acceleration of {abs(a[worst]):.3g} m/s^2 (limit "
+                            f"{self.acceleration_limit[worst]:g})")
+        if self.failure:
+            self.failure_time = float(t)
+            return False
+        return True
+
+
+def wheel_input_pre_step_function(inputs, table, dt, n_steps, variables, k, c, monitor, interrupt):
+    """The per-step input: look the wheel inputs up (t = end of step), set the variables.
+
+    ``table`` holds four values per step (unused wheels zero): ``k z + c ż`` of each wheel
+    (:meth:`~rail_mbs.mbs.build.ExudynVehicle.wheel_input_channels`: the primary force input,
+    or the rail height under a wheelset body); ``variables``, ``k``, ``c`` are the symbolic
+    variables and gains of each wheel the model has, also for the off-grid fallback. Installed
+    only for the time integration (:func:`integrate_model`), so the static solve never sees it.
+    Returns False (the solver stops) on a failed check or once ``interrupt.requested``.
+    """
+
+    set_variable = exudyn_module().symbolic.variables.Set
+    used = list(variables) + ["rail_mbs_unused_wheel_input"] * (4 - len(variables))
+    v0, v1, v2, v3 = used
+    inv_dt = 1.0 / dt
+    tolerance = 1e-6
+    every = monitor.every
+    gains = list(zip(variables, (float(x) for x in k), (float(x) for x in c)))
+    next_check = every
+
+    def wheel_input_pre_step(mbs, t):
+        nonlocal next_check
+        if interrupt.requested:
+            return False
+        try:
+            u = t * inv_dt
+            n = int(u + 0.5)
+            if abs(u - n) < tolerance and n <= n_steps:
+                j = 4 * n
+                set_variable(v0, table[j])
+                set_variable(v1, table[j + 1])
+                set_variable(v2, table[j + 2])
+                set_variable(v3, table[j + 3])
+            else:   # a reduced step: evaluate the track directly
+                z, zd = inputs.evaluate_scalar(t)
+                for (name, kw, cw), zi, zdi in zip(gains, z, zd):
+                    set_variable(name, kw * zi + cw * zdi)
+            if n >= next_check:
+                next_check = n + every
+                return monitor.check(t) and not interrupt.requested
+            return True
+        except KeyboardInterrupt:   # a handler that raises (not ours): stop, do not fail
+            interrupt.requested = True
+            return False
+
+    return wheel_input_pre_step
+
+
+def read_sensors(model):
+    time_s = None
+    signals = {}
+    for name in model.sensors:
+        t, values = model.read_sensor(name)
+        if time_s is None or t.size < time_s.size:
+            time_s = t
+        signals[name] = values
+    if time_s is None:
+        return np.zeros(0), {}
+    n = time_s.size
+    return (np.ascontiguousarray(time_s),
+            {k: np.ascontiguousarray(v[:n]) for k, v in signals.items()})
+
+
+def held_rows(table: np.ndarray, n: int) -> np.ndarray:
+    """``table`` (rows = time samples) cut or extended to ``n`` rows, the last row held."""
+    if table.shape[0] >= n or table.shape[0] == 0:
+        return table[:n]
+    return np.concatenate([table, np.repeat(table[-1:], n - table.shape[0], axis=0)])
+
+
+def derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
+    """Force-element, per-mount and wheel-input channels of :data:`HISTORY_CHANNEL_UNITS`.
+
+    A primary element's Exudyn spring-damper runs from the ground under its axle, and the
+    track enters as the load ``k_p z_w + c_p ż_w`` (the tabulated ``wheel_forces``), so the
+    element's own force ``k_p (z − z_w) + c_p (ż − ż_w)`` is the connector's minus that load
+    (with wheelset bodies the connector ends on the wheelset and is the element's force).
+    The planar elements lump both sides of the vehicle: one side (secondary) or one axle box
+    (primary) carries half; a support's mounts share its force equally (same compression).
+    """
+    out = {}
+    # The tables hold one row per step of the nominal grid; the sensors may hold one sample
+    # more (Exudyn's time accumulates round-off over long runs): hold the last row there.
+    wheel_z, wheel_forces = (held_rows(np.asarray(a), n) for a in (wheel_z, wheel_forces))
+    for i in range(min(wheel_z.shape[1], 4)):
+        out[f"wheel_{i + 1}_z"] = np.ascontiguousarray(wheel_z[:n, i])
+    for ws in model.wheelsets:   # one wheel's Hertz force from the rail and wheelset heights
+        name = f"wheelset_{ws.wheel + 1}_z"
+        if name in model.sensors:
+            _, rise = model.read_sensor(name)   # from the equilibrium, where z_w = -δ₀
+            if rise.size >= n:
+                compression = wheel_z[:n, ws.wheel] - (rise[:n] - ws.static_deflection_m)
+                out[f"wheel_rail_w{ws.wheel + 1}_force"] = ws.wheel_force(compression)
+    for element in model.element_list:
+        if element.name not in model.element_force_sensors:
+            continue
+        t, connector_force = model.read_element_force(element.name)
+        if t.size < n:
+            continue
+        connector_force = connector_force[:n]
+        if element.stage == "primary":
+            wheel = element.lower.wheel
+            # upward on the bogie; a wheelset body carries the whole element force itself
+            load = -connector_force if model.wheelsets else \
+                wheel_forces[:n, wheel] - connector_force
+            out[f"primary_w{wheel + 1}_axle_box_force"] = 0.5 * load
+        elif element.stage == "secondary":
+            side = element.name.split()[-1]
+            out[f"secondary_{side}_side_force"] = -0.5 * connector_force   # upward on the car
+    ab = model.vehicle.absorber if model.vehicle is not None else None
+    for support in model.supports:
+        side = support.name.split()[-1]
+        whole = model.sensors.get(f"isolator_{side}_force")
+        if whole is None:
+            continue
+        # a linear element lumps the vehicle's mounts of one support; HSLDS counts its own
+        mounts = support.mounts if support.kind == "hslds" or ab is None else ab.mounts // 2
+        _, force = model.read_sensor(f"isolator_{side}_force")
+        if force.size >= n:
+            out[f"isolator_{side}_mount_force"] = force[:n] / max(mounts, 1)
+    return out
+
+
+def first_bad_sample(signals: dict):
+    """Index and reason of the first non-finite or absurd sample, or (None, "")."""
+    first, reason = None, ""
+    for name, values in signals.items():
+        bad = ~np.isfinite(values)
+        why = "is not finite"
+        if "acc" in name and not name.endswith("theta") and not name.endswith("pitch"):
+            absurd = np.abs(values) > ABSURD_ACCELERATION_M_S2
+            bad |= absurd
+            why = f"is not finite or above {ABSURD_ACCELERATION_M_S2:g} m/s^2"
+        idx = np.flatnonzero(bad)
+        if idx.size and (first is None or idx[0] < first):
+            first, reason = int(idx[0]), f"{name} {why}"
+    return first, reason

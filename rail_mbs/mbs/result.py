@@ -1,0 +1,693 @@
+"""The result of one Exudyn run and its folder (docs/theory.md §7).
+
+:class:`SimulationResult` holds the sensor histories of a run (:func:`rail_mbs.mbs.simulation.simulate`)
+and how it was obtained, and derives what a run reports: Welch PSDs, ride indices, RMS and peak
+accelerations, isolator travel, wheel-rail forces, settling after events, the ``summary.json``
+document. :meth:`SimulationResult.save` writes a run folder and :func:`load_simulation` reads it
+back, array for array and field for field.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..io import remove_files, save_npz, write_csv, write_json
+from ..isolator.model import MountStops
+from ..ride.indices import ride_indices, welch_psd
+from ..ride.psd import CSV_HEADER, PSDResult, band_rms
+from ..scenario import Scenario
+from ..vehicle.definition import Vehicle
+from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
+from .plots import plot_simulation
+from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS
+
+__all__ = [
+    "SimulationResult",
+    "load_simulation",
+    "DEFAULT_DISCARD_S",
+    "DEFAULT_SEGMENT_S",
+    "SETTLING_FRACTION",
+    "WHEEL_RAIL_METRICS",
+    "PSD_CSV_MAX_HZ",
+    "HISTORY_FORMAT",
+]
+
+#: Run-in discarded before PSDs and ride indices, s (capped at a fifth of the record).
+DEFAULT_DISCARD_S = 10.0
+#: Welch segment, s (shortened to the record after the run-in where that is shorter).
+DEFAULT_SEGMENT_S = 20.0
+#: The car body has settled after the last event once its centre acceleration stays within
+#: this fraction of its peak.
+SETTLING_FRACTION = 0.05
+#: The wheel-rail metrics of a run with wheelsets (:meth:`SimulationResult.wheel_rail`;
+#: null in summary.json without them).
+WHEEL_RAIL_METRICS = ("wheel_rail_force_max_n", "wheel_rail_force_min_n",
+                      "dynamic_load_factor_max", "contact_loss_fraction", "contact_loss_time_s")
+#: Highest frequency written to psd.csv, Hz.
+PSD_CSV_MAX_HZ = 100.0
+#: Version of the history.npz layout written by :meth:`SimulationResult.save`.
+HISTORY_FORMAT = 1
+
+
+@dataclass
+class SimulationResult:
+    """Sensor histories of one run and how it was obtained.
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times, s (every step, from 0).
+    signals : dict of name -> ndarray
+        See :data:`SIGNAL_UNITS` for names and units.
+    fs_hz : float
+        Sampling frequency, Hz (1/dt).
+    scenario : Scenario
+    vehicle_name : str
+    isolator : str
+        "linear", "hslds" or "none" (no absorber).
+    user_function : str
+        "symbolic" or "python" (HSLDS force law).
+    wall_time_s : float
+        Wall time of the whole run (build, static solve, track, integration), s.
+    integration_wall_time_s : float
+        Wall time of the time integration alone, s.
+    steps : int
+        Integration steps done.
+    newton_iterations, jacobian_updates : int
+        Solver statistics.
+    supports : list of dict
+        Absorber supports at the static equilibrium (:meth:`IsolatorSupport.to_json`).
+    design : dict or None
+        The HSLDS mount design (:meth:`IsolatorDesign.to_json`).
+    completed : bool
+        False for the partial history of a run that failed or was interrupted.
+    failure : str
+        Why it failed or stopped ("" if it did not).
+    interrupted : bool
+        True if Ctrl-C stopped the run (``failure`` then says "interrupted at t = ... s"; the
+        run did not diverge).
+    track_source : str
+        What the wheels ran over (:attr:`rail_mbs.track.profile.TrackProfile.source`).
+    profile : dict or None
+        The measured profile's ``path``, ``sha256``, ``columns`` and ``units``
+        (:attr:`rail_mbs.track.profile.TrackProfile.info`), None on a synthesised or level track.
+    events : list of dict
+        The discrete events with the times the vehicle meets them
+        (:meth:`rail_mbs.track.profile.WheelInputs.event_schedule`).
+    vehicle : Vehicle
+        The vehicle that was run (its absorber's isolator kind as run).
+    wheelset_contacts : list of dict
+        The wheelset bodies on their contacts at the static equilibrium
+        (:meth:`rail_mbs.mbs.build.WheelsetContact.to_json`); empty when each wheelset
+        followed the rail.
+    warnings : list of str
+        What the run's set-up would have an engineer check (e.g. a time step too coarse for
+        the wheelsets).
+    """
+
+    time_s: np.ndarray
+    signals: dict
+    fs_hz: float
+    scenario: Scenario
+    vehicle_name: str = ""
+    isolator: str = ""
+    user_function: str = ""
+    wall_time_s: float = 0.0
+    integration_wall_time_s: float = 0.0
+    steps: int = 0
+    newton_iterations: int = 0
+    jacobian_updates: int = 0
+    supports: list = field(default_factory=list)
+    design: dict | None = None
+    completed: bool = True
+    failure: str = ""
+    track_source: str = ""
+    profile: dict | None = None
+    events: list = field(default_factory=list)
+    interrupted: bool = False
+    vehicle: Vehicle | None = field(default=None, repr=False)
+    wheelset_contacts: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+
+    @property
+    def vehicle_digest(self) -> str:
+        """:attr:`Vehicle.digest` of the vehicle run ("" if the result does not carry it)."""
+        return self.vehicle.digest if self.vehicle is not None else ""
+
+    # ---------------------------------------------------------------- basics
+    @property
+    def simulated_time_s(self) -> float:
+        """Length of the record, s (rounded to 1 ns: Exudyn's time accumulates round-off)."""
+        return round(float(self.time_s[-1] - self.time_s[0]), 9) if self.time_s.size else 0.0
+
+    @property
+    def speed_ratio(self) -> float:
+        """Simulated seconds per wall-clock second of the integration."""
+        return self.simulated_time_s / self.integration_wall_time_s \
+            if self.integration_wall_time_s > 0 else math.inf
+
+    def default_discard_s(self) -> float:
+        """Run-in discarded by default: :data:`DEFAULT_DISCARD_S`, at most a fifth of the record."""
+        return min(DEFAULT_DISCARD_S, 0.2 * self.simulated_time_s)
+
+    def _discard(self, discard_s):
+        return self.default_discard_s() if discard_s is None else float(discard_s)
+
+    def _after(self, name, discard_s):
+        start = int(round(self._discard(discard_s) * self.fs_hz))
+        return self.signals[name][start:]
+
+    def transient_start_s(self, discard_s: float | None = None) -> float:
+        """Start of the window of the transient metrics (peaks, travel, stop contact), s.
+
+        The run-in (``discard_s``, default :meth:`default_discard_s`), but never later than
+        the moment the leading wheelset reaches the first event: a run-in does not hide an
+        event.
+        """
+        start = self._discard(discard_s)
+        if self.events:
+            first = min(e["t_leading_arrives_s"] for e in self.events)
+            start = min(start, max(first, 0.0))
+        return start
+
+    def _transient(self, name, discard_s):
+        start = int(round(self.transient_start_s(discard_s) * self.fs_hz))
+        return self.signals[name][start:]
+
+    def peak_acceleration(self, discard_s: float | None = None) -> dict:
+        """Largest |vertical acceleration| at the car body centre, above the leading and above
+        the trailing bogie after :meth:`transient_start_s`, m/s² (``{centre, leading,
+        trailing}``; NaN for an empty window)."""
+        out = {}
+        for point in POINTS:
+            a = self._transient(OUTPUT_SIGNALS[point], discard_s)
+            out[point] = float(np.max(np.abs(a))) if a.size else math.nan
+        return out
+
+    def settling(self, fraction: float = SETTLING_FRACTION) -> dict | None:
+        """How long the car body centre takes to settle after the last event.
+
+        The reference time is when the last wheelset leaves the last event's end
+        (``after_t_s``); the body has settled once |acceleration at the centre| stays at or
+        below ``fraction`` of its peak since the leading wheelset met the first event.
+
+        Returns
+        -------
+        dict or None
+            None without events. Else ``time_s`` (settled this long after ``after_t_s``, s;
+            None if it had not settled by the end of the record), ``settled`` (bool),
+            ``after_t_s``, ``threshold_m_s2`` and ``fraction``.
+        """
+        if not self.events:
+            return None
+        t_last = max(e["t_trailing_leaves_s"] for e in self.events)
+        t_first = max(min(e["t_leading_arrives_s"] for e in self.events), 0.0)
+        a = np.abs(self.signals["car_body_acc_centre"])
+        t = self.time_s
+        out = {"time_s": None, "settled": False, "after_t_s": float(t_last),
+               "threshold_m_s2": None, "fraction": float(fraction)}
+        if t.size == 0 or t_last > t[-1] or t_first > t[-1]:
+            return out
+        threshold = fraction * float(np.max(a[t >= t_first]))
+        out["threshold_m_s2"] = threshold
+        above = np.flatnonzero(a > threshold)
+        if above.size and above[-1] == t.size - 1:
+            return out       # still moving at the end of the record
+        settled_at = float(t[above[-1] + 1]) if above.size else float(t[0])
+        out["time_s"] = max(0.0, settled_at - t_last)
+        out["settled"] = True
+        return out
+
+    # ---------------------------------------------------------------- analyses
+    def default_segment_s(self, discard_s: float | None = None) -> float:
+        """Welch segment by default: :data:`DEFAULT_SEGMENT_S`, shortened to the record after
+        the run-in (the one rule every path uses: ``simulate``, ``compare``, the sweep
+        engines and the studies)."""
+        return min(DEFAULT_SEGMENT_S, self.simulated_time_s - self._discard(discard_s))
+
+    def welch(self, discard_s: float | None = None,
+              segment_s: float | None = None) -> PSDResult:
+        """Welch PSDs of the five car-body outputs (:data:`rail_mbs.linear.model.OUTPUTS`).
+
+        Parameters
+        ----------
+        discard_s : float, optional
+            Run-in discarded, s (default :meth:`default_discard_s`).
+        segment_s : float, optional
+            Welch segment length, s (Hann, 50 % overlap; resolution 1/segment_s Hz); default
+            :meth:`default_segment_s`.
+
+        Returns
+        -------
+        PSDResult
+            (m/s²)²/Hz, pitch (rad/s²)²/Hz, on 0 … fs/2 Hz.
+        """
+
+        discard = self._discard(discard_s)
+        if segment_s is None:
+            segment_s = self.default_segment_s(discard)
+        psd = {}
+        f = None
+        for output, signal in OUTPUT_SIGNALS.items():
+            f, psd[output] = welch_psd(self.signals[signal], self.fs_hz, segment_s=segment_s,
+                                       discard_s=discard)
+        return PSDResult(f, psd, speed_kmh=self.scenario.speed_kmh,
+                         spectrum=self.scenario.spectrum,
+                         label=f"Exudyn {self.isolator} (Welch)",
+                         meta={"vehicle": self.vehicle_name,
+                               "vehicle_digest": self.vehicle_digest, "discard_s": discard, "segment_s": float(segment_s),
+                               "seed": self.scenario.seed, "scale": self.scenario.scale})
+
+    def ride(self, discard_s: float | None = None, window_s: float = 5.0,
+             missing_ok: bool = False) -> dict:
+        """Ride indices at the car body centre, above the leading and the trailing bogie.
+
+        Parameters
+        ----------
+        missing_ok : bool
+            An index the record is too short for (the frequency-line Sperling and N_MV need
+            one window after the run-in) is NaN with the reason in ``.missing``, not an error.
+
+        Returns
+        -------
+        dict of point -> rail_mbs.ride.indices.RideIndices
+            From the time histories after the run-in (Sperling RMS and frequency-line with
+            ``window_s`` windows, W_b RMS, N_MV,z = 6 a_ZP95).
+        """
+
+        discard = self._discard(discard_s)
+        return {point: ride_indices(acceleration=self.signals[OUTPUT_SIGNALS[point]],
+                                    fs_hz=self.fs_hz, window_s=window_s, discard_s=discard,
+                                    missing_ok=missing_ok)
+                for point in POINTS}
+
+    def ride_missing(self, ride: dict) -> dict:
+        """Index name -> why it is missing, over the points of :meth:`ride` (``missing_ok``)."""
+        missing = {}
+        for point in POINTS:
+            for name, reason in ride[point].missing.items():
+                missing.setdefault(name, reason)
+        return missing
+
+    def rms(self, discard_s: float | None = None) -> dict:
+        """RMS (about the mean) of the five outputs after the run-in, m/s² (pitch rad/s²)."""
+        out = {}
+        for output, signal in OUTPUT_SIGNALS.items():
+            x = self._after(signal, discard_s)
+            out[output] = float(np.std(x)) if x.size else math.nan
+        return out
+
+    def isolator_motion(self, discard_s: float | None = None) -> list:
+        """Per absorber support: deflection statistics after the run-in against its ranges.
+
+        Returns
+        -------
+        list of dict
+            ``name``, ``static_deflection_m`` (u at equilibrium), ``min_deflection_m``,
+            ``max_deflection_m``, ``amplitude_m`` (largest |u − u_static|), ``rms_m`` (of
+            u − u_static), and for HSLDS ``working_interval_m``, ``working_range_used``
+            (amplitude over the smaller half-width of the working interval),
+            ``fraction_outside_working_range`` and ``left_loaded_branch`` (u < 0 reached
+            by a mount without stops, whose force law is outside its validity there; false
+            for mounts with stops, whose law holds over the whole travel); for every support
+            the transient ``travel_max_m``, ``stop_contact_fraction`` and ``stop_force_max_n``
+            (:meth:`_stop_metrics`, from :meth:`transient_start_s`).
+        """
+        out = []
+        for support in self.supports:
+            side = support["name"].split()[-1]
+            key = f"isolator_{side}_deflection"
+            if key not in self.signals:
+                continue
+            u = self._after(key, discard_s)
+            u0 = support["static_deflection_m"]
+            if u.size == 0:
+                continue
+            d = u - u0
+            item = {"name": support["name"], "kind": support["kind"],
+                    "static_deflection_m": u0, "min_deflection_m": float(u.min()),
+                    "max_deflection_m": float(u.max()),
+                    "amplitude_m": float(np.max(np.abs(d))), "rms_m": float(np.std(d))}
+            item.update(self._stop_metrics(side, u0, discard_s, support.get("stops")))
+            interval = support.get("working_interval_m")
+            if interval is not None:
+                lo, hi = interval
+                half = min(u0 - lo, hi - u0)
+                item["working_interval_m"] = [float(lo), float(hi)]
+                item["working_range_m"] = float(half)
+                item["working_range_used"] = float(item["amplitude_m"] / half) if half > 0 \
+                    else math.inf
+                item["fraction_outside_working_range"] = float(np.mean((u < lo) | (u > hi)))
+                item["left_loaded_branch"] = bool(u.min() < 0.0) \
+                    if "stops" not in support else False
+            out.append(item)
+        return out
+
+    def _stop_metrics(self, side: str, u0: float, discard_s, stops: dict | None = None) -> dict:
+        """Transient travel and stop contact of one support after :meth:`transient_start_s`.
+
+        ``travel_max_m``: largest |u − u_eq|, m. ``stop_contact_fraction``: time share with a
+        non-zero stop force, or, for mounts with ``stops`` (:meth:`MountStops.to_json`, whose
+        smooth contact law is never exactly zero), with u beyond either stop's clearance;
+        ``stop_force_max_n``: the largest magnitude of the signal ``isolator_<side>_stop_force``
+        (the stops' share of the support force, N) where the model has stops, else 0 (a mount
+        without stops never touches one).
+        """
+        u = self._transient(f"isolator_{side}_deflection", discard_s)
+        out = {"travel_max_m": float(np.max(np.abs(u - u0))) if u.size else math.nan,
+               "stop_contact_fraction": 0.0, "stop_force_max_n": 0.0}
+        name = f"isolator_{side}_stop_force"
+        if name in self.signals:
+            f = self._transient(name, discard_s)
+            if f.size:
+                contact = MountStops.from_json(stops).in_contact(u) if stops is not None \
+                    else f != 0.0
+                out["stop_contact_fraction"] = float(np.mean(contact))
+                out["stop_force_max_n"] = float(np.max(np.abs(f)))
+        return out
+
+    def wheel_rail(self, discard_s: float | None = None) -> dict | None:
+        """Wheel-rail forces of a run with wheelsets, after :meth:`transient_start_s`.
+
+        Returns
+        -------
+        dict or None
+            None when each wheelset followed the rail. Else ``wheel_rail_force_max_n`` (the
+            largest force of one wheel on the rail, N), ``wheel_rail_force_min_n`` (the
+            smallest, 0 when a wheel lifted off), ``dynamic_load_factor_max`` (largest force
+            over that wheel's static load), ``contact_loss_fraction`` (share of the window with
+            at least one wheel off the rail), ``contact_loss_time_s`` (how long that was, s:
+            unlike the share, independent of the record's length) and ``wheelsets``: per
+            wheelset its ``name``, ``static_wheel_load_n``, ``static_deflection_m``,
+            ``contact_stiffness_n_per_m``, ``wheel_rail_force_max_n``,
+            ``wheel_rail_force_min_n``, ``dynamic_load_factor_max``, ``contact_loss_fraction``
+            and ``contact_loss_time_s``.
+        """
+        if not self.wheelset_contacts:
+            return None
+        per, lost_any = [], None
+        for ws in self.wheelset_contacts:
+            f = self._transient(f"wheel_rail_{ws['name']}_force", discard_s)
+            if f.size == 0:
+                continue
+            lost = f <= 0.0
+            lost_any = lost if lost_any is None else (lost_any | lost)
+            static = ws["static_wheel_load_n"]
+            per.append({**{k: ws[k] for k in ("name", "static_wheel_load_n",
+                                              "static_deflection_m",
+                                              "contact_stiffness_n_per_m")},
+                        "wheel_rail_force_max_n": float(f.max()),
+                        "wheel_rail_force_min_n": float(f.min()),
+                        "dynamic_load_factor_max": float(f.max() / static) if static > 0
+                        else math.nan,
+                        "contact_loss_fraction": float(np.mean(lost)),
+                        "contact_loss_time_s": float(np.count_nonzero(lost) / self.fs_hz)})
+        if not per:
+            return {key: math.nan for key in WHEEL_RAIL_METRICS} | {"wheelsets": []}
+        return {"wheel_rail_force_max_n": max(w["wheel_rail_force_max_n"] for w in per),
+                "wheel_rail_force_min_n": min(w["wheel_rail_force_min_n"] for w in per),
+                "dynamic_load_factor_max": max(w["dynamic_load_factor_max"] for w in per),
+                "contact_loss_fraction": float(np.mean(lost_any)),
+                "contact_loss_time_s": float(np.count_nonzero(lost_any) / self.fs_hz),
+                "wheelsets": per}
+
+    def _output_welch(self, discard: float, segment_s: float | None) -> PSDResult | None:
+        """Welch PSD of summary.json and psd.csv: ``segment_s`` segments, shortened to the
+        record after the run-in when that is shorter; None below a second (partial runs)."""
+        segment = self.default_segment_s(discard) if segment_s is None else min(
+            segment_s, self.simulated_time_s - discard)
+        return self.welch(discard, segment) if segment > 1.0 else None
+
+    def summary(self, discard_s: float | None = None, segment_s: float | None = None) -> dict:
+        """The ``summary.json`` document (SI; speeds in km/h).
+
+        Contract keys: ``simulated_time_s``, ``wall_time_s``, ``time_step_s``, ``steps``,
+        ``speed_kmh``, ``isolator``, ``rms_acceleration`` and ``sperling`` (each
+        ``{centre, leading, trailing}``); plus the ride indices, band RMS of the Welch PSD,
+        isolator motion against its working range, the solver statistics and the scenario.
+        """
+        discard = self._discard(discard_s)
+        sc = self.scenario
+        out = {
+            "simulated_time_s": self.simulated_time_s,
+            "wall_time_s": self.wall_time_s,
+            "integration_wall_time_s": self.integration_wall_time_s,
+            "simulated_s_per_wall_s": self.speed_ratio,
+            "time_step_s": sc.dt_s,
+            "steps": self.steps,
+            "newton_iterations": self.newton_iterations,
+            "jacobian_updates": self.jacobian_updates,
+            "speed_kmh": sc.speed_kmh,
+            "spectrum": sc.spectrum,
+            "seed": sc.seed,
+            "scale": sc.scale,
+            "fade_in_m": sc.fade_in_m,
+            "vehicle": self.vehicle_name,
+            "vehicle_digest": self.vehicle_digest,
+            "isolator": self.isolator,
+            "user_function": self.user_function,
+            "completed": self.completed,
+            "failure": self.failure,
+            "interrupted": self.interrupted,
+            "discard_s": discard,
+        }
+        rms = self.rms(discard)
+        out["rms_acceleration"] = {p: rms[p] for p in POINTS}
+        out["rms_outputs"] = rms
+        try:
+            ride = self.ride(discard, missing_ok=True)
+        except InputError as exc:   # no samples at all after the run-in (partial results)
+            out["ride_error"] = str(exc)
+        else:   # an index the record is too short for: null, with the reason in ride_missing
+            def values(name):
+                return {p: _finite_or_none(getattr(ride[p], name)) for p in POINTS}
+
+            out["sperling"] = values("sperling")
+            out["sperling_cubic"] = values("sperling_cubic")
+            out["sperling_cubic_window_s"] = ride["centre"].window_s
+            out["sperling_gbt5599"] = values("sperling_gbt5599")
+            out["sperling_gbt5599_window_s"] = ride["centre"].window_s
+            out["wb_rms_m_s2"] = values("wb_rms")
+            out["nmv_z"] = values("nmv_z")
+            out["nmv_z_note"] = ride["centre"].nmv_note
+            missing = self.ride_missing(ride)
+            if missing:
+                out["ride_missing"] = missing
+                out["ride_error"] = next(iter(missing.values()))
+        psd = self._output_welch(discard, segment_s)
+        if psd is not None:
+            out["welch_segment_s"] = psd.meta["segment_s"]
+            out["band_rms"] = {o: {f"{lo:g}-{hi:g} Hz": psd.band_rms(o, lo, hi)
+                                   for lo, hi in BANDS_HZ} for o in OUTPUTS}
+        out["peak_acceleration"] = self.peak_acceleration(discard)
+        out["transient_start_s"] = self.transient_start_s(discard)
+        out["isolators"] = self.isolator_motion(discard)
+        out["supports"] = self.supports
+        # wheel-rail forces: null when each wheelset followed the rail (no contact modelled)
+        out["wheelsets_modelled"] = bool(self.wheelset_contacts)
+        wheel_rail = self.wheel_rail(discard)
+        for key in WHEEL_RAIL_METRICS:
+            out[key] = None if wheel_rail is None else _finite_or_none(wheel_rail[key])
+        out["wheelset_contacts"] = [] if wheel_rail is None else wheel_rail["wheelsets"]
+        out["warnings"] = list(self.warnings)
+        out["track"] = self.track_source
+        if self.profile is not None:
+            out["profile"] = self.profile
+        out["events"] = self.events
+        settling = self.settling()
+        out["settling_time_s"] = None if settling is None else settling["time_s"]
+        if settling is not None:
+            out["settling"] = settling
+        if self.design is not None:
+            out["isolator_design"] = self.design
+        out["units"] = dict(SIGNAL_UNITS)
+        return out
+
+    def save(self, directory, discard_s: float | None = None,
+             segment_s: float | None = None) -> Path:
+        """Write ``summary.json``, ``psd.csv`` (Welch, ≤ 100 Hz) and ``history.npz`` (atomic).
+
+        A partial (failed) run writes what its record allows: always ``history.npz`` and
+        ``summary.json``; ``psd.csv`` when at least a second remains after the run-in. The
+        folder then holds this run only: an earlier run's ``psd.csv`` is removed when this one
+        writes none, and ``summary.json`` (written last) is removed first, so a folder never
+        shows an earlier summary beside this run's files.
+
+        Returns
+        -------
+        Path
+            The directory.
+        """
+
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        remove_files(directory, ["summary.json"])
+        save_npz(directory / "history.npz", compressed=True, **self.history_arrays())
+        discard = self._discard(discard_s)
+        psd = self._output_welch(discard, segment_s)
+        if psd is not None:
+            keep = psd.f_hz <= min(PSD_CSV_MAX_HZ, 0.5 * self.fs_hz)
+            write_csv(directory / "psd.csv", CSV_HEADER,
+                      [psd.f_hz[keep]] + [psd.psd[o][keep] for o in OUTPUTS])
+        else:
+            remove_files(directory, ["psd.csv"])
+        write_json(directory / "summary.json", self.summary(discard, segment_s))
+        return directory
+
+    def history_arrays(self) -> dict:
+        """The arrays of ``history.npz``: ``time_s`` and every signal, plus the file's own
+        description — ``channels`` (names, ``time_s`` first), ``units`` (one per channel) and
+        ``result_json`` (everything else of the result, so :func:`load_simulation` returns it
+        exactly)."""
+        names = ["time_s"] + list(self.signals)
+        units = ["s"] + [SIGNAL_UNITS.get(name, "") for name in self.signals]
+        return {"time_s": self.time_s, **self.signals,
+                "channels": np.array(names), "units": np.array(units),
+                "result_json": np.array(json.dumps(self._metadata()))}
+
+    def _metadata(self) -> dict:
+        out = {"format": HISTORY_FORMAT}
+        for f in fields(self):
+            if f.name in ("time_s", "signals"):
+                continue
+            value = getattr(self, f.name)
+            out[f.name] = value.to_dict() if f.name == "scenario" else (
+                value.to_dict() if f.name == "vehicle" and value is not None else value)
+        return out
+
+    @property
+    def label(self) -> str:
+        """Vehicle and scenario in a few words, for legends: vehicle, isolator, km/h, track."""
+        sc = self.scenario
+        parts = [self.vehicle_name or "vehicle", _ISOLATOR_WORDS.get(self.isolator,
+                                                                     self.isolator),
+                 f"{sc.speed_kmh:g} km/h", sc.spectrum]
+        if sc.scale != 1.0:
+            parts.append(f"x{sc.scale:g}")
+        if sc.wheelsets:
+            parts.append("wheelsets")
+        parts.append(f"seed {sc.seed}")
+        return ", ".join(p for p in parts if p)
+
+    def plot(self, t_max: float | None = None):
+        """Time histories and PSDs of the car-body points, isolator travel and force, bogies.
+
+        Returns a matplotlib Figure (:func:`rail_mbs.mbs.plots.plot_simulation`).
+        """
+
+        return plot_simulation(self, t_max=t_max)
+
+    def to_json(self, discard_s: float | None = None, segment_s: float = 20.0) -> dict:
+        """The summary document (:meth:`summary`, as in ``summary.json``)."""
+        return self.summary(discard_s, segment_s)
+
+    def ride_table(self, discard_s: float | None = None) -> list[dict]:
+        """Ride indices per car-body point, one row each (what ``.to_csv`` writes)."""
+        ride = self.ride(discard_s)
+        return [{"point": p, **{k: v for k, v in ride[p].to_dict().items()
+                               if isinstance(v, (int, float)) and not isinstance(v, bool)}}
+                for p in POINTS]
+
+    def to_csv(self, path, discard_s: float | None = None) -> Path:
+        """Write the history as CSV: ``time_s`` and every signal, one column each (atomic)."""
+
+        return write_csv(path, ["time_s"] + list(self.signals),
+                         [self.time_s] + list(self.signals.values()), fmt="%.17g")
+
+    def table_markdown(self, discard_s: float | None = None) -> str:
+        """The ride indices per point as a Markdown table."""
+        rows = self.ride_table(discard_s)
+        keys = [k for k in rows[0] if k != "point"]
+        lines = ["| point | " + " | ".join(keys) + " |",
+                 "|---|" + "---|" * len(keys)]
+        for row in rows:
+            lines.append(f"| {row['point']} | " + " | ".join(f"{row[k]:.4g}" for k in keys)
+                         + " |")
+        return "\n".join(lines) + "\n"
+
+    def band_rms(self, output: str, f_lo: float, f_hi: float, discard_s=None,
+                 segment_s: float = 20.0) -> float:
+        """Band RMS of one output from its Welch PSD (units of the signal)."""
+        psd = self.welch(discard_s, segment_s)
+        return band_rms(psd.f_hz, psd.psd[output], f_lo, f_hi)
+
+
+_ISOLATOR_WORDS = {"hslds": "HSLDS mounts", "linear": "linear mounts", "none": "no absorber"}
+
+
+def load_simulation(directory) -> SimulationResult:
+    """The :class:`SimulationResult` of a run folder written by ``rail-mbs simulate``.
+
+    Reads ``DIR/history.npz`` (channels, units and the result's description in the file)
+    and returns the result :func:`simulate` returned, array for array and field for field.
+
+    Raises
+    ------
+    InputError
+        No such folder, no ``history.npz`` in it, or a file not written by
+        :meth:`SimulationResult.save` (one line naming the file and what is missing).
+    """
+    directory = Path(directory)
+    path = directory / "history.npz"
+    if not directory.is_dir():
+        raise InputError(f"{directory}: no such run folder (give a folder written by "
+                         "rail-mbs simulate)")
+    if not path.is_file():
+        raise InputError(f"{path}: missing; a run folder of rail-mbs simulate holds "
+                         "history.npz, summary.json and psd.csv")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: data[name] for name in data.files}
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: not a readable .npz file ({exc})") from None
+    for key in ("channels", "result_json", "time_s"):
+        if key not in arrays:
+            raise InputError(f"{path}: no '{key}' entry; written by an older rail-mbs "
+                             "(re-run rail-mbs simulate to get a loadable folder)")
+    try:
+        meta = json.loads(str(arrays["result_json"]))
+    except ValueError as exc:
+        raise InputError(f"{path}: result_json is not JSON ({exc})") from None
+    if meta.pop("format", None) != HISTORY_FORMAT:
+        raise InputError(f"{path}: history format is not {HISTORY_FORMAT} (written by another "
+                         "rail-mbs version)")
+    names = [str(n) for n in arrays["channels"]]
+    missing = [n for n in names if n not in arrays]
+    if missing:
+        raise InputError(f"{path}: channels listed but absent: {', '.join(missing)}")
+    scenario = _scenario_from_json(meta.pop("scenario"), path)
+    if meta.get("vehicle") is not None:
+        meta["vehicle"] = Vehicle.from_dict(meta["vehicle"], origin=f"{path} (vehicle)")
+    known = {f.name for f in fields(SimulationResult)}
+    unknown = sorted(set(meta) - known)
+    if unknown:
+        raise InputError(f"{path}: result fields this version does not know: "
+                         f"{', '.join(unknown)}")
+    return SimulationResult(time_s=arrays["time_s"],
+                            signals={n: arrays[n] for n in names if n != "time_s"},
+                            scenario=scenario, **meta)
+
+
+def _scenario_from_json(data: dict, origin) -> Scenario:
+    defaults = Scenario()
+    values = {}
+    for key, value in data.items():
+        if isinstance(getattr(defaults, key, None), tuple) and isinstance(value, list):
+            value = tuple(tuple(v) if isinstance(v, list) else v for v in value)
+        values[key] = value
+    try:
+        return Scenario(**values)
+    except TypeError as exc:
+        raise InputError(f"{origin}: scenario does not match this version ({exc})") from None
+
+
+def _finite_or_none(value):
+    """A float for JSON, None for NaN (an index the record is too short for)."""
+    value = float(value)
+    return value if math.isfinite(value) else None

@@ -1,10 +1,20 @@
 import os
+import signal
 
 import matplotlib
 import pytest
 
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+@pytest.fixture
+def ctrl_c():
+    """SIGINT as Ctrl-C in this process (Python's default handler) for the test, however the
+    suite was started: a background job or ``nohup ... &`` starts it with SIGINT ignored."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 
 @pytest.fixture

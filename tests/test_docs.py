@@ -127,3 +127,8 @@ def test_a_benchmark_records_what_it_printed_with_machine_and_load(tmp_path, mon
     with perfdoc.performance_section("scripts/benchmark_y.py", "Y"):
         print("nothing kept")
     assert "benchmark_y" not in target.read_text()
+
+
+def test_ci_prints_the_slowest_tests():
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert re.search(r'^export PYTEST_ADDOPTS=.*--durations=15', ci, flags=re.M)

@@ -2,7 +2,6 @@
 
 import json
 import math
-import time
 
 import numpy as np
 import pytest
@@ -308,11 +307,9 @@ def test_impossible_requests_name_the_requirement(kwargs, match):
         design_isolator(**kwargs)
 
 
-def test_design_from_frequency_and_speed():
-    start = time.perf_counter()
+def test_design_from_frequency():
+    # its time (target under 1 s): scripts/benchmark_isolator.py, not a test
     result = design_isolator(MASS_KG, MOUNTS, frequency_hz=1.0)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 1.0
     target = (2 * math.pi * 1.0) ** 2 * MASS_KG / MOUNTS
     assert result.target_stiffness_n_per_m == pytest.approx(target)
     assert result.tangent_stiffness_n_per_m == pytest.approx(target, rel=1e-6)

@@ -32,7 +32,8 @@ def _interrupt_after(monkeypatch, t_s: float, send=None):
 
 
 # ------------------------------------------------------------------------------ Ctrl-C
-def test_ctrl_c_in_a_run_is_an_interrupt_with_the_time_not_a_divergence(vehicle, monkeypatch):
+def test_ctrl_c_in_a_run_is_an_interrupt_with_the_time_not_a_divergence(vehicle, monkeypatch,
+                                                                        ctrl_c):
     _interrupt_after(monkeypatch, 0.7)
     with pytest.raises(RunInterrupted) as info:
         simulate(vehicle.without_absorber(), Scenario(duration_s=3.0))
@@ -67,6 +68,9 @@ def test_keyboard_interrupt_raised_by_another_handler_is_an_interrupt_too(vehicl
 
 def test_cli_ctrl_c_exits_130_with_one_line_and_an_honest_summary(run_cli, tmp_path,
                                                                   monkeypatch):
+    # no ctrl_c fixture: the command itself makes SIGINT Ctrl-C for its run, even when this
+    # process was started with SIGINT ignored, and gives the previous disposition back
+    before = signal.getsignal(signal.SIGINT)
     _interrupt_after(monkeypatch, 0.7)
     status, _, err = run_cli("simulate", "--speed", 300, "--duration", 3, "--no-absorber",
                              "--out", tmp_path, "--quiet")
@@ -76,6 +80,7 @@ def test_cli_ctrl_c_exits_130_with_one_line_and_an_honest_summary(run_cli, tmp_p
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["completed"] is False and summary["interrupted"] is True
     assert summary["failure"] == "interrupted at t = 1 s" and "diverg" not in err
+    assert signal.getsignal(signal.SIGINT) == before
 
 
 # ------------------------------------------------------------------------------ output folder

@@ -298,6 +298,10 @@ def _children(pid: int) -> set:
 N_KILL, N_FAST = 40, 5
 
 
+def _ignore_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc (Linux)")
 @pytest.mark.parametrize("how, workers", [("SIGINT", "2"), ("SIGTERM", "2"), ("SIGKILL", "2"),
                                           ("SIGINT", "1"), ("SIGKILL", "1")])
@@ -314,8 +318,11 @@ def test_killed_sweep_resumes_without_duplicates(tmp_path, how, workers):
     env = {**os.environ, "PYTHONWARNINGS": "error",
            "PYTHONPATH": os.pathsep.join(filter(None, [str(TESTS),
                                                        os.environ.get("PYTHONPATH")]))}
+    # started as a background job of a script starts it, with SIGINT ignored: the command
+    # makes SIGINT Ctrl-C for its run all the same (and the test does not depend on how the
+    # suite itself was started)
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=env)
+                            env=env, preexec_fn=_ignore_sigint)
 
     def case_files():
         return list((out / "cases").glob("[0-9a-f]*.json")) if (out / "cases").is_dir() else []

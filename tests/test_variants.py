@@ -57,7 +57,8 @@ def test_energy_band_limits_on_a_peak_with_a_notch():
 def test_cli_psd_several_models_side_by_side(run_cli, tmp_path, vehicle):
     single = tmp_path / "single"
     status, out, err = run_cli("psd", "--speed", 300, "--out", single)
-    assert status == 0, err and out.startswith("wrote")
+    assert status == 0, err
+    assert out.startswith("wrote")
     both = tmp_path / "both"
     status, out, err = run_cli("psd", "--speed", 300, "--model", "crh-trailer", "--variant",
                                "no-absorber", "--out", both)

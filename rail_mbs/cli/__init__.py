@@ -80,12 +80,20 @@ def main(argv=None) -> int:
 
 class _sigterm_as_interrupt:
     """While a command runs (main thread only): SIGTERM raises :class:`Terminated`, a
-    KeyboardInterrupt, so every command handles it as Ctrl-C. Truthy once it was received."""
+    KeyboardInterrupt, so every command handles it as Ctrl-C. Truthy once it was received.
+
+    SIGINT is Ctrl-C for the run however it was started: a process started with SIGINT
+    ignored (a background job of a script, ``nohup cmd &``) gets Python's default handler for
+    the run, because a stopped run keeps its work and resumes; otherwise such a run would not
+    stop on Ctrl-C or ``kill -INT``, and SIGTERM could not stop its solver at the next step.
+    """
 
     def __enter__(self):
-        self.received, self._previous = False, None
+        self.received, self._previous, self._previous_int = False, None, None
         if threading.current_thread() is threading.main_thread():
             self._previous = signal.signal(signal.SIGTERM, self._raise)
+            if signal.getsignal(signal.SIGINT) in (signal.SIG_IGN, signal.SIG_DFL):
+                self._previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
         return self
 
     def _raise(self, signum, frame):
@@ -103,6 +111,8 @@ class _sigterm_as_interrupt:
     def __exit__(self, *exc):
         if self._previous is not None:
             signal.signal(signal.SIGTERM, self._previous)
+        if self._previous_int is not None:
+            signal.signal(signal.SIGINT, self._previous_int)
         return False
 
 

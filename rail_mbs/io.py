@@ -21,7 +21,7 @@ _UMASK = os.umask(0)
 os.umask(_UMASK)
 
 __all__ = ["atomic_path", "write_json", "write_csv", "write_text", "save_figure", "save_npz",
-           "check_writable", "remove_files"]
+           "check_writable", "remove_files", "json_default"]
 
 
 @contextlib.contextmanager
@@ -55,10 +55,11 @@ def write_text(path, text: str) -> Path:
 
 def write_json(path, obj) -> Path:
     """Write ``obj`` as indented JSON atomically (numpy scalars and arrays allowed)."""
-    return write_text(path, json.dumps(obj, indent=2, default=_json_default) + "\n")
+    return write_text(path, json.dumps(obj, indent=2, default=json_default) + "\n")
 
 
-def _json_default(obj):
+def json_default(obj):
+    """``json.dumps(default=...)``: numpy scalars and arrays as plain numbers and lists."""
     if isinstance(obj, np.generic):
         return obj.item()
     if isinstance(obj, np.ndarray):

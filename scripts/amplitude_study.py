@@ -5,7 +5,7 @@ Usage: python scripts/amplitude_study.py [OUT_DIR]   (default out/figures; 8 run
 """
 import sys
 
-from rail_mbs.mbs.analysis import amplitude_study
+from rail_mbs.studies.amplitude import amplitude_study
 from rail_mbs.io import save_figure, write_json
 
 out = sys.argv[1] if len(sys.argv) > 1 else "out/figures"

@@ -12,7 +12,7 @@ import numpy as np
 from perfdoc import performance_section
 
 from rail_mbs.linear.model import LinearModel
-from rail_mbs.studies.linear import POINTS
+from rail_mbs.vehicle.outputs import POINTS
 from rail_mbs.linear.pem import pem_psd_speeds
 from rail_mbs.ride.indices import sperling_from_psd
 from rail_mbs.track.spectra import load_spectrum

@@ -7,7 +7,7 @@ Usage: python scripts/fig16_equipment_stiffness.py [OUT_DIR]   (default out/figu
 """
 import sys
 
-from rail_mbs.sweep.studies import equipment_stiffness_study
+from rail_mbs.studies import equipment_stiffness_study
 from rail_mbs.io import save_figure, write_json
 
 out = sys.argv[1] if len(sys.argv) > 1 else "out/figures"

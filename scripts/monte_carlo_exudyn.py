@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from rail_mbs.io import save_figure, write_json
-from rail_mbs.sweep.studies import monte_carlo_study
+from rail_mbs.studies import monte_carlo_study
 from rail_mbs.sweep.run import open_executor
 
 

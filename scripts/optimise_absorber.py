@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from rail_mbs.io import save_figure, write_json
-from rail_mbs.sweep.studies import optimise_absorber
+from rail_mbs.studies import optimise_absorber
 
 
 def main(argv=None) -> int:

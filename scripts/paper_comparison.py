@@ -11,7 +11,7 @@ import json
 import sys
 
 from rail_mbs.report.paper import STATUSES, comparison_table_markdown, status_counts
-from rail_mbs.sweep.studies import _md_table
+from rail_mbs.tables import markdown_table
 
 rows = json.load(open(sys.argv[1] if len(sys.argv) > 1 else "out/report/results.json"))[
     "paper_comparison"]
@@ -30,7 +30,7 @@ for (column, status), rs in sorted(groups.items(), key=lambda kv: (kv[0][0],
     lo, hi = min(r[key] for r in rs), max(r[key] for r in rs)
     body.append([f"Table 3: {column}", ", ".join(r["quantity"].split(",")[0] for r in rs),
                  f"{lo:+.2f} … {hi:+.2f}{unit}", rs[0]["tolerance"], status])
-print(_md_table(["quantity", "modes", "deviation", "tolerance", "status"], body))
+print(markdown_table(["quantity", "modes", "deviation", "tolerance", "status"], body))
 print()
-print(comparison_table_markdown([r for r in rows if r["item"] != "table3"], _md_table,
+print(comparison_table_markdown([r for r in rows if r["item"] != "table3"], markdown_table,
                                 with_item=True))

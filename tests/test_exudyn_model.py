@@ -323,10 +323,10 @@ def test_result_save_and_welch_outputs(vehicle, tmp_path):
 
 def test_sweep_engine_case(vehicle):
     from rail_mbs.mbs.simulation import WHEEL_RAIL_METRICS
-    from rail_mbs.studies.exudyn import METRICS, evaluate_case
-    from rail_mbs.sweep.engines import _flatten_metrics
+    from rail_mbs.sweep.exudyn_engine import METRICS, evaluate_case
+    from rail_mbs.sweep.engines import flatten_metrics
 
-    out = _flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
+    out = flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
                                           "isolator": "hslds", "seed": 1}))
     assert set(METRICS) == set(out)
     wheel_rail = set(WHEEL_RAIL_METRICS)   # null: no wheelset bodies
@@ -427,7 +427,7 @@ def test_equipment_stiffness_study_finds_the_minimum_and_plots(tmp_path):
     from rail_mbs.io import save_figure
     from rail_mbs.linear.model import LinearModel
     from rail_mbs.linear.pem import pem_psd
-    from rail_mbs.sweep.studies import equipment_stiffness_study
+    from rail_mbs.studies import equipment_stiffness_study
     from rail_mbs.track.spectra import load_spectrum
 
     grid = np.geomspace(8e3, 8e4, 9)
@@ -450,7 +450,7 @@ def test_equipment_stiffness_study_finds_the_minimum_and_plots(tmp_path):
     assert save_figure(study.plot(), tmp_path / "fig16.png").stat().st_size > 10_000
 
 def test_amplitude_study_linear_scales_exactly_and_hslds_departs(vehicle, tmp_path):
-    from rail_mbs.mbs.analysis import amplitude_study
+    from rail_mbs.studies.amplitude import amplitude_study
     from rail_mbs.io import save_figure
 
     study = amplitude_study(scales=(0.5, 4.0), model=vehicle, duration_s=25.0)

@@ -18,8 +18,10 @@ from rail_mbs.mbs.build import build_exudyn_system, build_exudyn_vehicle, solver
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
 from rail_mbs.mbs.simulation import Scenario, simulate
 from rail_mbs.ride.psd import read_psd_csv
-from rail_mbs.studies.linear import evaluate_case, linear_modes, ride_vs_speed
-from rail_mbs.sweep.studies import bending_frequency_study, equipment_frequency_study
+from rail_mbs.linear.modal import linear_modes
+from rail_mbs.studies.linear import ride_vs_speed
+from rail_mbs.sweep.linear_engine import evaluate_case
+from rail_mbs.studies import bending_frequency_study, equipment_frequency_study
 from rail_mbs.track.spectra import load_spectrum
 from rail_mbs.vehicle.definition import GRAVITY, Vehicle
 from rail_mbs.vehicle.elements import (Attachment, BeamBending, Body, SpringDamper, bodies,

@@ -14,7 +14,7 @@ from rail_mbs.errors import InputError, IsolatorDesignError
 from rail_mbs.isolator.design import (
     design_hslds_mounts, mount_tolerance_metrics, with_seat_adjusted, write_frozen_mount,
 )
-from rail_mbs.sweep.studies import HSLDS_TOLERANCES, hslds_tolerance_sweep, hslds_tolerance_study
+from rail_mbs.studies import HSLDS_TOLERANCES, hslds_tolerance_sweep, hslds_tolerance_study
 from rail_mbs.vehicle.definition import GRAVITY, Vehicle
 
 MODEL = "crh-trailer-hslds"

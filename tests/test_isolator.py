@@ -514,7 +514,7 @@ def test_tolerance_sweep_cases_and_seat_adjustment_follow_the_force_balance():
     from pathlib import Path
 
     from rail_mbs.isolator.design import design_hslds_mounts, mount_tolerance_metrics
-    from rail_mbs.studies.exudyn import evaluate_case
+    from rail_mbs.sweep.exudyn_engine import evaluate_case
     from rail_mbs.sweep.run import load_sweep
     from rail_mbs.vehicle.definition import Vehicle
 

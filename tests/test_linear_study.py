@@ -8,8 +8,9 @@ import pytest
 from rail_mbs.absorber.theory import optimal_frequency_ratio, tune
 from rail_mbs.errors import InputError
 from rail_mbs.linear.model import LinearModel
-from rail_mbs.studies.linear import (evaluate_case, main_system_frequencies, retune_absorber,
-                                   ride_vs_speed)
+from rail_mbs.absorber.tuning import main_system_frequencies, retune_absorber
+from rail_mbs.studies.linear import ride_vs_speed
+from rail_mbs.sweep.linear_engine import evaluate_case
 from rail_mbs.linear.modal import modal_analysis
 from rail_mbs.linear.pem import pem_psd
 from rail_mbs.ride.indices import sperling_from_psd

@@ -98,7 +98,7 @@ def test_results_json_contract(quick_report, run_cli):
     # sperling vs speed, with and without absorber, checked against a direct library call
     sp = results["sperling"]
     assert sp["speeds_kmh"][0] == 200 and sp["speeds_kmh"][-1] == 400
-    from rail_mbs.studies.linear import evaluate_case
+    from rail_mbs.sweep.linear_engine import evaluate_case
 
     i = sp["speeds_kmh"].index(300.0)
     for absorber, key in ((True, "with_absorber"), (False, "without_absorber")):
@@ -268,14 +268,14 @@ def test_markdown_tables_render_to_html():
     assert [t["body"] for t in tables] == [[["1", "2"]], [["3", "4", "5"]]]
     # a '|' inside a cell (|A/θ_st|) stays inside it
     piped = assert_tables_well_formed(markdown_to_html(
-        report_module._md_table(["peak |A/θ_st|", "λ"], [["4.32", "|x|"]])))
+        report_module.markdown_table(["peak |A/θ_st|", "λ"], [["4.32", "|x|"]])))
     assert piped[0]["head"] == [["peak |A/θ_st|", "λ"]]
     assert piped[0]["body"] == [["4.32", "|x|"]]
 
 
 def test_report_html_tables_contents_and_labels(tmp_path, monkeypatch):
     def labelled(ctx, out):
-        out.table(report_module._md_table(
+        out.table(report_module.markdown_table(
             ["Exudyn check", "value"],
             [[readable_label(k)[0], readable_value(k, v)]
              for k, v in {"mount_stiffness_n_per_m": 2.638e4, "sperling": {"centre": 2.1},

@@ -92,7 +92,7 @@ def test_to_keys_round_trips_through_the_table():
 def test_exudyn_sweep_case_follows_the_simulate_rules_for_a_short_record(tmp_path):
     """A 20 s record: the sweep engine used to ask for 20 s Welch segments after a 4 s run-in
     and failed, where ``simulate`` shortened the segment. Both now use one rule."""
-    from rail_mbs.studies.exudyn import evaluate_case
+    from rail_mbs.sweep.exudyn_engine import evaluate_case
     from rail_mbs.mbs.simulation import simulate
     from rail_mbs.vehicle.definition import Vehicle
 

@@ -203,7 +203,7 @@ def test_cli_plot_bad_folder_is_one_line_exit_2(run_cli, tmp_path):
 
 
 def test_every_cli_folder_loads_back(run_cli, tmp_path):
-    from rail_mbs.studies.folders import (load_comparison, load_folder, load_psd_variants,
+    from rail_mbs.folders import (load_comparison, load_folder, load_psd_variants,
                                           load_ride_table)
 
     out = tmp_path / "cmp"

@@ -133,7 +133,7 @@ def _csv(out: Path) -> bytes:
 
 
 def test_results_match_a_direct_library_call(tmp_path):
-    from rail_mbs.studies.linear import evaluate_case
+    from rail_mbs.sweep.linear_engine import evaluate_case
 
     sweep = load_sweep(write(tmp_path, SMALL))
     result = run_sweep(sweep, tmp_path / "out", workers=1, progress=False)
@@ -250,7 +250,7 @@ def gated(monkeypatch):
     import rail_mbs.sweep.engines as engines
 
     monkeypatch.syspath_prepend(str(TESTS))
-    monkeypatch.setitem(engines._ENGINE_MODULES, "gated", "gated_engine")
+    monkeypatch.setitem(engines.ENGINE_MODULES, "gated", "gated_engine")
     monkeypatch.setitem(engines._IGNORED, "gated", ())
 
 
@@ -402,7 +402,7 @@ def test_shared_executor_and_cli_summary(tmp_path, run_cli):
 
 
 def test_example_sweep_files_are_valid_and_match_the_studies():
-    from rail_mbs.sweep import studies
+    from rail_mbs import studies
 
     root = Path(__file__).resolve().parents[1] / "scripts" / "sweeps"
     files = {p.stem: load_sweep(p) for p in sorted(root.glob("*.toml"))}
@@ -454,7 +454,7 @@ def test_worker_death_renews_the_pool_and_blames_only_its_case(tmp_path):
 
 # ------------------------------------------------------------------------------ studies
 def test_speed_study_equals_ride_vs_speed():
-    from rail_mbs.sweep import studies
+    from rail_mbs import studies
     from rail_mbs.studies.linear import ride_vs_speed
     from rail_mbs.track.spectra import load_spectrum
     from rail_mbs.vehicle.definition import Vehicle
@@ -475,7 +475,7 @@ def test_speed_study_equals_ride_vs_speed():
 
 def test_optimiser_does_not_do_worse_than_the_paper_design():
     from rail_mbs.track.spectra import load_spectrum
-    from rail_mbs.sweep.studies import optimise_absorber, worst_sperling
+    from rail_mbs.studies import optimise_absorber, worst_sperling
     from rail_mbs.vehicle.definition import Vehicle
 
     opt = optimise_absorber(speeds_kmh=(250.0, 350.0), max_evaluations=25)
@@ -501,17 +501,17 @@ def test_optimiser_does_not_do_worse_than_the_paper_design():
     assert "optimised" in opt.table_markdown()
 
 
-def test_parabolic_minimum():
+def testparabolic_minimum():
     import numpy as np
 
-    from rail_mbs.sweep.studies import _parabolic_minimum
+    from rail_mbs.studies.common import parabolic_minimum
 
     k = np.geomspace(1e4, 1e5, 9)
     y = (np.log(k) - np.log(3.3e4)) ** 2
-    refined, grid = _parabolic_minimum(k, y)
+    refined, grid = parabolic_minimum(k, y)
     assert refined == pytest.approx(3.3e4, rel=1e-9)
     assert grid in k
-    assert _parabolic_minimum(k, -y)[0] in (k[0], k[-1])  # minimum at an end: the grid value
+    assert parabolic_minimum(k, -y)[0] in (k[0], k[-1])  # minimum at an end: the grid value
 
 
 # ------------------------------------------------------------------------------ plots
@@ -793,7 +793,7 @@ def test_an_interrupt_inside_a_reproduce_sweep_case_is_an_interrupt(tmp_path, ru
     exit 130; the item is 'interrupted', not 'failed', and no case is recorded as failed."""
     import json
 
-    import rail_mbs.studies.linear as linear
+    import rail_mbs.sweep.linear_engine as linear
 
     class Interrupted(KeyboardInterrupt):
         pass

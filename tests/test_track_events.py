@@ -414,7 +414,7 @@ def test_shipped_event_scenario_loads():
 
 
 def test_exudyn_sweep_case_takes_events_and_reports_the_transient_metrics(linear_vehicle):
-    from rail_mbs.studies.exudyn import METRICS, evaluate_case
+    from rail_mbs.sweep.exudyn_engine import METRICS, evaluate_case
 
     params = {"speed_kmh": 200.0, "spectrum": "none", "duration": 8.0, "isolator": "linear",
               "events": ["cosine:depth=0.01,length=20,at=20"]}

@@ -113,7 +113,7 @@ seed = [1, 2]
 
 def test_sweep_plot_against_the_first_numeric_key_with_units(tmp_path, run_cli):
     from rail_mbs.errors import InputError
-    from rail_mbs.studies.linear import evaluate_case
+    from rail_mbs.sweep.linear_engine import evaluate_case
     from rail_mbs.sweep.run import load_sweep, plot_sweep, run_sweep
 
     path = tmp_path / "s.toml"

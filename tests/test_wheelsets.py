@@ -208,7 +208,7 @@ def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_
 
 
 def test_exudyn_sweep_case_runs_wheelsets_and_reports_the_wheel_rail_metrics(vehicle):
-    from rail_mbs.studies.exudyn import evaluate_case
+    from rail_mbs.sweep.exudyn_engine import evaluate_case
 
     params = {"speed_kmh": 300.0, "duration": 6.5, "spectrum": "none", "wheelsets": True,
               "isolator": "linear", "fade_in": 0.0,
@@ -258,7 +258,7 @@ def test_no_wheelsets_flag_overrides_the_scenario_file(run_cli, tmp_path):
 
 
 def test_sweep_events_are_lists_checked_at_load_and_shown_in_the_table():
-    from rail_mbs.sweep.definition import _format_value, sweep_from_dict
+    from rail_mbs.sweep.definition import format_value, sweep_from_dict
 
     data = {"engine": "exudyn", "metrics": ["wheel_rail_force_max_n"],
             "base": {"speed_kmh": 300.0, "duration": 2.0, "spectrum": "none",
@@ -268,7 +268,7 @@ def test_sweep_events_are_lists_checked_at_load_and_shown_in_the_table():
                                  {"kind": "step", "height": 0.001, "at": 100.0}]]}}
     cases = sweep_from_dict(data).expand()
     assert len({c.key for c in cases}) == 2
-    assert _format_value(cases[1].columns["events"]) == \
+    assert format_value(cases[1].columns["events"]) == \
         "cosine:depth=0.002,length=3,at=5; step:height=0.001,at=100.0"
     data["grid"]["events"][0] = ["cosine:depth=0.001,at=5"]        # no length
     with pytest.raises(InputError, match=r"s.toml: \[grid\] events\[0\].*length"):
@@ -279,7 +279,7 @@ def test_sweep_events_are_lists_checked_at_load_and_shown_in_the_table():
 
 
 def test_wheel_rail_study_is_the_runs_it_names(vehicle):
-    from rail_mbs.sweep.studies import wheel_rail_study
+    from rail_mbs.studies import wheel_rail_study
 
     study = wheel_rail_study(depths_m=(0.5e-3, 1.5e-3), duration_s=1.5, progress=False,
                              workers=1)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from ..io import _json_default
+from ..io import json_default
 from ..vehicle.definition import Vehicle
 
 __all__ = ["add_model_args", "vehicle_variants", "add_spectrum_arg", "number", "integer",
@@ -140,7 +140,7 @@ def add_spectrum_arg(parser: argparse.ArgumentParser) -> None:
 def print_json(obj) -> None:
     """Print ``obj`` as indented JSON on stdout (numpy scalars and arrays allowed)."""
 
-    json.dump(obj, sys.stdout, indent=2, default=_json_default)
+    json.dump(obj, sys.stdout, indent=2, default=json_default)
     sys.stdout.write("\n")
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 
 from ..absorber import theory as absorber
-from ..studies.tuning import tune_vehicle_absorber
+from ..absorber.tuning import tune_vehicle_absorber
 from ..vehicle.definition import Vehicle
 from ._common import positive_float, print_json
 

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 from ..io import save_figure
-from ..linear.modal import format_mode_table, modes_to_json
+from ..linear.modal import format_mode_table, linear_modes, modes_to_json
+from ..linear.mode_shapes import plot_mode_shapes, shape_to_json
 from ..mbs.analysis import exudyn_modes
-from ..studies.linear import linear_modes
-from ..studies.mode_shapes import plot_mode_shapes, shape_to_json
 from ..vehicle.definition import Vehicle
 from ._common import add_model_args, print_json
 

@@ -8,7 +8,7 @@ description in the file; :func:`rail_mbs.mbs.simulation.load_simulation` reads i
 ``DIR/simulation.png`` (the run at a glance). ``compare`` runs it and the linear PEM on the same
 vehicle, speed and spectrum and writes ``DIR/comparison.json`` (band-RMS ratios Welch/PEM per
 output), ``DIR/comparison_psd.npz`` (both PSDs, for
-:func:`rail_mbs.studies.folders.load_comparison`) and ``DIR/comparison.png`` (Fig. 15).
+:func:`rail_mbs.folders.load_comparison`) and ``DIR/comparison.png`` (Fig. 15).
 
 A scenario TOML (``--scenario FILE``) holds the same keys as the flags — ``model``,
 ``absorber`` (bool), ``isolator``, ``speed`` (km/h; ``speed_kmh`` also accepted), ``spectrum``,
@@ -28,11 +28,11 @@ from pathlib import Path
 
 from ..data import load_toml
 from ..errors import InputError, RunInterrupted, SimulationDivergedError
+from ..folders import save_comparison_psds
 from ..io import check_writable, remove_files, save_figure, write_json
 from ..mbs.analysis import compare_with_pem
 from ..mbs.simulation import NO_SPECTRUM, simulate
 from ..scenario import SCENARIO_KEYS, load_scenario, scenario_from_mapping
-from ..studies.folders import save_comparison_psds
 from ..vehicle.definition import Vehicle
 from ._common import print_json, scenario_option
 

@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..vehicle.definition import Vehicle
 from ..vehicle.elements import BENDING_ORDINALS
-from .model import state_matrix
+from .model import LinearModel, state_matrix
 
-__all__ = ["Mode", "modal_analysis", "modes_to_json", "format_mode_table"]
+__all__ = ["Mode", "modal_analysis", "modes_to_json", "format_mode_table", "linear_modes"]
 
 # DOF name -> energy category. Bogie categories are split by phase / leading-trailing below.
 _CATEGORY = {
@@ -128,3 +129,9 @@ def format_mode_table(modes, title: str = "") -> str:
         lines.append(f"{m.name:<40} {m.frequency_hz:9.3f} {m.natural_frequency_hz:9.3f} "
                      f"{100 * m.damping_ratio:9.2f}")
     return "\n".join(lines)
+
+
+def linear_modes(vehicle: Vehicle):
+    """Damped modes of the linear model (named, sorted by frequency)."""
+    model = LinearModel.from_vehicle(vehicle)
+    return modal_analysis(model.M, model.C, model.K, model.dofs)

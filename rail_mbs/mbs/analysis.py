@@ -8,12 +8,9 @@ This module is the public face of the Exudyn side (SIMPACK's role in the source 
 * :func:`exudyn_modes`, :func:`exudyn_linearization`, :func:`compare_modes` — modal analysis
   at the static equilibrium and Table 3 (linear model vs Exudyn model);
 * :func:`compare_with_pem` — Fig. 15, Welch PSD of a run over the PEM PSD, band-RMS ratios;
-* :func:`equipment_stiffness_case` / :func:`equipment_stiffness_study` — Fig. 16;
-* :func:`amplitude_case` / :func:`amplitude_study` — the HSLDS vehicle at irregularity ×0.5 …
-  ×4 against the linear-isolator vehicle (beyond the paper);
-* :func:`evaluate_case` and :data:`METRICS` — the ``exudyn`` engine of :mod:`rail_mbs.sweep.run`.
 
-Every study function is plain ``f(parameters) -> result`` with picklable arguments: workers
+The studies built on these (Fig. 16, the amplitude study, ...) live in :mod:`rail_mbs.studies`;
+the ``exudyn`` sweep engine in :mod:`rail_mbs.sweep.exudyn_engine`. Every function is plain ``f(parameters) -> result`` with picklable arguments: workers
 rebuild the vehicle and the Exudyn model from them; nothing Exudyn crosses a process boundary.
 Plots live in :mod:`rail_mbs.mbs.plots`.
 """
@@ -36,7 +33,7 @@ from ..vehicle.definition import Vehicle
 from ..vehicle.elements import dof_names
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, band_label
 from .build import build_exudyn_vehicle
-from .plots import plot_amplitude_study, plot_pem_comparison
+from .plots import plot_pem_comparison
 from .result import SimulationResult
 from .simulation import simulate
 
@@ -44,7 +41,6 @@ __all__ = [
     "ExudynLinearization", "exudyn_linearization", "exudyn_modes", "compare_modes",
     "format_mode_comparison",
     "PemComparison", "compare_with_pem", "band_ratios", "pooled_comparison",
-    "amplitude_case", "amplitude_study", "AmplitudeStudy",
     "BANDS_HZ",
 ]
 
@@ -348,138 +344,3 @@ def pooled_comparison(comparisons) -> PemComparison:
     summary["simulated_time_s"] = float(sum(c.summary.get("simulated_time_s", 0.0)
                                             for c in comparisons))
     return PemComparison(welch, first.pem, band_ratios(welch, first.pem), summary, first.bands)
-
-
-# ------------------------------------------------------------------------------ amplitude
-def amplitude_case(scale: float, *, isolator: str = "hslds", model=None,
-                   speed_kmh: float = 350.0, spectrum: str = "german-high", seed: int = 0,
-                   duration_s: float = 120.0, dt_s: float = 1e-3, segment_s: float = 20.0,
-                   quiet: bool = True) -> dict:
-    """One run of the amplitude study: irregularity × ``scale``, HSLDS or linear isolators.
-
-    Returns
-    -------
-    dict
-        ``scale``, ``isolator``, ``band_rms`` {output: {band: value}}, ``rms`` (outputs),
-        ``sperling`` {centre, leading, trailing}, ``isolators`` (deflection amplitude against
-        the working range, :meth:`SimulationResult.isolator_motion`), ``f_hz`` and ``psd``
-        {output: array} (Welch), ``wall_time_s``.
-    """
-    vehicle = _vehicle(model)
-    scenario = Scenario(speed_kmh=speed_kmh, spectrum=spectrum, seed=seed,
-                        duration_s=duration_s, dt_s=dt_s, scale=scale)
-    result = simulate(vehicle, scenario, isolator=isolator, quiet=quiet)
-    welch = result.welch(segment_s=segment_s)
-    summary = result.summary(segment_s=segment_s)
-    return {"scale": float(scale), "isolator": result.isolator,
-            "band_rms": {o: {band_label(lo, hi): welch.band_rms(o, lo, hi)
-                             for lo, hi in BANDS_HZ} for o in OUTPUTS},
-            "rms": summary["rms_outputs"], "sperling": summary.get("sperling"),
-            "isolators": summary["isolators"], "f_hz": welch.f_hz,
-            "psd": dict(welch.psd), "wall_time_s": result.wall_time_s}
-
-
-@dataclass
-class AmplitudeStudy:
-    """The HSLDS vehicle at several irregularity scales against the linear-isolator vehicle.
-
-    Attributes
-    ----------
-    scales : list of float
-    hslds, linear : list of dict
-        :func:`amplitude_case` results, one per scale.
-    """
-
-    scales: list
-    hslds: list
-    linear: list
-    speed_kmh: float = 350.0
-    spectrum: str = "german-high"
-    seed: int = 0
-    duration_s: float = 120.0
-
-    def ratio(self, output: str = "centre", band=(0.3, 3.0)) -> np.ndarray:
-        """HSLDS/linear band-RMS ratio per scale (1 where the nonlinearity does not act)."""
-        key = band_label(*band)
-        return np.array([h["band_rms"][output][key] / l["band_rms"][output][key]
-                         for h, l in zip(self.hslds, self.linear)])
-
-    def psd_ratio(self, output: str = "centre") -> tuple[np.ndarray, list]:
-        """(f, [HSLDS PSD / linear PSD per scale])."""
-        f = self.hslds[0]["f_hz"]
-        return f, [h["psd"][output] / np.where(l["psd"][output] > 0, l["psd"][output], np.nan)
-                   for h, l in zip(self.hslds, self.linear)]
-
-    def isolator_amplitude(self) -> np.ndarray:
-        """Largest |u − u_eq| over both HSLDS supports per scale, m."""
-        return np.array([max(s["amplitude_m"] for s in h["isolators"]) for h in self.hslds])
-
-    def working_range_used(self) -> np.ndarray:
-        """Largest amplitude over the working half-width per scale (> 1: beyond ±20 %)."""
-        return np.array([max(s.get("working_range_used", math.nan) for s in h["isolators"])
-                         for h in self.hslds])
-
-    def left_loaded_branch(self) -> list:
-        """Per scale: did a mount without stops pass below its installed state (u < 0), where
-        its loaded-branch law is extrapolated? False throughout for mounts with stops (the
-        designed ones), whose law holds over the whole travel: see :meth:`stop_contact_fraction`.
-        """
-        return [any(s.get("left_loaded_branch", False) for s in h["isolators"])
-                for h in self.hslds]
-
-    def stop_contact_fraction(self) -> np.ndarray:
-        """Largest share of time any HSLDS support spends beyond a stop's clearance, per scale."""
-        return np.array([max(s.get("stop_contact_fraction", math.nan) for s in h["isolators"])
-                         for h in self.hslds])
-
-    def stop_force_max_n(self) -> np.ndarray:
-        """Largest stop force of any HSLDS support (N, all its mounts), per scale."""
-        return np.array([max(s.get("stop_force_max_n", math.nan) for s in h["isolators"])
-                         for h in self.hslds])
-
-    def to_json(self) -> dict:
-        out = {"speed_kmh": self.speed_kmh, "spectrum": self.spectrum, "seed": self.seed,
-               "duration_s": self.duration_s, "scales": list(map(float, self.scales)),
-               "isolator_amplitude_m": self.isolator_amplitude().tolist(),
-               "left_loaded_branch": self.left_loaded_branch(),
-               "stop_contact_fraction": self.stop_contact_fraction().tolist(),
-               "stop_force_max_n": self.stop_force_max_n().tolist(),
-               "working_range_used": self.working_range_used().tolist(),
-               "working_range_m": [min(s.get("working_range_m", math.nan)
-                                       for s in h["isolators"]) for h in self.hslds],
-               "ratio_hslds_over_linear": {}}
-        for o in OUTPUTS:
-            out["ratio_hslds_over_linear"][o] = {
-                band_label(lo, hi): self.ratio(o, (lo, hi)).tolist() for lo, hi in BANDS_HZ}
-        out["sperling_hslds"] = [h["sperling"] for h in self.hslds]
-        out["sperling_linear"] = [lin["sperling"] for lin in self.linear]
-        return out
-
-    def plot(self):
-
-        return plot_amplitude_study(self)
-
-
-def amplitude_study(scales=(0.5, 1.0, 2.0, 4.0), *, model=None, speed_kmh: float = 350.0,
-                    spectrum: str = "german-high", seed: int = 0, duration_s: float = 120.0,
-                    dt_s: float = 1e-3, quiet: bool = True) -> AmplitudeStudy:
-    """Where the HSLDS nonlinearity starts to matter (beyond the paper).
-
-    The same vehicle with HSLDS and with linear isolators of the same (tangent) stiffness,
-    the same seed, the irregularity scaled by each factor. A linear model scales its PSD
-    by scale² exactly; the HSLDS/linear ratio leaves 1 where the isolators leave their
-    working range (tangent within ±20 %) and where they reach their stops (the mounts' law
-    holds over the whole travel, stops included, so every scale is inside it).
-
-    Returns
-    -------
-    AmplitudeStudy
-    """
-    hslds, linear = [], []
-    for s in scales:
-        kwargs = dict(model=model, speed_kmh=speed_kmh, spectrum=spectrum, seed=seed,
-                      duration_s=duration_s, dt_s=dt_s, quiet=quiet)
-        hslds.append(amplitude_case(s, isolator="hslds", **kwargs))
-        linear.append(amplitude_case(s, isolator="linear", **kwargs))
-    return AmplitudeStudy(list(scales), hslds, linear, float(speed_kmh), spectrum, int(seed),
-                          float(duration_s))

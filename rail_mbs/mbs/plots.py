@@ -13,7 +13,7 @@ from ..plotting import new_figure
 from ..vehicle.outputs import OUTPUT_UNITS, OUTPUTS
 from .signals import SIGNAL_UNITS
 
-__all__ = ["plot_pem_comparison", "plot_amplitude_study",
+__all__ = ["plot_pem_comparison",
            "plot_time_history", "plot_simulation", "plot_runs"]
 
 _ISOLATOR_LABELS = {"hslds": "HSLDS isolators", "linear": "linear isolators",
@@ -80,60 +80,6 @@ def plot_pem_comparison(comparison, f_min: float = 0.2, f_max: float = 40.0):
     fig.suptitle(f"Exudyn ({_ISOLATOR_LABELS.get(s.get('isolator'), '')}) vs PEM: "
                  f"{s.get('speed_kmh', float('nan')):g} km/h, {s.get('spectrum', '')}, "
                  f"{s.get('simulated_time_s', float('nan')):.0f} s simulated")
-    fig.tight_layout()
-    return fig
-
-
-def plot_amplitude_study(study, output: str = "centre"):
-    """Isolator deflection vs working range, and the HSLDS/linear PSD ratio per scale.
-
-    Parameters
-    ----------
-    study : rail_mbs.mbs.analysis.AmplitudeStudy
-    output : str
-        PSD output for the ratio panel.
-    """
-    import matplotlib
-
-    fig, axes = new_figure(1, 2, width=13.0, height=4.8)
-    ax_amp, ax_ratio = np.ravel(axes)
-    scales = np.asarray(study.scales, dtype=float)
-    amplitude = study.isolator_amplitude()
-    working = np.array([min(s.get("working_range_m", np.nan) for s in h["isolators"])
-                        for h in study.hslds])
-    ax_amp.plot(scales, 1e3 * amplitude, "o-", label="largest |u - u_eq| (HSLDS)")
-    rms = np.array([max(s["rms_m"] for s in h["isolators"]) for h in study.hslds])
-    ax_amp.plot(scales, 3e3 * rms, "s--", label="3 x RMS of u - u_eq")
-    ax_amp.axhline(1e3 * np.nanmin(working), color="tab:red", ls=":",
-                   label="working range (tangent within ±20 %)")
-    u_static = min(s["static_deflection_m"] for s in study.hslds[0]["isolators"])
-    ax_amp.axhline(1e3 * u_static, color="0.3", ls="-.",
-                   label="rebound stop (u = 0), u_eq below equilibrium")
-    contact = np.nan_to_num(study.stop_contact_fraction()) > 0.0
-    if contact.any():
-        ax_amp.plot(scales[contact], 1e3 * amplitude[contact], "x", color="tab:red", ms=10,
-                    label="a mount reached a stop")
-    left = np.array([any(s.get("left_loaded_branch", False) for s in h["isolators"])
-                     for h in study.hslds])
-    if left.any():   # only mounts without stops
-        ax_amp.plot(scales[left], 1e3 * amplitude[left], "+", color="k", ms=10,
-                    label="u < 0 reached without a stop: law extrapolated")
-    ax_amp.set_xlabel("irregularity scale")
-    ax_amp.set_ylabel("isolator deflection about equilibrium (mm)")
-    ax_amp.set_title("HSLDS isolator travel")
-    ax_amp.legend(fontsize=8)
-    f, ratios = study.psd_ratio(output)
-    keep = (f >= 0.3) & (f <= 30.0)
-    cmap = matplotlib.colormaps["plasma"]
-    for n, (s, r) in enumerate(zip(scales, ratios)):
-        band = study.ratio(output, (0.3, 3.0))[n]
-        ax_ratio.loglog(f[keep], r[keep], color=cmap(n / max(len(scales), 1)), lw=1.0,
-                          label=f"x{s:g} (0.3-3 Hz RMS ratio {band:.3f})")
-    ax_ratio.axhline(1.0, color="k", lw=0.8)
-    ax_ratio.set_xlabel("frequency (Hz)")
-    ax_ratio.set_ylabel(f"PSD ratio HSLDS / linear isolators ({_TITLES[output]})")
-    ax_ratio.set_title("where the nonlinearity acts (peaks: notches of the linear PSD filled)")
-    ax_ratio.legend(fontsize=8)
     fig.tight_layout()
     return fig
 

@@ -48,21 +48,25 @@ from ..io import save_figure, write_json, write_text
 from ..isolator.design import design_hslds_mounts, design_isolator, write_frozen_mount
 from ..isolator.disc_spring import QUASI_ZERO_ALPHA
 from ..isolator.plots import DEFAULT_ALPHAS, plot_fig12, plot_fig13, plot_fig9
-from ..linear.modal import modes_to_json
 from ..linear.model import LinearModel
 from ..linear.pem import pem_psd
-from ..mbs.analysis import amplitude_study, compare_modes, compare_with_pem, exudyn_modes
+from ..linear.modal import linear_modes, modes_to_json
+from ..mbs.analysis import compare_modes, compare_with_pem, exudyn_modes
 from ..scenario import WHEELSET_TIME_STEP_S, Scenario
-from ..studies.linear import (
-    DEFAULT_SPEEDS_KMH, linear_modes, modal_table_markdown, peak_reduction, plot_fig5, plot_fig6,
-    plot_fig8, ride_vs_speed,
-)
+from ..studies.absorber_optimum import optimise_absorber
+from ..studies.amplitude import amplitude_study
+from ..studies.bending_frequency import BENDING_FREQUENCIES_HZ, bending_frequency_study
+from ..studies.equipment_frequency import EQUIPMENT_FREQUENCIES_HZ, equipment_frequency_study
+from ..studies.equipment_stiffness import equipment_stiffness_study
+from ..studies.hslds_tolerance import hslds_tolerance_study
+from ..studies.linear import (DEFAULT_SPEEDS_KMH, modal_table_markdown, peak_reduction, plot_fig5,
+                              plot_fig6, plot_fig8, ride_vs_speed)
+from ..studies.monte_carlo import monte_carlo_study
+from ..studies.ratio import ratio_study
+from ..studies.speed import speed_study
+from ..studies.wheel_rail import wheel_rail_study
 from ..sweep.run import open_executor
-from ..sweep.studies import (
-    BENDING_FREQUENCIES_HZ, EQUIPMENT_FREQUENCIES_HZ, _md_table, bending_frequency_study,
-    equipment_frequency_study, equipment_stiffness_study, hslds_tolerance_study,
-    monte_carlo_study, optimise_absorber, ratio_study, speed_study, wheel_rail_study,
-)
+from ..tables import markdown_table
 from ..track.check import plot_fig4
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
@@ -227,7 +231,7 @@ def _paper_rows(ctx, out, item: str, **computed) -> None:
         return
     rows = paper.compare(ctx.shared["paper_inputs"], ctx.reference, items=[item])
     if rows:
-        out.table(paper.comparison_table_markdown(rows, _md_table),
+        out.table(paper.comparison_table_markdown(rows, markdown_table),
                   "The paper beside the reproduction (deviation = reproduced − paper; status "
                   "from the stated tolerance)")
         out.numbers["paper_comparison"] = rows
@@ -251,11 +255,11 @@ def _fig02(ctx, out):
     t = absorber.tune(mu)
     lam_p, lam_q, (h_p, h_q) = absorber.fixed_points(mu, t.frequency_ratio)
     zeta_cf = float(absorber.optimal_damping_ratio_closed_form(mu))
-    out.table(_md_table(["μ", "β_opt = 1/√(1+μ)", "ζ_opt (minimax)", "ζ closed form",
-                         "peak |A/θ_st|", "P: λ, height", "Q: λ, height"],
-                        [[mu, _fmt(t.frequency_ratio, 6), _fmt(t.damping_ratio, 5),
-                          _fmt(zeta_cf, 5), _fmt(t.peak_amplification, 5),
-                          f"{lam_p:.4f}, {h_p:.4f}", f"{lam_q:.4f}, {h_q:.4f}"]]))
+    out.table(markdown_table(["μ", "β_opt = 1/√(1+μ)", "ζ_opt (minimax)", "ζ closed form",
+                              "peak |A/θ_st|", "P: λ, height", "Q: λ, height"],
+                             [[mu, _fmt(t.frequency_ratio, 6), _fmt(t.damping_ratio, 5),
+                               _fmt(zeta_cf, 5), _fmt(t.peak_amplification, 5),
+                               f"{lam_p:.4f}, {h_p:.4f}", f"{lam_q:.4f}, {h_q:.4f}"]]))
     out.numbers.update(t.to_json())
     out.numbers.update({"damping_ratio_closed_form": zeta_cf,
                         "fixed_points": {"P": [lam_p, h_p], "Q": [lam_q, h_q]}})
@@ -286,10 +290,10 @@ def _fig04(ctx, out):
     out.figure(plot_fig4("german-high", speed_kmh=350.0), "fig04_track_spectrum.png",
                "German high-interference spectrum, spatial and at 350 km/h")
     f_lo, f_hi = s.frequency_band_hz(350 / 3.6)
-    out.table(_md_table(["spectrum", "wavelength band (m)", "RMS in band (mm)",
-                         "frequency band at 350 km/h (Hz)"],
-                        [[s.name, f"{s.lambda_min_m:g} – {s.lambda_max_m:g}",
-                          _fmt(1e3 * s.band_rms(), 4), f"{f_lo:.3g} – {f_hi:.3g}"]]))
+    out.table(markdown_table(["spectrum", "wavelength band (m)", "RMS in band (mm)",
+                              "frequency band at 350 km/h (Hz)"],
+                             [[s.name, f"{s.lambda_min_m:g} – {s.lambda_max_m:g}",
+                               _fmt(1e3 * s.band_rms(), 4), f"{f_lo:.3g} – {f_hi:.3g}"]]))
     out.numbers.update({"spectrum": s.name, "band_rms_m": s.band_rms(),
                         "lambda_band_m": [s.lambda_min_m, s.lambda_max_m]})
     out.how("`rail_mbs.track.check.plot_fig4('german-high', speed_kmh=350)` (as `scripts/"
@@ -313,8 +317,8 @@ def _peak_rows(outputs, speed_kmh, ctx):
                      _fmt(r["without_absorber_peak"]), f"{r['with_absorber_peak_hz']:.3f}",
                      _fmt(r["with_absorber_peak"]), f"{r['reduction_percent']:.1f} %",
                      f"{red_rms:.1f} %"])
-    table = _md_table(["output", "peak without (Hz)", "PSD peak without", "peak with (Hz)",
-                       "PSD peak with", "peak reduction", "RMS 0.3–3 Hz reduction"], rows)
+    table = markdown_table(["output", "peak without (Hz)", "PSD peak without", "peak with (Hz)",
+                            "PSD peak with", "peak reduction", "RMS 0.3–3 Hz reduction"], rows)
     return table, numbers
 
 
@@ -368,10 +372,10 @@ def _fig07(ctx, out):
     out.numbers.update(doc)
     out.numbers["max_difference_vs_ride_vs_speed"] = max_diff
     r = study.result
-    out.how(f"Sweep (`rail_mbs.sweep.studies.speed_study`, the definition of `scripts/sweeps/"
+    out.how(f"Sweep (`rail_mbs.studies.speed_study`, the definition of `scripts/sweeps/"
             f"fig07_speed.toml`): {len(r.cases)} linear cases (speed × with/without absorber) "
             f"on {r.executor or 'cached results'}; each case "
-            f"`rail_mbs.studies.linear.evaluate_case`; figure by "
+            f"`rail_mbs.sweep.linear_engine.evaluate_case`; figure by "
             f"`rail_mbs.studies.linear.plot_fig7` (as `scripts/fig07_sperling_speed.py`). "
             f"Cross-check against `ride_vs_speed` at {len(common)} speeds: largest "
             f"difference {max_diff if diffs else math.nan:.2e}.")
@@ -383,8 +387,8 @@ def _fig07(ctx, out):
     rows = [[name] + [f"{v['without'][p]:.3f} → {v['with'][p]:.3f} "
                       f"({v['without'][p] - v['with'][p]:.3f})" for p in paper.POINTS]
             for name, v in routes.items()]
-    out.table(_md_table(["route", *(f"W_z {p}: without → with (reduction)" for p in paper.POINTS)],
-                        rows), "Sperling index at 400 km/h by route")
+    out.table(markdown_table(["route", *(f"W_z {p}: without → with (reduction)" for p in paper.POINTS)],
+                             rows), "Sperling index at 400 km/h by route")
     out.numbers["sperling_routes_400_kmh"] = routes
     _paper_rows(ctx, out, "fig07", sperling_routes_400=routes)
 
@@ -413,7 +417,7 @@ def _fig08(ctx, out):
     out.how("`rail_mbs.studies.linear.plot_fig8(speed_kmh=350)` (as `scripts/fig08_mass_ratio.py`"
             "): PEM at 350 km/h for μ_m ∈ {0.05, 0.1, 0.154, 0.2} and μ_J ∈ {0.01, 0.027, 0.05, "
             "0.1}, each absorber re-tuned by `retune_absorber` (fixed-point β, minimax ζ; pitch "
-            "by the support span). The numbers: `rail_mbs.sweep.studies.ratio_study`, two "
+            "by the support span). The numbers: `rail_mbs.studies.ratio_study`, two "
             "linear sweeps (`scripts/sweeps/fig08_*.toml`)." + (
                 "" if ctx.is_paper else " Ratios for this vehicle: around its own μ_m and μ_J "
                 f"(curves {curves['mass_ratios']} and {curves['inertia_ratios']})."))
@@ -436,7 +440,7 @@ def _fig09(ctx, out):
                      "negative stiffness range" if a > QUASI_ZERO_ALPHA + 1e-12 else
                      ("quasi-zero at x = h₀" if math.isclose(a, QUASI_ZERO_ALPHA) else
                       "positive everywhere")])
-    out.table(_md_table(["α = h₀/t", "k_d(h₀) / (κ/t) = 1 − α²/2", "character"], rows))
+    out.table(markdown_table(["α = h₀/t", "k_d(h₀) / (κ/t) = 1 − α²/2", "character"], rows))
     out.numbers["alphas"] = list(DEFAULT_ALPHAS)
     out.how("`rail_mbs.isolator.plots.plot_fig9()` (as `scripts/fig09_disc_spring.py`): "
             "Almen–László law (docs/theory.md §6), E = 206 GPa, ν = 0.3.")
@@ -476,8 +480,8 @@ def _fig13(ctx, out):
                      f"{d.stack.number_of_discs} discs"])
         numbers.append({"frequency_hz": f, "hslds_static_deflection_m": d.static_deflection_m,
                         "linear_static_deflection_m": d.linear_static_deflection_m})
-    out.table(_md_table(["f_opt (Hz)", "δ_st HSLDS (mm)", "δ linear = g/(2πf)² (mm)", "ratio",
-                         "design"], rows))
+    out.table(markdown_table(["f_opt (Hz)", "δ_st HSLDS (mm)", "δ linear = g/(2πf)² (mm)", "ratio",
+                              "design"], rows))
     out.numbers["static_deflection"] = numbers
     out.how(f"`rail_mbs.isolator.plots.plot_fig13()` (as `scripts/fig13_static_deflection.py`),"
             f" {a.mass:g} kg on {a.mounts} mounts, working range ±15 mm; rows by "
@@ -498,7 +502,7 @@ def _fig15(ctx, out):
     for o, bands in comparison.ratios.items():
         rows.append([o] + [f"{r:.3f}" for r in bands.values()])
     bands = list(next(iter(comparison.ratios.values())).keys())
-    out.table(_md_table(["output"] + [f"Welch/PEM band RMS {b}" for b in bands], rows))
+    out.table(markdown_table(["output"] + [f"Welch/PEM band RMS {b}" for b in bands], rows))
     ctx.shared["welch_pem_band_ratio"] = {o: r.get("0.3-3 Hz") for o, r in
                                           comparison.ratios.items()}
     doc = comparison.to_json()
@@ -525,7 +529,7 @@ def _table3(ctx, out):
                     exudyn_modes(v.without_absorber()))}
     if ctx.is_paper:
         computed["primary_damping_fit"] = paper.fit_primary_damping(v, ctx.reference)
-        out.table(paper.table3_markdown(computed, ctx.reference, _md_table),
+        out.table(paper.table3_markdown(computed, ctx.reference, markdown_table),
                   "Table 3 as the paper prints it (vehicle without absorber, six modes): the "
                   "paper's linear and SIMPACK columns beside our linear and Exudyn columns")
         fit = computed["primary_damping_fit"]
@@ -539,26 +543,26 @@ def _table3(ctx, out):
                                         for m in fit["modes"]
                                         if not m["name"].startswith("car body")) + ".")
     else:
-        out.table(_md_table(["mode", "f_d linear (Hz)", "f_d Exudyn (Hz)", "ζ linear (%)",
-                             "ζ Exudyn (%)"],
-                            [[a["name"], f"{a['frequency_hz']:.4f}", f"{b['frequency_hz']:.4f}",
-                              f"{100 * a['damping_ratio']:.2f}", f"{100 * b['damping_ratio']:.2f}"]
-                             for a, b in zip(computed["linear_modes_without_absorber"],
-                                             computed["exudyn_modes_without_absorber"])]),
+        out.table(markdown_table(["mode", "f_d linear (Hz)", "f_d Exudyn (Hz)", "ζ linear (%)",
+                                  "ζ Exudyn (%)"],
+                                 [[a["name"], f"{a['frequency_hz']:.4f}", f"{b['frequency_hz']:.4f}",
+                                   f"{100 * a['damping_ratio']:.2f}", f"{100 * b['damping_ratio']:.2f}"]
+                                  for a, b in zip(computed["linear_modes_without_absorber"],
+                                                  computed["exudyn_modes_without_absorber"])]),
                   "Vehicle without absorber: linear model vs Exudyn model")
     out.numbers["without_absorber"] = computed
     _paper_rows(ctx, out, "table3", **computed)
     out.text("Our own addition: the 8-mode vehicle with the absorber, both engines.")
     for isolator in ("linear", "hslds"):
         rows = compare_modes(v, isolator)
-        out.table(_md_table(
+        out.table(markdown_table(
             ["mode", "f_d linear (Hz)", "f_d Exudyn (Hz)", "Δf (%)", "ζ linear (%)",
              "ζ Exudyn (%)", "Δζ (%)"],
             [[r["name"], f"{r['linear_frequency_hz']:.4f}", f"{r['exudyn_frequency_hz']:.4f}",
               f"{r['frequency_difference_percent']:+.3f}", f"{100 * r['linear_damping_ratio']:.3f}",
               f"{100 * r['exudyn_damping_ratio']:.3f}", f"{r['damping_difference_percent']:+.3f}"]
              for r in rows]), f"Linear model vs Exudyn model ({isolator} isolators, linearised "
-                              f"at the static equilibrium)")
+                                   f"at the static equilibrium)")
         out.numbers[f"comparison_{isolator}"] = rows
     ctx.shared["modes_exudyn"] = modes_to_json(exudyn_modes(v, isolator=kind))["modes"]
     ctx.shared["modes_exudyn_hslds"] = modes_to_json(exudyn_modes(v, isolator="hslds"))["modes"]
@@ -585,14 +589,14 @@ def _fig16(ctx, out):
             ["vehicle file (paper design)", f"{study.file_stiffness_n_per_m / 1e3:.2f}",
              _fmt(study.file_criterion)],
             ["without absorber", "–", _fmt(study.no_absorber_criterion)]]
-    out.table(_md_table(["design", "stiffness per mount (kN/m)",
-                         f"criterion: {doc.get('criterion_meaning', doc.get('criterion'))}"],
-                        rows))
+    out.table(markdown_table(["design", "stiffness per mount (kN/m)",
+                              f"criterion: {doc.get('criterion_meaning', doc.get('criterion'))}"],
+                             rows))
     check = study.exudyn_check or {}
     if check and "error" not in check:
-        out.table(_md_table(["Exudyn check at the optimum", "value"],
-                            [[readable_label(k2)[0], readable_value(k2, v2)]
-                             for k2, v2 in check.items()]))
+        out.table(markdown_table(["Exudyn check at the optimum", "value"],
+                                 [[readable_label(k2)[0], readable_value(k2, v2)]
+                                  for k2, v2 in check.items()]))
     ctx.shared["equipment_optimum"] = k
     if ctx.is_paper:
         # the paper does not say what its optimum minimises: the other criterion at hand
@@ -606,7 +610,7 @@ def _fig16(ctx, out):
     out.provenance.update({"check_seed": 1, "check_duration_s": st.fig16_check_duration_s})
     out.figure(study.plot(), "fig16_equipment_stiffness.png",
                "Car body bounce PSD vs equipment suspension stiffness (4 mounts), and the optimum")
-    out.how("`rail_mbs.sweep.studies.equipment_stiffness_study('linear')` (as the Fig. 16 script): "
+    out.how("`rail_mbs.studies.equipment_stiffness_study('linear')` (as the Fig. 16 script): "
             "linear-model sweep of the mount stiffness (4 mounts, 2 per support), optimum by a bounded scalar "
             "search in log k, then HSLDS mounts designed for the optimum and checked in the "
             f"Exudyn model ({st.fig16_check_duration_s:g} s, seed 1).")
@@ -626,14 +630,14 @@ def _amplitude(ctx, out):
             for s, r, a, u, c, f in zip(doc["scales"], ratio[band], doc["isolator_amplitude_m"],
                                         doc["working_range_used"], doc["stop_contact_fraction"],
                                         doc["stop_force_max_n"])]
-    out.table(_md_table(["irregularity scale", f"centre RMS HSLDS/linear ({band})",
-                         "isolator amplitude (mm)", "share of working range",
-                         "time on a stop (%)", "largest stop force per support (kN)"], rows))
+    out.table(markdown_table(["irregularity scale", f"centre RMS HSLDS/linear ({band})",
+                              "isolator amplitude (mm)", "share of working range",
+                              "time on a stop (%)", "largest stop force per support (kN)"], rows))
     out.numbers.update(doc)
     out.provenance.update({"seed": 1, "duration_s": st.amplitude_duration_s})
     out.figure(study.plot(), "amplitude_study.png",
                "HSLDS vs linear isolators at several irregularity amplitudes")
-    out.how("`rail_mbs.mbs.analysis.amplitude_study`: the same track (seed 1) scaled ×"
+    out.how("`rail_mbs.studies.amplitude_study`: the same track (seed 1) scaled ×"
             f"{', '.join(f'{s:g}' for s in st.amplitude_scales)}, HSLDS and linear isolators of "
             "the same tangent stiffness; where the ratio leaves 1 the nonlinearity acts. "
             "The mounts' force law holds over the whole travel: the rebound stop at the "
@@ -660,7 +664,7 @@ def _sweep16(ctx, out):
     r = study.result
     out.provenance.update({"seed": 1, "duration_s": st.sweep16_duration_s,
                            "cases": len(r.cases), "executor": r.executor})
-    out.how(f"`rail_mbs.sweep.studies.equipment_stiffness_study('exudyn-pem')`: {len(r.cases)} Exudyn "
+    out.how(f"`rail_mbs.studies.equipment_stiffness_study('exudyn-pem')`: {len(r.cases)} Exudyn "
             f"runs ({st.sweep16_duration_s:g} s, seed 1, linear isolators) through the sweep "
             f"machinery on {r.executor or 'cached results'}; optimum by a parabola in log k "
             f"through the grid minimum. One seed: the Welch estimate scatters by a few per cent "
@@ -676,7 +680,7 @@ def _optimise(ctx, out):
                "Sperling index vs speed: optimised absorber beside the paper's design")
     out.table(opt.table_markdown())
     out.numbers.update(opt.to_json())
-    out.how(f"`rail_mbs.sweep.studies.optimise_absorber`: bounded Nelder–Mead (scipy.optimize) in "
+    out.how(f"`rail_mbs.studies.optimise_absorber`: bounded Nelder–Mead (scipy.optimize) in "
             f"log k_e, log c_e, log l_e minimising the largest Sperling index (RMS route, PEM) "
             f"over the three car-body points and {len(opt.speeds_kmh)} speeds in "
             f"{opt.speeds_kmh[0]:g}–{opt.speeds_kmh[-1]:g} km/h; {opt.nfev} evaluations "
@@ -706,7 +710,7 @@ def _bending(ctx, out):
     out.numbers.update(study.to_json())
     r = study.result
     out.provenance.update({"model": flexible, "cases": len(r.cases), "executor": r.executor})
-    out.how(f"`rail_mbs.sweep.studies.bending_frequency_study`: {len(r.cases)} linear cases "
+    out.how(f"`rail_mbs.studies.bending_frequency_study`: {len(r.cases)} linear cases "
             f"(PEM, 350 km/h, german-high, RMS-route Sperling) through the sweep machinery; "
             f"the car body of `{flexible}` (uniform free-free beam, 3 bending modes, ζ = 2 %) "
             f"with EI scaled so that its free-free first bending frequency runs "
@@ -726,7 +730,7 @@ def _equipment_frequency(ctx, out):
     out.table(study.table_markdown())
     out.numbers.update(study.to_json())
     out.provenance.update({"models": [rigid, flexible], "frequencies": len(freqs)})
-    out.how(f"`rail_mbs.sweep.studies.equipment_frequency_study`: {2 * len(freqs)} linear cases "
+    out.how(f"`rail_mbs.studies.equipment_frequency_study`: {2 * len(freqs)} linear cases "
             f"(PEM, 350 km/h), the equipment's bounce frequency √(2k_e/m_e)/2π from "
             f"{freqs[0]:g} to {freqs[-1]:g} Hz at the vehicle file's damping ratio "
             f"{study.damping_ratio:.3f}, on `{rigid}` and `{flexible}`; best = smallest "
@@ -751,7 +755,7 @@ def _monte_carlo(ctx, out):
     r = study.result
     out.provenance.update({"seeds": list(st.monte_carlo_seeds),
                            "duration_s": st.monte_carlo_duration_s, "executor": r.executor})
-    out.how(f"`rail_mbs.sweep.studies.monte_carlo_study`: {len(r.cases)} Exudyn runs (HSLDS, 350 km/h,"
+    out.how(f"`rail_mbs.studies.monte_carlo_study`: {len(r.cases)} Exudyn runs (HSLDS, 350 km/h,"
             f" seeds {st.monte_carlo_seeds[0]}–{st.monte_carlo_seeds[-1]}, "
             f"{st.monte_carlo_duration_s:g} s) through the sweep machinery (engine "
             f"`exudyn-pem`: `compare_with_pem` per case), on {r.executor or 'cached results'}.")
@@ -795,7 +799,7 @@ def _wheel_rail(ctx, out):
                 + (f"; from {1e3 * first:g} mm on a wheel lifts off the rail"
                    if first is not None else "; no depth here lifts a wheel off the rail")
                 + ". ")
-    out.how(f"`rail_mbs.sweep.studies.wheel_rail_study`: {len(r.cases)} Exudyn runs "
+    out.how(f"`rail_mbs.studies.wheel_rail_study`: {len(r.cases)} Exudyn runs "
             f"({st.wheel_rail_duration_s:g} s, level track, one dipped joint each) with "
             "`wheelsets = true`: each wheelset a body of its unsprung mass on its two wheels' "
             "Hertz contacts F = C_H δ^{3/2} (Zhai's coefficient; docs/theory.md §9), at the "
@@ -825,7 +829,7 @@ def _hslds_tolerance(ctx, out):
     r = study.result
     out.provenance.update({"model": model, "seed": 1, "duration_s": st.hslds_tolerance_duration_s,
                            "cases": len(r.cases), "executor": r.executor})
-    out.how(f"`rail_mbs.sweep.studies.hslds_tolerance_study` (the definition of `scripts/sweeps/"
+    out.how(f"`rail_mbs.studies.hslds_tolerance_study` (the definition of `scripts/sweeps/"
             f"hslds_tolerance.toml`): {len(r.cases)} Exudyn runs (HSLDS isolators, 350 km/h, "
             f"german-high, seed 1, {st.hslds_tolerance_duration_s:g} s) through the sweep "
             f"machinery on {r.executor or 'cached results'}, on `{model}` (the mount as "
@@ -1109,13 +1113,13 @@ def _blocks(report: Report) -> list:
                          "lies between the paper's own two models); *open* means no reason "
                          "tried reproduces it. Details and the routes tried: each item below; "
                          "the same rows in `results.json` under `paper_comparison`."),
-              ("table", paper.comparison_table_markdown(comparison, _md_table,
+              ("table", paper.comparison_table_markdown(comparison, markdown_table,
                                                         with_item=True))]
     b += [("h2", "Summary"),
-         ("table", _md_table(["item", "paper item", "status", "wall time (s)", "figures"],
-                             [[o.title, o.spec or "beyond the paper", _status_cell(o),
-                               f"{o.wall_time_s:.1f}", ", ".join(o.figures) or "–"]
-                              for o in report.outcomes]))]
+         ("table", markdown_table(["item", "paper item", "status", "wall time (s)", "figures"],
+                                  [[o.title, o.spec or "beyond the paper", _status_cell(o),
+                                    f"{o.wall_time_s:.1f}", ", ".join(o.figures) or "–"]
+                                   for o in report.outcomes]))]
     results = report.results()
     key_rows = []
     eq = results["equipment_optimum_stiffness_per_mount_n_per_m"]
@@ -1133,7 +1137,7 @@ def _blocks(report: Report) -> list:
                              f"{max(sp['without_absorber'][p]):.3f} → "
                              f"{max(sp['with_absorber'][p]):.3f}"])
     if key_rows:
-        b += [("h2", "Key numbers"), ("table", _md_table(["quantity", "value"], key_rows))]
+        b += [("h2", "Key numbers"), ("table", markdown_table(["quantity", "value"], key_rows))]
     b.append(("h2", "Items"))
     for o in report.outcomes:
         b.append(("h3", o.title))
@@ -1148,14 +1152,14 @@ def _blocks(report: Report) -> list:
             b.append(("text", "**Provenance:** " + "; ".join(
                 readable_pair(k, _clean(v)) for k, v in o.provenance.items())))
     b += [("h2", "Provenance"),
-          ("table", _md_table(["", ""], [
+          ("table", markdown_table(["", ""], [
               ["command", f"`{prov.get('command', '')}`"],
               ["started", prov.get("started", "")],
               ["host", prov.get("host", "")],
               ["platform", prov.get("platform", "")],
               ["git commit", f"{prov.get('git', {}).get('commit') or 'none (not a git checkout)'}"
-                             + (" (with uncommitted changes)"
-                                if prov.get("git", {}).get("modified_files") else "")],
+                                  + (" (with uncommitted changes)"
+                                     if prov.get("git", {}).get("modified_files") else "")],
               *[[name, v or "not installed"] for name, v in prov.get("versions", {}).items()],
               ["settings", f"`{json.dumps(dataclasses.asdict(st))}`"],
               ["wall time", f"{report.wall_time_s:.1f} s"]])),

@@ -35,14 +35,16 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from ..absorber.tuning import retune_absorber
 from ..data import data_dir, load_toml
 from ..errors import InputError
 from ..linear.covariance import sperling_covariance
+from ..linear.modal import linear_modes
 from ..linear.model import LinearModel
 from ..linear.pem import default_frequency_grid, pem_psd
 from ..units import kmh
 from ..ride.indices import sperling_cubic_from_psd, sperling_from_psd, sperling_gbt5599_from_psd
-from ..studies.linear import linear_modes, peak_reduction, retune_absorber
+from ..studies.linear import peak_reduction
 from ..vehicle.definition import Vehicle
 
 __all__ = ["AGREES", "EXPLAINED", "OPEN", "STATUSES", "Tolerance", "TOLERANCES",

@@ -68,6 +68,8 @@ from ..errors import InputError
 from ..lazy import scipy_signal
 
 __all__ = [
+    "RIDE_KINDS",
+    "point_ride_indices",
     "SPERLING_PREFACTOR",
     "SPERLING_LINE_PREFACTOR_SI",
     "WB_PARAMETERS",
@@ -1246,3 +1248,18 @@ def _line_sums(x, fs, window_s, discard_s, f_min, f_max):
     """Per-window Garg-Dukkipati and GB/T 5599 sums of a time history's frequency lines."""
     lines_f, lines_a = _window_line_amplitudes(x, fs, window_s, discard_s, f_min, f_max)
     return _cubic_sum(lines_f, lines_a), _gbt5599_sum(lines_f, lines_a)
+
+
+#: The ride indices a PSD route reports per point (fields of :class:`RideIndices`).
+RIDE_KINDS = ("sperling", "sperling_cubic", "sperling_gbt5599", "wb_rms", "nmv_z")
+
+
+def point_ride_indices(result, window_s: float, points) -> dict:
+    """``{kind: {point: value}}`` of the ride indices (:data:`RIDE_KINDS`) of a PSD result
+    (anything with ``f_hz`` and ``result[point]``) at ``points``."""
+    out = {kind: {} for kind in RIDE_KINDS}
+    for point in points:
+        indices = ride_indices(f_hz=result.f_hz, psd=result[point], window_s=window_s)
+        for kind in RIDE_KINDS:
+            out[kind][point] = float(getattr(indices, kind))
+    return out

@@ -1,1 +1,124 @@
-"""rail_mbs.studies."""
+"""The studies: one module per study, each a builder (the sweep or the runs), a result class
+(``plot()``, ``to_json()``, ``table_markdown()``) and a runner ``f(parameters) -> result``.
+
+=======================  ==================================================================
+module                   study
+=======================  ==================================================================
+``linear``               ride vs speed (PEM), Fig. 5–8 figures, the linear modal table
+``speed``                Fig. 7 on the sweep machinery (with / without absorber vs speed)
+``ratio``                Fig. 8 in numbers (mass and inertia ratio sweeps)
+``equipment_stiffness``  Fig. 16: bounce vs equipment stiffness per mount, the optimum
+``monte_carlo``          Exudyn runs over track seeds against the PEM PSD
+``absorber_optimum``     k_e, c_e, l_e minimising the worst Sperling index (scipy.optimize)
+``bending_frequency``    Sperling index vs the car body's first bending frequency
+``equipment_frequency``  equipment suspension frequency on the rigid and flexible body
+``hslds_tolerance``      the HSLDS mount under manufacturing and load tolerances
+``wheel_rail``           wheel-rail forces over a dipped joint
+``amplitude``            HSLDS against linear isolators at irregularity ×0.5 … ×4
+``model_check``          a vehicle checked before a run
+``common``               what the sweep-based studies share
+=======================  ==================================================================
+
+Every public name of these modules is importable from here (``from rail_mbs.studies import
+speed_study``); a module is imported on first use of one of its names, so importing one study
+does not import the others (nor scipy.optimize, Exudyn or matplotlib).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+#: Public name -> the module of this package that defines it.
+_HOME = {
+    # linear
+    "RideTable": "linear",
+    "ride_vs_speed": "linear",
+    "ride_report": "linear",
+    "peak_reduction": "linear",
+    "plot_fig5": "linear",
+    "plot_fig6": "linear",
+    "plot_fig7": "linear",
+    "plot_fig8": "linear",
+    "modal_table_markdown": "linear",
+    "DEFAULT_SPEEDS_KMH": "linear",
+    # common
+    "BOUNCE_BAND": "common",
+    "PITCH_BAND": "common",
+    "SPERLING_METRICS": "common",
+    "run_study_sweep": "common",
+    "sweep_model_file": "common",
+    "parabolic_minimum": "common",
+    # speed
+    "FIG7_SPEEDS_KMH": "speed",
+    "speed_sweep": "speed",
+    "SpeedStudy": "speed",
+    "speed_study": "speed",
+    # ratio
+    "FIG8_MASS_RATIOS": "ratio",
+    "FIG8_INERTIA_RATIOS": "ratio",
+    "ratio_sweeps": "ratio",
+    "RatioStudy": "ratio",
+    "ratio_study": "ratio",
+    # equipment_stiffness
+    "FIG16_STIFFNESS_PER_MOUNT": "equipment_stiffness",
+    "equipment_stiffness_sweep": "equipment_stiffness",
+    "STIFFNESS_CRITERIA": "equipment_stiffness",
+    "EquipmentStiffnessStudy": "equipment_stiffness",
+    "equipment_stiffness_study": "equipment_stiffness",
+    # monte_carlo
+    "MONTE_CARLO_OUTPUTS": "monte_carlo",
+    "monte_carlo_sweep": "monte_carlo",
+    "MonteCarloStudy": "monte_carlo",
+    "monte_carlo_study": "monte_carlo",
+    # absorber_optimum
+    "OPTIMISATION_SPEEDS_KMH": "absorber_optimum",
+    "worst_sperling": "absorber_optimum",
+    "AbsorberOptimum": "absorber_optimum",
+    "optimise_absorber": "absorber_optimum",
+    # bending_frequency
+    "BENDING_FREQUENCIES_HZ": "bending_frequency",
+    "first_bending_hz": "bending_frequency",
+    "bending_frequency_sweep": "bending_frequency",
+    "BendingFrequencyStudy": "bending_frequency",
+    "bending_frequency_study": "bending_frequency",
+    # equipment_frequency
+    "EQUIPMENT_FREQUENCIES_HZ": "equipment_frequency",
+    "equipment_frequency_sweeps": "equipment_frequency",
+    "EquipmentFrequencyStudy": "equipment_frequency",
+    "equipment_frequency_study": "equipment_frequency",
+    # hslds_tolerance
+    "HSLDS_TOLERANCES": "hslds_tolerance",
+    "SEAT_VARIANTS": "hslds_tolerance",
+    "hslds_tolerance_sweep": "hslds_tolerance",
+    "HSLDSToleranceStudy": "hslds_tolerance",
+    "hslds_tolerance_study": "hslds_tolerance",
+    # wheel_rail
+    "WHEEL_RAIL_JOINT_DEPTHS_M": "wheel_rail",
+    "WHEEL_RAIL_JOINT_AT_M": "wheel_rail",
+    "wheel_rail_sweep": "wheel_rail",
+    "WheelRailStudy": "wheel_rail",
+    "wheel_rail_study": "wheel_rail",
+    # amplitude
+    "amplitude_case": "amplitude",
+    "amplitude_study": "amplitude",
+    "AmplitudeStudy": "amplitude",
+    "plot_amplitude_study": "amplitude",
+    # model_check
+    "ModelCheck": "model_check",
+    "check_model": "model_check",
+    "static_equilibrium": "model_check",
+    "LEVEL_NAMES": "model_check",
+}
+
+__all__ = sorted(_HOME)
+
+
+def __getattr__(name: str):
+    module = _HOME.get(name)
+    if module is None:
+        raise AttributeError(f"module 'rail_mbs.studies' has no attribute '{name}'")
+    return getattr(importlib.import_module(f"{__name__}.{module}"), name)
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOME))

@@ -1,5 +1,5 @@
-"""The linear frequency-domain study (source paper Sections 2–3): ride vs speed, absorber
-re-tuning, and the figure functions for Fig. 5, 6, 7, 8 and the linear modal table.
+"""The linear frequency-domain study (source paper Sections 2–3): ride vs speed and the figure
+functions for Fig. 5, 6, 7, 8 and the linear modal table.
 
 Every function is a plain ``f(params) -> result`` so that scripts, the report and the sweep
 machinery call the same code.
@@ -9,41 +9,23 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
 
-from ..absorber import theory as absorber_theory
-from ..errors import InputError, closest
+from ..absorber.tuning import retune_absorber
 from ..linear.covariance import sperling_covariance
-from ..linear.modal import modal_analysis
+from ..linear.modal import linear_modes
 from ..linear.model import LinearModel
 from ..linear.pem import default_frequency_grid, pem_psd, pem_psd_speeds
-from ..units import kmh
 from ..plotting import new_figure
-from ..ride.indices import ride_indices
+from ..ride.indices import RIDE_KINDS, point_ride_indices
 from ..track.spectra import load_spectrum
+from ..units import kmh
 from ..vehicle.definition import Vehicle
-from ..vehicle.outputs import OUTPUTS
+from ..vehicle.outputs import OUTPUTS, POINTS
 
-__all__ = ["POINTS", "RideTable", "ride_vs_speed", "ride_report", "linear_modes",
-           "main_system_frequencies", "retune_absorber", "case_vehicle", "evaluate_case",
-           "METRICS", "CASE_KEYS", "peak_reduction", "plot_fig5", "plot_fig6", "plot_fig7",
-           "plot_fig8", "modal_table_markdown", "DEFAULT_SPEEDS_KMH"]
+__all__ = ["RideTable", "ride_vs_speed", "ride_report", "peak_reduction", "plot_fig5",
+           "plot_fig6", "plot_fig7", "plot_fig8", "modal_table_markdown", "DEFAULT_SPEEDS_KMH"]
 
-POINTS = ("centre", "leading", "trailing")
 DEFAULT_SPEEDS_KMH = (200.0, 250.0, 300.0, 350.0, 400.0)
-# Ride indices reported per point (fields of rail_mbs.ride.indices.RideIndices) and the band-RMS bands.
-_RIDE_KINDS = ("sperling", "sperling_cubic", "sperling_gbt5599", "wb_rms", "nmv_z")
-_BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
-
-
-def _point_indices(result, window_s: float, points=POINTS) -> dict:
-    """``{kind: {point: value}}`` of the ride indices of a PSD result at ``points``."""
-    out = {kind: {} for kind in _RIDE_KINDS}
-    for point in points:
-        indices = ride_indices(f_hz=result.f_hz, psd=result[point], window_s=window_s)
-        for kind in _RIDE_KINDS:
-            out[kind][point] = float(getattr(indices, kind))
-    return out
 
 
 @dataclass
@@ -78,111 +60,13 @@ def ride_vs_speed(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH, f_h
     model = LinearModel.from_vehicle(vehicle, points=floor_points)
     points = POINTS + model.outputs[len(OUTPUTS):]
     table = RideTable(list(speeds_kmh), window_s=window_s, label=label)
-    for kind in _RIDE_KINDS:
+    for kind in RIDE_KINDS:
         getattr(table, kind).update({p: [] for p in points})
     for result in pem_psd_speeds(model, spectrum, speeds_kmh, f_hz):
-        for kind, values in _point_indices(result, window_s, points).items():
+        for kind, values in point_ride_indices(result, window_s, points).items():
             for point, value in values.items():
                 getattr(table, kind)[point].append(value)
     return table
-
-
-def linear_modes(vehicle: Vehicle):
-    """Damped modes of the linear model (named, sorted by frequency)."""
-    model = LinearModel.from_vehicle(vehicle)
-    return modal_analysis(model.M, model.C, model.K, model.dofs)
-
-
-def main_system_frequencies(vehicle: Vehicle) -> tuple[float, float]:
-    """Undamped car-body bounce and pitch natural frequencies (Hz) of the vehicle without
-    absorber: the "main system" the absorber is tuned to (docs/theory.md §5)."""
-    model = LinearModel.from_vehicle(vehicle.without_absorber())
-    modes = modal_analysis(model.M, np.zeros_like(model.C), model.K, model.dofs)
-    by_name = {m.name: m.natural_frequency_hz for m in modes}
-    return by_name["car body bounce"], by_name["car body pitch"]
-
-
-def retune_absorber(vehicle: Vehicle, mass_ratio: float | None = None,
-                    inertia_ratio: float | None = None) -> Vehicle:
-    """Re-size and re-tune the absorber for mass ratio mu_m = m_e/m_b and inertia ratio
-    mu_J = J_e/J_b (docs/theory.md §5; defaults: the vehicle's own ratios).
-
-    Bounce: the two supports together give k = m_e (beta_m w_b)^2 and c = 2 zeta_m m_e w_b with
-    the fixed-point optimum (beta, zeta) for mu_m and w_b the car-body bounce frequency of the
-    vehicle without absorber. Pitch: with k_e fixed by bounce, the support half-span l_e is
-    chosen so that 2 k_e l_e^2 = J_e (beta_J w_p)^2 — the pitch absorber is tuned by its span;
-    its damping then follows from c_e (one damper per support cannot tune both).
-    """
-    base = vehicle.absorber
-    if base is None:
-        raise InputError("retune_absorber: the vehicle has no absorber section")
-    mass_ratio = base.mass / vehicle.car_body.mass if mass_ratio is None else float(mass_ratio)
-    inertia_ratio = (base.pitch_inertia / vehicle.car_body.pitch_inertia if inertia_ratio is None
-                     else float(inertia_ratio))
-    f_bounce, f_pitch = main_system_frequencies(vehicle)
-    mass = mass_ratio * vehicle.car_body.mass
-    inertia = inertia_ratio * vehicle.car_body.pitch_inertia
-    bounce = absorber_theory.absorber_suspension(vehicle.car_body.mass, f_bounce, mass_ratio,
-                                                 mode="bounce")
-    pitch = absorber_theory.absorber_suspension(vehicle.car_body.pitch_inertia, f_pitch,
-                                                inertia_ratio, mode="pitch")
-    k_side = bounce.stiffness_per_support
-    span = absorber_theory.support_half_span_for_pitch(pitch.stiffness, k_side)
-    return vehicle.with_overrides({
-        "absorber.mass": mass, "absorber.pitch_inertia": inertia,
-        "absorber.stiffness_per_side": k_side, "absorber.damping_per_side": bounce.damping_per_support,
-        "absorber.half_support_span": span,
-    })
-
-
-# ------------------------------------------------------------------------------ sweep engine
-METRICS = tuple(f"{kind}.{point}" for kind in _RIDE_KINDS for point in POINTS) + tuple(
-    f"band_rms.{o}_{lo:g}_{hi:g}" for o in OUTPUTS for lo, hi in _BANDS_HZ)
-CASE_KEYS = {"model", "absorber", "spectrum", "speed_kmh", "window_s", "mass_ratio",
-              "inertia_ratio"}
-
-
-def case_vehicle(params: dict, allowed_keys, engine: str) -> Vehicle:
-    """The vehicle of one sweep case (both engines): ``model``, ``absorber`` (bool),
-    ``mass_ratio``/``inertia_ratio`` (re-tuned absorber) and dotted vehicle keys, applied last.
-
-    ``allowed_keys``: the engine's non-dotted case keys; anything else is an error with a
-    suggestion. ``speed_kmh`` is required.
-    """
-    overrides = {k: v for k, v in params.items() if "." in k}
-    unknown = set(params) - set(allowed_keys) - set(overrides)
-    if unknown:
-        key = sorted(unknown)[0]
-        raise InputError(f"{engine} case: unknown parameter '{key}'{closest(key, allowed_keys)}")
-    if "speed_kmh" not in params:
-        raise InputError(f"{engine} case: 'speed_kmh' is required")
-    vehicle = Vehicle.load(params.get("model"))
-    if not params.get("absorber", True):
-        vehicle = vehicle.without_absorber()
-    elif "mass_ratio" in params or "inertia_ratio" in params:
-        vehicle = retune_absorber(vehicle, params.get("mass_ratio"), params.get("inertia_ratio"))
-    if overrides:
-        vehicle = vehicle.with_overrides(overrides)
-    return vehicle
-
-
-def evaluate_case(params: dict) -> dict:
-    """One linear case for the sweep machinery.
-
-    ``params``: ``model`` (name or path), ``absorber`` (bool, default True), ``spectrum``
-    (default german-high), ``speed_kmh`` (required), ``window_s`` (frequency-line Sperling,
-    default 5), optional ``mass_ratio``/``inertia_ratio`` (re-tuned absorber, docs/theory.md §5), and any
-    vehicle parameter by dotted key (``absorber.stiffness_per_side`` ...), applied last.
-    Returns nested metrics ``{"sperling": {point: W}, ..., "band_rms": {...}}``.
-    """
-    vehicle = case_vehicle(params, CASE_KEYS, "linear")
-    spectrum = load_spectrum(params.get("spectrum", "german-high"))
-    model = LinearModel.from_vehicle(vehicle)
-    result = pem_psd(model, spectrum, float(params["speed_kmh"]))
-    out = _point_indices(result, float(params.get("window_s", 5.0)))
-    out["band_rms"] = {f"{name}_{lo:g}_{hi:g}": result.band_rms(name, lo, hi)
-                       for name in result.psd for lo, hi in _BANDS_HZ}
-    return out
 
 
 def peak_reduction(with_absorber, without_absorber, output: str, f_lo=0.3, f_hi=3.0) -> dict:

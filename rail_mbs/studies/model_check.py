@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..absorber import theory as absorber_theory
+from ..absorber.tuning import main_system_frequencies
 from ..errors import InputError, IsolatorDesignError, RunError, SnapThroughError
 from ..isolator.design import design_hslds_mounts
 from ..linear.modal import modal_analysis
@@ -27,7 +28,6 @@ from ..linear.model import LinearModel
 from ..mbs.build import build_exudyn_vehicle
 from ..vehicle.definition import GRAVITY, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
-from .linear import main_system_frequencies
 
 __all__ = ["ModelCheck", "check_model", "static_equilibrium", "LEVEL_NAMES"]
 

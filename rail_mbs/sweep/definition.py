@@ -24,11 +24,11 @@ from ..errors import InputError, closest
 from ..mbs.simulation import NO_SPECTRUM
 from ..scenario import SCENARIO_KEYS as TABLE_KEYS
 from ..scenario import Scenario
-from ..studies.linear import case_vehicle
+from .cases import case_vehicle
 from ..track.events import events_from_list
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import SCHEMA, resolve_model_path
-from .engines import ENGINES, _IGNORED, _engine_module, _engine_names
+from .engines import ENGINES, engine_module, engine_names, ignored_keys
 
 __all__ = [
     "SCENARIO_KEYS",
@@ -37,6 +37,8 @@ __all__ = [
     "load_sweep",
     "sweep_from_dict",
     "engine_keys",
+    "canonical",
+    "format_value",
     "engine_metrics",
     "case_key",
 ]
@@ -112,7 +114,7 @@ class Sweep:
         for case in explicit:
             for point in points:
                 params = {**self.base, **case, **point}
-                same = _canonical(_normal(params))  # 200 and 200.0 are one case
+                same = canonical(_normal(params))  # 200 and 200.0 are one case
                 if same in seen:
                     raise InputError(f"{self.origin}: case {len(out) + 1} repeats case "
                                      f"{seen[same] + 1} ({_describe(params)})")
@@ -152,7 +154,7 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
             errors.append(f"{origin}: unknown key '{key}'{closest(key, _TOP_KEYS)}; "
                           f"top-level keys: {', '.join(_TOP_KEYS)}")
     engine = data.get("engine", "linear")
-    engines = _engine_names()
+    engines = engine_names()
     if engine not in engines:
         errors.append(f"{origin}: engine = {engine!r}: must be one of {', '.join(engines)}"
                       f"{closest(str(engine), engines)}")
@@ -208,7 +210,7 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
         errors += scalar
         if scalar:
             continue  # (a NaN cannot be compared, nor hashed)
-        same = [_canonical(_normal(v)) for v in values]  # 200 and 200.0 are one value
+        same = [canonical(_normal(v)) for v in values]  # 200 and 200.0 are one value
         if len(set(same)) != len(values):
             i = next(i for i, v in enumerate(same) if v in same[:i])
             errors.append(f"{where}: lists a value twice ({values[same.index(same[i])]!r} "
@@ -321,7 +323,7 @@ def _check_case_inputs(sweep: Sweep) -> list:
         cases = sweep.expand(keys=False)
     except InputError as exc:
         return [str(exc)]
-    module = _engine_module(engine, required=False)
+    module = engine_module(engine, required=False)
     takes = set(getattr(module, "CASE_KEYS", ())) if engine not in ENGINES else None
     errors = []
     params_all = [c.params for c in cases]
@@ -329,13 +331,13 @@ def _check_case_inputs(sweep: Sweep) -> list:
         if any(key not in p for p in params_all):
             errors.append(f"{origin}: {key} is required by engine '{engine}' (give it in "
                           f"[base], [grid] or [[cases]])")
-    ignored = set(_IGNORED.get(engine, ()))
+    ignored = set(ignored_keys(engine))
     checked = set()
     for params in params_all:
         for key, value in params.items():
-            if (key, _canonical(value)) in checked:
+            if (key, canonical(value)) in checked:
                 continue
-            checked.add((key, _canonical(value)))
+            checked.add((key, canonical(value)))
             shown = sweep.written.get(value, value) if key in _INPUT_FILE_KEYS else value
             where = f"{origin}: {_where(sweep, key, value)} = {shown!r}"
             try:
@@ -357,9 +359,9 @@ def _check_case_inputs(sweep: Sweep) -> list:
         seen = set()
         for case in cases:
             vehicle = {k: v for k, v in case.params.items() if k in vehicle_keys or "." in k}
-            if _canonical(vehicle) in seen:
+            if canonical(vehicle) in seen:
                 continue
-            seen.add(_canonical(vehicle))
+            seen.add(canonical(vehicle))
             try:
                 case_vehicle({"model": sweep.model, **vehicle, "speed_kmh": 1.0},
                              (*vehicle_keys, "speed_kmh"), engine)
@@ -427,7 +429,7 @@ def _vehicle_keys() -> list:
 def engine_keys(engine: str) -> tuple:
     """The case keys an engine takes (its module's ``CASE_KEYS``), without ``model``; ``()``
     when the engine's module is not available."""
-    module = _engine_module(engine, required=False)
+    module = engine_module(engine, required=False)
     if module is None:
         return ()
     keys = module.CASE_KEYS
@@ -438,7 +440,7 @@ def _allowed_keys(engine) -> dict:
     """key -> None (accepted) or a reason it is refused for this engine."""
     # no engine, or its module missing (run_case will say so): every scenario key
     taken = set(engine_keys(engine) if engine else ()) or set(SCENARIO_KEYS)
-    taken |= set(_IGNORED.get(engine, ()))
+    taken |= set(ignored_keys(engine))
     allowed = {k: None for k in taken}
     allowed.update({k: None for k in _vehicle_keys()})
     for key in SCENARIO_KEYS:
@@ -489,7 +491,7 @@ def _check_scalar(where: str, value) -> list:
 
 def engine_metrics(engine: str) -> tuple:
     """The metric names (dotted) an engine returns; ``()`` when its module is not available."""
-    module = _engine_module(engine, required=False)
+    module = engine_module(engine, required=False)
     return tuple(getattr(module, "METRICS", ())) if module is not None else ()
 
 
@@ -507,7 +509,8 @@ def _check_metrics(engine: str, metrics, origin: str) -> list:
 
 
 # ------------------------------------------------------------------------------ hashing
-def _canonical(obj) -> str:
+def canonical(obj) -> str:
+    """``obj`` as compact, key-sorted JSON: equal parameters give equal text."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
@@ -523,21 +526,22 @@ def case_key(engine: str, model_digest: str, params: dict, inputs: dict | None =
            "rail_mbs": __version__}
     if inputs:
         doc["inputs_sha256"] = inputs
-    return hashlib.sha256(_canonical(doc).encode()).hexdigest()[:24]
+    return hashlib.sha256(canonical(doc).encode()).hexdigest()[:24]
 
 
 def _describe(params: dict) -> str:
-    return ", ".join(f"{k}={_format_value(v)}" for k, v in params.items())
+    return ", ".join(f"{k}={format_value(v)}" for k, v in params.items())
 
 
-def _format_value(value) -> str:
+def format_value(value) -> str:
+    """A case value as a table or plot shows it (lists joined by ``;``, a table as ``kind:k=v``)."""
     if value is None:
         return ""
     if isinstance(value, list):   # events: "kind:key=value,..." each, "; " between
-        return "; ".join(_format_value(v) for v in value)
+        return "; ".join(format_value(v) for v in value)
     if isinstance(value, dict):
         rest = {k: v for k, v in value.items() if k != "kind"}
-        return f"{value.get('kind', '')}:" + ",".join(f"{k}={_format_value(v)}"
+        return f"{value.get('kind', '')}:" + ",".join(f"{k}={format_value(v)}"
                                                       for k, v in rest.items())
     if isinstance(value, bool):
         return "true" if value else "false"

@@ -16,7 +16,7 @@ import time
 from dataclasses import dataclass
 
 from ..errors import InputError, RunError
-from .engines import _one_line
+from .engines import one_line
 
 __all__ = [
     "SerialExecutor",
@@ -123,10 +123,10 @@ def open_executor(workers: int | None = None, dask_address: str | None = None):
             client = Client(dask_address, timeout=f"{_DASK_TIMEOUT_S}s")
         except ValueError as exc:  # a malformed address: no scheme, port or host
             raise InputError(f"--dask {dask_address}: not a scheduler address "
-                             f"({_one_line(exc)}); give e.g. tcp://HOST:8786") from None
+                             f"({one_line(exc)}); give e.g. tcp://HOST:8786") from None
         except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, a garbled handshake
             raise RunError(f"cannot connect to the Dask scheduler at {dask_address}: "
-                           f"{_one_line(exc)}") from None
+                           f"{one_line(exc)}") from None
         try:
             threads = sum(client.nthreads().values()) or 1
             address = getattr(client.scheduler, "address", str(dask_address))

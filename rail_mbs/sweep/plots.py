@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..plotting import new_figure
-from .definition import _canonical, _format_value
+from .definition import canonical, format_value
 
 __all__ = [
     "plot_sweep",
@@ -115,8 +115,8 @@ def plot_sweep(result: SweepResult, x_key: str | None = None):
                         y[pos[x_dim]] = values_by_metric[metric][case_i]
                 x = values if numeric else np.arange(len(values))
                 label = None if g is None else (
-                    f"{_format_value(dims[c_dim][1][g])}" if dims[c_dim][0] == "case"
-                    else f"{dims[c_dim][0]} = {_format_value(dims[c_dim][1][g])}")
+                    f"{format_value(dims[c_dim][1][g])}" if dims[c_dim][0] == "case"
+                    else f"{dims[c_dim][0]} = {format_value(dims[c_dim][1][g])}")
                 marker, dash = styles[(g or 0) % len(styles)]
                 ax.plot(x, y, marker=marker, ls=dash, ms=5 if g is None else 7 - g % 3,
                         mfc="none" if g else None, label=label)
@@ -124,7 +124,7 @@ def plot_sweep(result: SweepResult, x_key: str | None = None):
             ax.set_title(metric, fontsize=9)
             ax.set_xlabel(axis_label(name))
             if not numeric:
-                ax.set_xticks(np.arange(len(values)), [_format_value(v) for v in values],
+                ax.set_xticks(np.arange(len(values)), [format_value(v) for v in values],
                               rotation=30, ha="right", fontsize=7)
         if c_dim is not None:   # one legend, outside the panels
             handles, labels = axes[0].get_legend_handles_labels()
@@ -142,9 +142,9 @@ def plot_sweep(result: SweepResult, x_key: str | None = None):
                 z[i, j] = values_by_metric[metric][case_i]
             ax.grid(False)
             image = ax.imshow(z, origin="lower", aspect="auto", cmap="viridis")
-            ax.set_xticks(np.arange(len(values1)), [_format_value(v) for v in values1],
+            ax.set_xticks(np.arange(len(values1)), [format_value(v) for v in values1],
                           rotation=30, ha="right", fontsize=7)
-            ax.set_yticks(np.arange(len(values0)), [_format_value(v) for v in values0],
+            ax.set_yticks(np.arange(len(values0)), [format_value(v) for v in values0],
                           fontsize=7)
             ax.set_xlabel(axis_label(name1))
             ax.set_ylabel(axis_label(name0))
@@ -173,6 +173,6 @@ def _dimension_index(result: SweepResult, dims) -> dict:
             if name == "case":
                 pos.append(case.index // n_grid)  # explicit cases are the outer loop
             else:
-                pos.append([_canonical(v) for v in values].index(_canonical(case.params[name])))
+                pos.append([canonical(v) for v in values].index(canonical(case.params[name])))
         positions[case.index] = tuple(pos)
     return positions

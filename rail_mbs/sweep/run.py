@@ -16,10 +16,11 @@ A sweep file (TOML) names the engine, the base vehicle and scenario, the cases a
 both, every explicit case is combined with every grid point (cases outer, grid inner). Case
 order: cases in file order, then the grid with its last key varying fastest.
 
-Engines (:data:`ENGINES`): ``linear`` — :func:`rail_mbs.studies.linear.evaluate_case` (PEM and
-ride indices of the linear model); ``exudyn`` — :func:`rail_mbs.studies.exudyn.evaluate_case` (a
-nonlinear time-domain run); ``exudyn-pem`` — :func:`evaluate_pem_comparison_case` (a run
-against the PEM PSD, with the Welch PSD kept in the case record).
+Engines (:data:`ENGINES`), one module each: ``linear`` —
+:func:`rail_mbs.sweep.linear_engine.evaluate_case` (PEM and ride indices of the linear model);
+``exudyn`` — :func:`rail_mbs.sweep.exudyn_engine.evaluate_case` (a nonlinear time-domain run);
+``exudyn-pem`` — :func:`rail_mbs.sweep.pem_engine.evaluate_pem_comparison_case` (a run against
+the PEM PSD, with the Welch PSD kept in the case record).
 
 Keys (``[base]``, ``[grid]``, ``[[cases]]``): the case keys the engine takes
 (:func:`engine_keys`; all are described in :data:`SCENARIO_KEYS`) and any vehicle parameter
@@ -72,16 +73,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError, RunError, Terminated, closest
-from ..io import _json_default, save_figure, write_text
+from ..io import json_default, save_figure, write_text
 from ..progress import Progress
 
 # The sweep's parts live in their own modules (definition, engines, executors, plots); their
 # public names are importable from here too.
-from .definition import (SCENARIO_KEYS, Case, Sweep, _format_value, case_key, engine_keys,
+from .definition import (SCENARIO_KEYS, Case, Sweep, format_value, case_key, engine_keys,
                          engine_metrics, load_sweep, sweep_from_dict)
-from .engines import (_ENGINE_MODULES, ENGINES, PEM_METRICS, WELCH_KEEP_MAX_HZ, CaseFailed,
-                      CaseInterrupted, _one_line, evaluate_pem_comparison_case, register_engine,
-                      run_case)
+from .engines import (ENGINE_MODULES, ENGINES, CaseFailed, CaseInterrupted, one_line,
+                      register_engine, run_case)
+from .pem_engine import PEM_METRICS, WELCH_KEEP_MAX_HZ, evaluate_pem_comparison_case
 from .executors import ExecutorInfo, SerialExecutor, available_cpus, open_executor, stop_executor
 from .plots import axis_label, check_x_key, plot_sweep
 
@@ -242,7 +243,7 @@ def _execute(sweep, todo, records, cases_dir, info, progress, label, result) -> 
 
     result.executor = info.description
     model_param = {"model": sweep.model}
-    module_name = _ENGINE_MODULES.get(sweep.engine) if sweep.engine not in ENGINES else None
+    module_name = ENGINE_MODULES.get(sweep.engine) if sweep.engine not in ENGINES else None
     window = 1 if info.kind == "serial" else max(2 * info.slots, 2)
     pending = {}
     queue = deque(todo)
@@ -335,7 +336,7 @@ def _make_record(sweep: Sweep, case: Case, future, elapsed_s: float) -> dict:
         record["status"] = "ok"
         record["metrics"] = future.result()
     else:
-        record["status"] = f"failed: {_one_line(exc)}"
+        record["status"] = f"failed: {one_line(exc)}"
         record["metrics"] = {}
     record["elapsed_s"] = round(elapsed_s, 6)
     record["finished_at"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
@@ -346,7 +347,7 @@ def _make_record(sweep: Sweep, case: Case, future, elapsed_s: float) -> dict:
 def _write_record(path: Path, record: dict) -> None:
     """Atomic (temp file + rename), compact JSON: PSD arrays make indented files large."""
 
-    write_text(path, json.dumps(record, separators=(",", ":"), default=_json_default) + "\n")
+    write_text(path, json.dumps(record, separators=(",", ":"), default=json_default) + "\n")
 
 
 def _read_record(cases_dir: Path, case: Case):
@@ -439,7 +440,7 @@ def _csv_text(sweep: Sweep, cases, records) -> str:
     for case, record in zip(cases, records):
         if record is None:
             continue
-        row = [_format_value(case.columns[c]) for c in sweep.columns]
+        row = [format_value(case.columns[c]) for c in sweep.columns]
         ok = record["status"] == "ok"
         row += [_format_metric(record["metrics"].get(m)) if ok else "" for m in sweep.metrics]
         row.append(record["status"])

@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
-from ..io import save_npz
-from ..mbs.analysis import PemComparison
-from ..mbs.simulation import load_simulation
-from ..ride.psd import PSDResult, read_psd_csv
+from .errors import InputError
+from .io import save_npz
+from .mbs.analysis import PemComparison
+from .mbs.simulation import load_simulation
+from .ride.psd import PSDResult, read_psd_csv
 
 __all__ = ["load_simulation", "load_comparison", "save_comparison_psds", "load_psd",
            "load_psd_variants", "load_ride_table", "load_report", "load_sweep_table",

@@ -1,8 +1,8 @@
 """The Exudyn study case: one time-domain run of the nonlinear model and its metrics.
 
 The case function of the sweep engine ``"exudyn"`` (the linear engine's is
-:func:`rail_mbs.studies.linear.evaluate_case`): the vehicle of the case
-(:func:`rail_mbs.studies.linear.case_vehicle`), the scenario read through the one scenario
+:func:`rail_mbs.sweep.linear_engine.evaluate_case`): the vehicle of the case
+(:func:`rail_mbs.sweep.cases.case_vehicle`), the scenario read through the one scenario
 table (:func:`rail_mbs.scenario.scenario_from_mapping`), :func:`rail_mbs.mbs.simulation.simulate`,
 and the ride indices, band RMS and isolator motion of the record, with the transient metrics
 (peak accelerations, isolator travel and stop contact).
@@ -17,7 +17,7 @@ from ..mbs.simulation import WHEEL_RAIL_METRICS, simulate
 from ..ride.psd import band_rms
 from ..scenario import key_names, scenario_from_mapping
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
-from .linear import case_vehicle
+from .cases import case_vehicle
 
 __all__ = ["METRICS", "CASE_KEYS", "evaluate_case"]
 

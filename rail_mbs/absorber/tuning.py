@@ -3,7 +3,7 @@
 The fixed-point tuning (:func:`rail_mbs.absorber.theory.tune`: β = 1/√(1+μ), ζ by minimax)
 for the vehicle's own mass ratio μ_m = m_e/m_b on the car-body bounce mode of the vehicle
 without absorber, and for its inertia ratio μ_J = J_e/J_b on the car-body pitch mode, made
-physical by :func:`rail_mbs.studies.linear.retune_absorber`: the two supports together give
+physical by :func:`retune_absorber`: the two supports together give
 k = m_e (β ω_b)², so each support k_e = (2π f_opt)² m_e / 2 and each of the n mounts
 (2π f_opt)² m_e / n; c_e = ζ m_e ω_b per support; the pitch absorber is tuned by its support
 half-span, 2 k_e l_e² = J_e (β_J ω_p)².
@@ -14,12 +14,58 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..absorber import theory as absorber_theory
-from ..errors import InputError
-from ..vehicle.definition import Vehicle
-from .linear import main_system_frequencies, retune_absorber
+import numpy as np
 
-__all__ = ["PhysicalTuning", "tune_vehicle_absorber"]
+from ..errors import InputError
+from ..linear.modal import modal_analysis
+from ..linear.model import LinearModel
+from ..vehicle.definition import Vehicle
+from . import theory as absorber_theory
+
+__all__ = ["PhysicalTuning", "tune_vehicle_absorber", "main_system_frequencies",
+           "retune_absorber"]
+
+
+def main_system_frequencies(vehicle: Vehicle) -> tuple[float, float]:
+    """Undamped car-body bounce and pitch natural frequencies (Hz) of the vehicle without
+    absorber: the "main system" the absorber is tuned to (docs/theory.md §5)."""
+    model = LinearModel.from_vehicle(vehicle.without_absorber())
+    modes = modal_analysis(model.M, np.zeros_like(model.C), model.K, model.dofs)
+    by_name = {m.name: m.natural_frequency_hz for m in modes}
+    return by_name["car body bounce"], by_name["car body pitch"]
+
+
+def retune_absorber(vehicle: Vehicle, mass_ratio: float | None = None,
+                    inertia_ratio: float | None = None) -> Vehicle:
+    """Re-size and re-tune the absorber for mass ratio mu_m = m_e/m_b and inertia ratio
+    mu_J = J_e/J_b (docs/theory.md §5; defaults: the vehicle's own ratios).
+
+    Bounce: the two supports together give k = m_e (beta_m w_b)^2 and c = 2 zeta_m m_e w_b with
+    the fixed-point optimum (beta, zeta) for mu_m and w_b the car-body bounce frequency of the
+    vehicle without absorber. Pitch: with k_e fixed by bounce, the support half-span l_e is
+    chosen so that 2 k_e l_e^2 = J_e (beta_J w_p)^2 — the pitch absorber is tuned by its span;
+    its damping then follows from c_e (one damper per support cannot tune both).
+    """
+    base = vehicle.absorber
+    if base is None:
+        raise InputError("retune_absorber: the vehicle has no absorber section")
+    mass_ratio = base.mass / vehicle.car_body.mass if mass_ratio is None else float(mass_ratio)
+    inertia_ratio = (base.pitch_inertia / vehicle.car_body.pitch_inertia if inertia_ratio is None
+                     else float(inertia_ratio))
+    f_bounce, f_pitch = main_system_frequencies(vehicle)
+    mass = mass_ratio * vehicle.car_body.mass
+    inertia = inertia_ratio * vehicle.car_body.pitch_inertia
+    bounce = absorber_theory.absorber_suspension(vehicle.car_body.mass, f_bounce, mass_ratio,
+                                                 mode="bounce")
+    pitch = absorber_theory.absorber_suspension(vehicle.car_body.pitch_inertia, f_pitch,
+                                                inertia_ratio, mode="pitch")
+    k_side = bounce.stiffness_per_support
+    span = absorber_theory.support_half_span_for_pitch(pitch.stiffness, k_side)
+    return vehicle.with_overrides({
+        "absorber.mass": mass, "absorber.pitch_inertia": inertia,
+        "absorber.stiffness_per_side": k_side, "absorber.damping_per_side": bounce.damping_per_support,
+        "absorber.half_support_span": span,
+    })
 
 
 @dataclass(frozen=True)

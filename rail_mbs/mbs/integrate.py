@@ -3,8 +3,9 @@
 :func:`integrate_model` tabulates the wheel inputs once on the time grid ``t_n = n dt``
 (one vectorised :meth:`WheelInputs.evaluate`), installs the pre-step user function
 (:func:`wheel_input_pre_step_function`), which Exudyn calls with t = the END of the step —
-exact for the implicit integrator — and which writes the values into the symbolic variables
-read by the wheel loads or contacts (:mod:`rail_mbs.mbs.model`); a step that falls off the
+exact for the implicit integrator — and which writes the four values into the symbolic
+wheel-input vector read by the wheel loads or contacts with one call
+(:func:`rail_mbs.mbs.model.wheel_input_vector`); a step that falls off the
 grid (the solver reduced it) falls back to :meth:`WheelInputs.evaluate_scalar`. The same
 pre-step function, every 0.5 s of simulated time, updates the progress bar and checks that
 the state is finite and not absurd (:class:`RunMonitor`); Ctrl-C stops the solver at the next
@@ -15,7 +16,6 @@ the first bad sample (:class:`RunRecord`).
 
 from __future__ import annotations
 
-import array
 import signal
 import threading
 import time
@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import InputError, RunInterrupted
 from ..progress import Progress, nested_progress_wanted
 from ..scenario import MAX_STEPS
-from .model import exudyn_module, quiet_console, solver_settings
+from .model import exudyn_module, quiet_console, solver_settings, wheel_input_vector
 
 __all__ = [
     "integrate_model",
@@ -35,6 +35,7 @@ __all__ = [
     "RunMonitor",
     "InterruptWatch",
     "wheel_input_pre_step_function",
+    "INPUT_ROWS_PER_CHUNK",
     "read_sensors",
     "derived_channels",
     "first_bad_sample",
@@ -145,12 +146,12 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
     """
     n_steps = _checked_steps(model, duration_s, dt_s)
     dt = float(dt_s)
-    variables, k, c = model.wheel_input_channels()
-    z, forces, table = tabulate_wheel_inputs(model, inputs, n_steps, dt)
+    _, k, c = model.wheel_input_channels()
+    z, forces = tabulate_wheel_inputs(model, inputs, n_steps, dt)
     monitor = RunMonitor(model, model.static_coordinates, dt, n_steps, quiet, label)
     interrupt = InterruptWatch()
     model.mbs.SetPreStepUserFunction(wheel_input_pre_step_function(
-        inputs, table, dt, n_steps, variables, k, c, monitor, interrupt))
+        inputs, forces, dt, n_steps, k, c, monitor, interrupt))
     settings = solver_settings(dt, n_steps * dt, newton_tolerance_n=model.newton_tolerance_n)
     solve_start = time.perf_counter()
     failure = _solve(model, settings, monitor, interrupt)
@@ -192,8 +193,6 @@ def tabulate_wheel_inputs(model, inputs, n_steps: int, dt: float):
     forces : ndarray (n_steps + 1, 4)
         The values of the model's wheel-input variables, ``k z + c ż`` per wheel
         (:meth:`~rail_mbs.mbs.model.ExudynVehicle.wheel_input_channels`; unused wheels 0).
-    table : array.array
-        ``forces`` flattened row by row, for the pre-step function's look-up.
     """
     variables, k, c = model.wheel_input_channels()
     n_wheels = len(variables)
@@ -206,8 +205,7 @@ def tabulate_wheel_inputs(model, inputs, n_steps: int, dt: float):
                          f"{n_wheels}")
     forces = np.zeros((n_steps + 1, 4))   # the variables' values per step (unused: 0)
     forces[:, :n_wheels] = z * k + zdot * c
-    table = array.array("d", np.ascontiguousarray(forces).ravel().tobytes())
-    return z, forces, table
+    return z, forces
 
 
 def _solve(model, settings, monitor, interrupt) -> str:
@@ -346,43 +344,52 @@ class RunMonitor:
         return True
 
 
-def wheel_input_pre_step_function(inputs, table, dt, n_steps, variables, k, c, monitor, interrupt):
-    """The per-step input: look the wheel inputs up (t = end of step), set the variables.
+#: Rows of the wheel-input table turned into Python lists at a time by the pre-step function
+#: (one list per step is what ``SetVector`` takes fastest; lists of the whole table would
+#: cost ~190 B per step).
+INPUT_ROWS_PER_CHUNK = 4096
 
-    ``table`` holds four values per step (unused wheels zero): ``k z + c ż`` of each wheel
-    (:meth:`~rail_mbs.mbs.build.ExudynVehicle.wheel_input_channels`: the primary force input,
-    or the rail height under a wheelset body); ``variables``, ``k``, ``c`` are the symbolic
-    variables and gains of each wheel the model has, also for the off-grid fallback. Installed
-    only for the time integration (:func:`integrate_model`), so the static solve never sees it.
-    Returns False (the solver stops) on a failed check or once ``interrupt.requested``.
+
+def wheel_input_pre_step_function(inputs, forces, dt, n_steps, k, c, monitor, interrupt):
+    """The per-step input: look the wheel inputs up (t = end of step), set the vector.
+
+    ``forces`` (n_steps + 1 rows of 4) holds ``k z + c ż`` of each wheel per step (unused
+    wheels 0; :meth:`~rail_mbs.mbs.model.ExudynVehicle.wheel_input_channels`: the primary
+    force input, or the rail height under a wheelset body); ``k``, ``c`` are the gains of each
+    wheel the model has, for the off-grid fallback. One ``SetVector`` call per step writes the
+    row into :func:`~rail_mbs.mbs.model.wheel_input_vector`; the rows are turned into lists
+    :data:`INPUT_ROWS_PER_CHUNK` at a time. Installed only for the time integration
+    (:func:`integrate_model`), so the static solve never sees it. Returns False (the solver
+    stops) on a failed check or once ``interrupt.requested``.
     """
 
-    set_variable = exudyn_module().symbolic.variables.Set
-    used = list(variables) + ["rail_mbs_unused_wheel_input"] * (4 - len(variables))
-    v0, v1, v2, v3 = used
+    set_inputs = wheel_input_vector().SetVector
+    forces = np.asarray(forces, dtype=float)
     inv_dt = 1.0 / dt
     tolerance = 1e-6
     every = monitor.every
-    gains = list(zip(variables, (float(x) for x in k), (float(x) for x in c)))
+    gains = [(float(kw), float(cw)) for kw, cw in zip(k, c)]
+    unused = [0.0] * (4 - len(gains))
     next_check = every
+    first, rows = 0, forces[:INPUT_ROWS_PER_CHUNK].tolist()
 
     def wheel_input_pre_step(mbs, t):
-        nonlocal next_check
+        nonlocal next_check, first, rows
         if interrupt.requested:
             return False
         try:
             u = t * inv_dt
             n = int(u + 0.5)
-            if abs(u - n) < tolerance and n <= n_steps:
-                j = 4 * n
-                set_variable(v0, table[j])
-                set_variable(v1, table[j + 1])
-                set_variable(v2, table[j + 2])
-                set_variable(v3, table[j + 3])
-            else:   # a reduced step: evaluate the track directly
+            i = n - first
+            if abs(u - n) >= tolerance or n > n_steps:   # a reduced step: evaluate the track
                 z, zd = inputs.evaluate_scalar(t)
-                for (name, kw, cw), zi, zdi in zip(gains, z, zd):
-                    set_variable(name, kw * zi + cw * zdi)
+                set_inputs([kw * zi + cw * zdi for (kw, cw), zi, zdi in zip(gains, z, zd)]
+                           + unused)
+            elif 0 <= i < len(rows):
+                set_inputs(rows[i])
+            else:   # the next chunk of the table
+                first, rows = n, forces[n:n + INPUT_ROWS_PER_CHUNK].tolist()
+                set_inputs(rows[0])
             if n >= next_check:
                 next_check = n + every
                 return monitor.check(t) and not interrupt.requested

@@ -4,8 +4,8 @@
 built by :func:`rail_mbs.mbs.build.build_exudyn_vehicle`: its static solve, linearisation and
 sensor read-out. Here too: the absorber supports (:class:`IsolatorSupport`) and wheelset
 bodies (:class:`WheelsetContact`) it reports, the solver settings and Newton tolerances, and
-the process-wide Exudyn symbolic variables through which the pre-step function drives the
-wheel inputs.
+the process-wide Exudyn symbolic vector through which the pre-step function drives the wheel
+inputs (:func:`wheel_input_vector`).
 """
 
 from __future__ import annotations
@@ -29,6 +29,9 @@ __all__ = [
     "quiet_console",
     "solver_settings",
     "zero_wheel_forces",
+    "wheel_input_vector",
+    "wheel_input_index",
+    "WHEEL_INPUT_VECTOR",
     "USER_FUNCTION_KINDS",
     "NEWTON_ABSOLUTE_TOLERANCE",
     "WHEELSET_NEWTON_ABSOLUTE_TOLERANCE",
@@ -56,11 +59,17 @@ WHEELSET_NEWTON_ABSOLUTE_TOLERANCE = 1.0
 STATIC_NEWTON_ABSOLUTE_TOLERANCE = 1e-6
 #: How far (m) a settled HSLDS support may be from the isolator module's static equilibrium.
 STATIC_POSITION_TOLERANCE_M = 1e-6
-#: Exudyn symbolic variables holding the wheel-input force k_p z_w + c_p ż_w (N), front to back.
+#: Name of the Exudyn symbolic 4-vector holding the wheel inputs, front to back
+#: (:func:`wheel_input_vector`): one ``SetVector`` call per step sets all four (measured 2-3x
+#: cheaper than four ``symbolic.variables.Set`` calls, the largest Python cost of a step).
+WHEEL_INPUT_VECTOR = "rail_mbs_wheel_inputs"
+#: What entry i of the wheel-input vector holds in a model without wheelset bodies: the
+#: wheel-input force k_p z_w + c_p ż_w (N), front to back (:func:`wheel_input_index`).
 WHEEL_FORCE_VARIABLES = tuple(f"rail_mbs_wheel_force_{i + 1}" for i in range(4))
-#: Exudyn symbolic variables holding the rail height under each wheelset (m), front to back,
-#: read by the wheel-rail contacts of a model with wheelsets.
+#: What entry i holds with wheelset bodies: the rail height under wheelset i (m), read by its
+#: wheel-rail contact.
 RAIL_HEIGHT_VARIABLES = tuple(f"rail_mbs_rail_height_{i + 1}" for i in range(4))
+_WHEEL_INPUTS = []   # the one symbolic vector, made on first use (exudyn is imported lazily)
 
 
 def exudyn_module():
@@ -124,12 +133,27 @@ def solver_settings(dt_s: float = 1e-3, end_time_s: float = 1.0, spectral_radius
     return s
 
 
+def wheel_input_vector():
+    """The process-wide Exudyn symbolic vector of the four wheel inputs (N or m, front to
+    back; unused entries 0). Compiled user functions read entry i
+    (:func:`wheel_input_index`; index it inside the recorded function, where the entry is
+    recorded as a symbol, not read as a number); the pre-step function sets all four with one ``SetVector``
+    call per step. A 4-vector: symbolic vectors of 8 or more floats crash Exudyn 1.13."""
+    if not _WHEEL_INPUTS:
+        _WHEEL_INPUTS.append(exudyn_module().symbolic.Vector(WHEEL_INPUT_VECTOR, [0.0] * 4))
+    return _WHEEL_INPUTS[0]
+
+
+def wheel_input_index(name: str) -> int:
+    """The entry of :func:`wheel_input_vector` holding the wheel input ``name`` (one of
+    :data:`WHEEL_FORCE_VARIABLES` or :data:`RAIL_HEIGHT_VARIABLES`)."""
+    names = WHEEL_FORCE_VARIABLES if name in WHEEL_FORCE_VARIABLES else RAIL_HEIGHT_VARIABLES
+    return names.index(name)
+
+
 def zero_wheel_forces() -> None:
-    """Set the wheel-input variables (:data:`WHEEL_FORCE_VARIABLES`, N, and
-    :data:`RAIL_HEIGHT_VARIABLES`, m) to 0."""
-    set_variable = exudyn_module().symbolic.variables.Set
-    for name in WHEEL_FORCE_VARIABLES + RAIL_HEIGHT_VARIABLES:
-        set_variable(name, 0.0)
+    """Set the wheel inputs (:func:`wheel_input_vector`: forces, N, or rail heights, m) to 0."""
+    wheel_input_vector().SetVector([0.0] * 4)
 
 
 @dataclass
@@ -344,10 +368,12 @@ class ExudynVehicle:
             else NEWTON_ABSOLUTE_TOLERANCE
 
     def wheel_input_channels(self) -> tuple[tuple, np.ndarray, np.ndarray]:
-        """How the track drives the model: ``(variables, k, c)``, one entry per wheel, front
-        to back. Each step variable i is set to ``k_i z_i + c_i ż_i`` with z_i the rail height
-        under wheel i: the primary force input (k_p, c_p of the element) when each wheelset
-        follows the rail, the rail height itself (1, 0) for the contacts of wheelset bodies."""
+        """How the track drives the model: ``(names, k, c)``, one entry per wheel, front to
+        back. Each step entry i of :func:`wheel_input_vector` is set to ``k_i z_i + c_i ż_i``
+        with z_i the rail height under wheel i: the primary force input (k_p, c_p of the
+        element) when each wheelset follows the rail, the rail height itself (1, 0) for the
+        contacts of wheelset bodies; ``names`` says which (:data:`WHEEL_FORCE_VARIABLES` or
+        :data:`RAIL_HEIGHT_VARIABLES`)."""
         if self.wheelsets:
             n = len(self.wheelsets)
             return RAIL_HEIGHT_VARIABLES[:n], np.ones(n), np.zeros(n)

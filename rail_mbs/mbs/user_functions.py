@@ -6,7 +6,7 @@ the run. The HSLDS law may instead run as a Python callback (``user_function="py
 
 from __future__ import annotations
 
-from .model import ExudynVehicle, exudyn_module
+from .model import ExudynVehicle, exudyn_module, wheel_input_index, wheel_input_vector
 
 __all__ = ["compiled_user_function", "attach_contact_law", "attach_wheel_force",
            "attach_force_law"]
@@ -25,15 +25,17 @@ def compiled_user_function(model: ExudynVehicle, function, parameter: str, item:
 def attach_contact_law(model: ExudynVehicle, connector: int, coefficient: float,
                         variable: str) -> None:
     """Spring force ``−C max(z_r − u, 0)^{3/2}`` in y (compiled): the Hertz contact of a
-    wheelset (C = both wheels' coefficient) on the rail at height z_r (the symbolic variable
-    ``variable``), u = the wheelset's height from where the contact just touches. The
-    connector's force on its upper marker (the wheelset) is minus the returned value: up."""
+    wheelset (C = both wheels' coefficient) on the rail at height z_r (the wheel input
+    ``variable``, :func:`~rail_mbs.mbs.model.wheel_input_vector`), u = the wheelset's height
+    from where the contact just touches. The connector's force on its upper marker (the
+    wheelset) is minus the returned value: up."""
     esym = exudyn_module().symbolic
     coefficient = float(coefficient)
+    inputs, entry = wheel_input_vector(), wheel_input_index(variable)
 
     def wheel_rail_contact_force(mbs, t, itemNumber, displacement, velocity, stiffness,
                                  damping, offset):
-        compression = esym.max(esym.variables.Get(variable) - displacement[1], esym.Real(0.0))
+        compression = esym.max(inputs[entry] - displacement[1], esym.Real(0.0))
         return [0.0, -coefficient * compression * esym.sqrt(compression), 0.0]
 
     model.mbs.SetObjectParameter(connector, "springForceUserFunction", compiled_user_function(
@@ -41,11 +43,12 @@ def attach_contact_law(model: ExudynVehicle, connector: int, coefficient: float,
 
 
 def attach_wheel_force(model: ExudynVehicle, load: int, variable: str) -> None:
-    """Load vector ``[0, f, 0]`` with f the symbolic variable ``variable`` (N), compiled."""
-    esym = exudyn_module().symbolic
+    """Load vector ``[0, f, 0]`` with f the wheel input ``variable`` (N,
+    :func:`~rail_mbs.mbs.model.wheel_input_vector`), compiled."""
+    inputs, entry = wheel_input_vector(), wheel_input_index(variable)
 
     def wheel_input_force(mbs, t, loadVector):
-        return [0.0, esym.variables.Get(variable), 0.0]
+        return [0.0, inputs[entry], 0.0]
 
     model.mbs.SetLoadParameter(load, "loadVectorUserFunction", compiled_user_function(
         model, wheel_input_force, "loadVectorUserFunction", load))

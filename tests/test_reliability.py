@@ -224,16 +224,16 @@ def _vehicle_file(tmp_path, old, new):
 
 
 def test_hslds_with_zero_stiffness_names_the_file_and_key(run_cli, tmp_path):
-    path = _vehicle_file(tmp_path, "stiffness_per_side = 47e3", "stiffness_per_side = 0")
+    path = _vehicle_file(tmp_path, "stiffness_per_support = 47e3", "stiffness_per_support = 0")
     status, _, err = run_cli("simulate", "--model", path, "--isolator", "hslds", "--speed", 300,
                              "--out", tmp_path / "o")
     assert status == 2 and len(err.strip().splitlines()) == 1, err
-    assert f"{path}: absorber.stiffness_per_side = 0" in err
+    assert f"{path}: absorber.stiffness_per_support = 0" in err
     hslds = _vehicle_file(tmp_path, 'isolator = "linear"', 'isolator = "hslds"')
-    hslds.write_text(hslds.read_text().replace("stiffness_per_side = 47e3",
-                                               "stiffness_per_side = 0"))
+    hslds.write_text(hslds.read_text().replace("stiffness_per_support = 47e3",
+                                               "stiffness_per_support = 0"))
     status, _, err = run_cli("modes", "--model", hslds)
-    assert status == 2 and f"{hslds}: absorber.stiffness_per_side = 0" in err
+    assert status == 2 and f"{hslds}: absorber.stiffness_per_support = 0" in err
 
 
 @pytest.mark.parametrize("old, new, needle", [

@@ -3,7 +3,9 @@
 Eigenvalues of the first-order system; damped frequency ``Im(lambda)/2pi``, natural frequency
 ``|lambda|/2pi``, damping ratio ``-Re(lambda)/|lambda|``. Each mode is named from its normalised
 kinetic-energy shares ``m_j |phi_j|^2`` per DOF (diagonal mass matrix assumed, as for rigid bodies
-about their centres). The same naming serves the linear and the Exudyn model.
+about their centres). The same naming serves the linear and the Exudyn model. An equipment
+unit's modes are "<name> bounce" and "<name> pitch" (the short form's: "absorber bounce",
+"absorber pitch").
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ from ..vehicle.definition import Vehicle
 from ..vehicle.elements import BENDING_ORDINALS
 from .model import LinearModel, state_matrix
 
-__all__ = ["Mode", "modal_analysis", "modes_to_json", "format_mode_table", "linear_modes"]
+__all__ = ["Mode", "modal_analysis", "modes_to_json", "format_mode_table", "linear_modes",
+           "dof_category"]
 
 # DOF name -> energy category. Bogie categories are split by phase / leading-trailing below.
 _CATEGORY = {
@@ -77,10 +80,23 @@ def modal_analysis(M, C, K, dof_names) -> list[Mode]:
     return modes
 
 
+def dof_category(dof: str) -> str:
+    """The energy category (mode name stem) of a DOF: the vehicle's own DOFs as above, an
+    equipment unit's ``z_<name>`` / ``theta_<name>`` as ``"<name> bounce"`` / ``"<name> pitch"``."""
+    if dof in _CATEGORY:
+        return _CATEGORY[dof]
+    if dof.startswith("z_"):
+        return f"{dof[2:]} bounce"
+    if dof.startswith("theta_"):
+        return f"{dof[6:]} pitch"
+    raise ValueError(f"DOF name '{dof}': not a vehicle DOF")
+
+
 def _category_shares(mode: Mode) -> dict:
     cats: dict[str, float] = {}
     for dof, share in mode.energy_shares.items():
-        cats[_CATEGORY[dof]] = cats.get(_CATEGORY[dof], 0.0) + share
+        category = dof_category(dof)
+        cats[category] = cats.get(category, 0.0) + share
     return cats
 
 

@@ -18,6 +18,9 @@ from pathlib import Path
 from ..checks import check_choice
 from ..data import data_dir, load_toml
 from ..errors import VehicleFileError, closest
+from .equipment import (EQUIPMENT_RANGES, EQUIPMENT_SCHEMA, ISOLATOR_KINDS, EquipmentUnit,
+                        check_equipment_list, check_value, range_message, support_extent_m,
+                        support_overlaps, unit_from_table)
 
 __all__ = [
     "GRAVITY",
@@ -29,6 +32,9 @@ __all__ = [
     "Bogie",
     "Suspension",
     "Absorber",
+    "EquipmentUnit",
+    "EQUIPMENT_SCHEMA",
+    "ISOLATOR_KINDS",
     "MountHardware",
     "Wheelset",
     "DEFAULT_WHEELSET_MASS",
@@ -47,7 +53,8 @@ MAX_BENDING_MODES = 10
 
 # Rules: "positive" (> 0, finite), "nonnegative" (>= 0, finite), "text", "isolator", "mounts",
 # "count" (integer >= 1). (section, key) -> (rule, unit, meaning). Sections "absorber",
-# "hslds_mount" and "wheelset" are optional.
+# "hslds_mount" and "wheelset" are optional. The ``[[equipment]]`` list and its
+# ``[hslds_mounts.<name>]`` tables have their own rules (rail_mbs.vehicle.equipment).
 SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
     "meta": {
         "name": ("text", "", "short name"),
@@ -82,8 +89,13 @@ SCHEMA: dict[str, dict[str, tuple[str, str, str]]] = {
     "absorber": {
         "mass": ("positive", "kg", "absorber (equipment) mass m_e"),
         "pitch_inertia": ("positive", "kg m^2", "absorber pitch inertia J_e"),
-        "stiffness_per_side": ("nonnegative", "N/m", "k_e per support (supports at +/- l_e)"),
-        "damping_per_side": ("nonnegative", "N s/m", "c_e per support"),
+        "stiffness_per_support": ("nonnegative", "N/m", "k_e, all the mounts of one support "
+                                                        "(supports at +/- l_e)"),
+        "damping_per_support": ("nonnegative", "N s/m", "c_e, all the mounts of one support"),
+        "stiffness_per_side": ("nonnegative", "N/m", "old name of stiffness_per_support (k_e "
+                                                     "per support)"),
+        "damping_per_side": ("nonnegative", "N s/m", "old name of damping_per_support (c_e "
+                                                     "per support)"),
         "half_support_span": ("positive", "m", "half the absorber support span l_e"),
         "isolator": ("isolator", "", "'linear' or 'hslds' (nonlinear model only)"),
         "mounts": ("mounts", "", "number of isolators in all, an even number >= 2"),
@@ -149,6 +161,8 @@ PLAUSIBLE_RANGES: dict[tuple[str, str], tuple[float, float]] = {
     ("secondary", "damping_per_side"): (0.0, 1.0e7),
     ("absorber", "mass"): (1.0, 2.0e5),
     ("absorber", "pitch_inertia"): (1.0e-3, 1.0e8),
+    ("absorber", "stiffness_per_support"): (0.0, 1.0e9),
+    ("absorber", "damping_per_support"): (0.0, 1.0e7),
     ("absorber", "stiffness_per_side"): (0.0, 1.0e9),
     ("absorber", "damping_per_side"): (0.0, 1.0e7),
     ("absorber", "half_support_span"): (0.01, 30.0),
@@ -156,10 +170,16 @@ PLAUSIBLE_RANGES: dict[tuple[str, str], tuple[float, float]] = {
     ("wheelset", "mass"): (100.0, 1.0e4),
     ("wheelset", "wheel_radius"): (0.1, 1.0),
     ("wheelset", "contact_coefficient"): (1.0e9, 1.0e13),
+    **{("equipment", key): bounds for key, bounds in EQUIPMENT_RANGES.items()},
 }
+#: The ``[absorber]`` keys with two spellings: (new, old); a file gives one of each pair.
+ABSORBER_KEY_ALIASES = (("stiffness_per_support", "stiffness_per_side"),
+                        ("damping_per_support", "damping_per_side"))
 _OPTIONAL_SECTIONS = {"meta", "absorber", "hslds_mount", "wheelset"}
 _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
     ("absorber", "isolator"), ("absorber", "mounts"), ("absorber", "working_range"),
+    ("absorber", "stiffness_per_support"), ("absorber", "damping_per_support"),
+    ("absorber", "stiffness_per_side"), ("absorber", "damping_per_side"),
     ("car_body", "length"), ("car_body", "bending_stiffness"),
     ("car_body", "bending_damping_ratio"), ("car_body", "bending_modes")} | {
     ("hslds_mount", k) for k in ("youngs_modulus", "poisson_ratio", "preload_deflection",
@@ -170,7 +190,8 @@ _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
 #: Default modal damping ratio of the car body's bending modes (welded aluminium/steel car
 #: bodies measure 1-3 %).
 DEFAULT_BENDING_DAMPING_RATIO = 0.02
-ISOLATOR_KINDS = ("linear", "hslds")
+#: Top-level entries besides the SCHEMA sections: the equipment list and its units' hardware.
+LIST_SECTIONS = ("equipment", "hslds_mounts")
 #: Unsprung mass of one wheelset of a high-speed trailer car (wheelset, axle boxes, brake
 #: discs), kg.
 DEFAULT_WHEELSET_MASS = 1900.0
@@ -299,38 +320,33 @@ class Wheelset:
         return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
 
 
-@dataclass(frozen=True)
-class Absorber:
-    """Under-frame equipment as absorber: ``mass`` m_e (kg), ``pitch_inertia`` J_e (kg m^2),
-    ``stiffness_per_side`` k_e (N/m) and ``damping_per_side`` c_e (N s/m) per support at
-    ±``half_support_span`` l_e (m); ``isolator`` kind, ``mounts`` (number of isolators) and the
-    HSLDS ``working_range`` (m) for the nonlinear model."""
-
-    mass: float
-    pitch_inertia: float
-    stiffness_per_side: float
-    damping_per_side: float
-    half_support_span: float
-    isolator: str = "linear"
-    mounts: int = 4
-    working_range: float = 0.015  # m, HSLDS design requirement (the isolator design default)
+#: The short form's unit (``[absorber]``) is an :class:`EquipmentUnit` like every other.
+Absorber = EquipmentUnit
 
 
 @dataclass(frozen=True)
 class Vehicle:
-    """A validated vehicle definition (SI). Build with :meth:`load` or :meth:`from_dict`."""
+    """A validated vehicle definition (SI). Build with :meth:`load` or :meth:`from_dict`.
+
+    ``equipment``: the under-frame units (:class:`EquipmentUnit`) in file order, from
+    ``[[equipment]]`` or the short form ``[absorber]`` (one unit named ``absorber`` at the
+    centre); empty for the bare car. ``hslds_mount``: the short form's ``[hslds_mount]``
+    hardware; ``hslds_mounts``: ``(name, hardware)`` pairs of the ``[hslds_mounts.<name>]``
+    tables (:meth:`mount_hardware` answers for either form).
+    """
 
     name: str
     car_body: CarBody
     bogie: Bogie
     primary: Suspension
     secondary: Suspension
-    absorber: Absorber | None
+    equipment: tuple = ()
     source: str = ""
     description: str = ""
     path: str = ""
     hslds_mount: MountHardware | None = None
     wheelset: Wheelset = Wheelset()
+    hslds_mounts: tuple = ()
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -348,8 +364,11 @@ class Vehicle:
             raise VehicleFileError("; ".join(errors) if len(errors) < 2 else
                                    f"{len(errors)} problems: " + "; ".join(errors))
         cb, bg, pr, se = (data[s] for s in ("car_body", "bogie", "primary", "secondary"))
-        ab = data.get("absorber")
         meta = data.get("meta", {})
+        if "absorber" in data:
+            equipment = (unit_from_table(data["absorber"], short_form=True),)
+        else:
+            equipment = tuple(unit_from_table(t) for t in data.get("equipment", ()))
         return cls(
             name=meta.get("name", Path(origin).stem),
             car_body=CarBody(
@@ -361,20 +380,21 @@ class Vehicle:
             bogie=Bogie(float(bg["mass"]), float(bg["pitch_inertia"]), float(bg["half_wheelbase"])),
             primary=Suspension(float(pr["stiffness_per_axle_box"]), float(pr["damping_per_axle_box"])),
             secondary=Suspension(float(se["stiffness_per_side"]), float(se["damping_per_side"])),
-            absorber=None if ab is None else Absorber(
-                float(ab["mass"]), float(ab["pitch_inertia"]), float(ab["stiffness_per_side"]),
-                float(ab["damping_per_side"]), float(ab["half_support_span"]),
-                ab.get("isolator", "linear"), int(ab.get("mounts", 4)),
-                float(ab.get("working_range", 0.015))),
+            equipment=equipment,
             source=meta.get("source", ""),
             description=meta.get("description", ""),
             path=origin,
             hslds_mount=_mount_hardware(data.get("hslds_mount")),
             wheelset=Wheelset(**{k: float(v) for k, v in data.get("wheelset", {}).items()}),
+            hslds_mounts=tuple((name, _mount_hardware(table)) for name, table
+                               in data.get("hslds_mounts", {}).items()),
         )
 
     def to_dict(self) -> dict:
-        """The vehicle as a TOML-shaped mapping (round-trips through :meth:`from_dict`)."""
+        """The vehicle as a TOML-shaped mapping (round-trips through :meth:`from_dict`).
+
+        The short form stays ``[absorber]`` with its historical key names, so the digest of
+        a vehicle does not depend on which spelling its file used."""
         out = {
             "meta": {"name": self.name, "description": self.description, "source": self.source},
             "car_body": self.car_body.to_dict(),
@@ -384,10 +404,14 @@ class Vehicle:
             "secondary": {"stiffness_per_side": self.secondary.stiffness,
                           "damping_per_side": self.secondary.damping},
         }
-        if self.absorber is not None:
-            out["absorber"] = dataclasses.asdict(self.absorber)
+        if self.is_short_form:
+            out["absorber"] = self.equipment[0].to_dict()
+        elif self.equipment:
+            out["equipment"] = [unit.to_dict() for unit in self.equipment]
         if self.hslds_mount is not None:
             out["hslds_mount"] = self.hslds_mount.to_dict()
+        if self.hslds_mounts:
+            out["hslds_mounts"] = {name: hw.to_dict() for name, hw in self.hslds_mounts}
         if self.wheelset != Wheelset():   # the defaults are left out (digests stay as they were)
             out["wheelset"] = self.wheelset.to_dict()
         return out
@@ -401,29 +425,19 @@ class Vehicle:
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
     def with_overrides(self, overrides: dict) -> "Vehicle":
-        """A copy with dotted keys replaced, e.g. ``{"absorber.stiffness_per_side": 5e4}``.
+        """A copy with dotted keys replaced, e.g. ``{"absorber.stiffness_per_support": 5e4}``
+        or, for a unit of the equipment list, ``{"equipment.converter_front.position": 3.0}``.
 
         The result is validated like a file; a misspelt key is an error with a suggestion.
         Its name says what changed, e.g. ``crh-trailer (absorber.stiffness_per_side = 5e+04)``
         (only values that differ from this vehicle's; the name is kept when none does), so two
-        variants in one plot or table can be told apart.
+        variants in one plot or table can be told apart. ``absorber.stiffness_per_support`` and
+        its old name ``absorber.stiffness_per_side`` (so too the damping) set the same value.
         """
         data = self.to_dict()
         changed = []
         for dotted, value in overrides.items():
-            section, _, key = str(dotted).partition(".")
-            if section not in SCHEMA or not key:
-                raise VehicleFileError(
-                    f"override '{dotted}': not a vehicle parameter (use section.key, sections: "
-                    f"{', '.join(SCHEMA)}){closest(section, SCHEMA)}")
-            if section == "absorber" and "absorber" not in data:
-                raise VehicleFileError(f"override '{dotted}': this vehicle has no absorber")
-            if section == "hslds_mount" and "hslds_mount" not in data:
-                raise VehicleFileError(
-                    f"override '{dotted}': this vehicle has no [hslds_mount] section (its mount "
-                    "is designed automatically; freeze it with `rail-mbs isolator design ... "
-                    "--toml`)")
-            table = data.setdefault(section, {})
+            table, key = self._override_target(data, str(dotted))
             if table.get(key) != value:
                 shown = f"{value:.6g}" if isinstance(value, float) else f"{value}"
                 changed.append(f"{dotted} = {shown}")
@@ -432,26 +446,100 @@ class Vehicle:
             data["meta"]["name"] = f"{self.name} ({', '.join(changed)})"
         return Vehicle.from_dict(data, origin=f"{self.path or self.name} (with overrides)")
 
+    def _override_target(self, data: dict, dotted: str) -> tuple[dict, str]:
+        """The table of ``data`` (a :meth:`to_dict` mapping) an override key writes, and the
+        key in it; raises :class:`VehicleFileError` for a key that names nothing here."""
+        section, _, key = dotted.partition(".")
+        if section == "equipment":
+            name, _, key = key.partition(".")
+            units = {t["name"]: t for t in data.get("equipment", ())}
+            if name not in units:
+                raise VehicleFileError(
+                    f"override '{dotted}': this vehicle has no equipment unit '{name}'"
+                    f"{closest(name, units)} (units: {', '.join(units) or 'none'})")
+            if key not in EQUIPMENT_SCHEMA or key == "name":
+                raise VehicleFileError(f"override '{dotted}': not a key of an equipment unit"
+                                       f"{closest(key, EQUIPMENT_SCHEMA)}")
+            return units[name], key
+        if section not in SCHEMA or not key:
+            raise VehicleFileError(
+                f"override '{dotted}': not a vehicle parameter (use section.key, or "
+                f"equipment.<unit>.key; sections: {', '.join(SCHEMA)}){closest(section, SCHEMA)}")
+        if section == "absorber" and "absorber" not in data:
+            raise VehicleFileError(f"override '{dotted}': this vehicle has no absorber"
+                                   + (" (its units are set by equipment.<unit>.<key>)"
+                                      if self.equipment else ""))
+        if section == "hslds_mount" and "hslds_mount" not in data:
+            raise VehicleFileError(
+                f"override '{dotted}': this vehicle has no [hslds_mount] section (its mount "
+                "is designed automatically; freeze it with `rail-mbs isolator design ... "
+                "--toml`)")
+        table = data.setdefault(section, {})
+        if section == "absorber":   # one spelling per value: the other one goes
+            for new, old in ABSORBER_KEY_ALIASES:
+                if key in (new, old):
+                    table.pop(old if key == new else new, None)
+        return table, key
+
     def without_absorber(self) -> "Vehicle":
-        """The 6-DOF vehicle: absorber and its suspension removed, its mass not added elsewhere."""
-        return dataclasses.replace(self, absorber=None, hslds_mount=None)
+        """The bare car: every equipment unit and its suspension removed, their mass not added
+        elsewhere (6 DOF, + bending)."""
+        return dataclasses.replace(self, equipment=(), hslds_mount=None, hslds_mounts=())
 
     def with_isolator(self, kind: str) -> "Vehicle":
-        """A copy with the absorber's isolator kind (``"linear"`` or ``"hslds"``) replaced."""
+        """A copy with every unit's isolator kind (``"linear"`` or ``"hslds"``) replaced."""
         check_choice("isolator", kind, ISOLATOR_KINDS, VehicleFileError)
-        if self.absorber is None:
-            return self
-        if kind == "hslds" and self.absorber.stiffness_per_side == 0:
-            raise VehicleFileError(
-                f"{self.path or self.name}: absorber.stiffness_per_side = 0: an HSLDS mount "
-                "(isolator 'hslds') is designed for a positive stiffness")
-        return dataclasses.replace(self, absorber=dataclasses.replace(self.absorber, isolator=kind))
+        if kind == "hslds":
+            for unit in self.equipment:
+                if unit.stiffness_per_support == 0:
+                    key = "absorber.stiffness_per_support" if unit.short_form \
+                        else f"equipment.{unit.name}.stiffness_per_support"
+                    raise VehicleFileError(
+                        f"{self.path or self.name}: {key} = 0: an HSLDS mount (isolator "
+                        "'hslds') is designed for a positive stiffness")
+        return dataclasses.replace(self, equipment=tuple(
+            dataclasses.replace(unit, isolator=kind) for unit in self.equipment))
+
+    # ---------------------------------------------------------------- equipment
+    @property
+    def is_short_form(self) -> bool:
+        """True when the equipment is the ``[absorber]`` short form (one unit at the centre)."""
+        return len(self.equipment) == 1 and self.equipment[0].short_form
+
+    @property
+    def absorber(self) -> EquipmentUnit | None:
+        """The unit that single-unit studies use: the only one, or the heaviest of several
+        (the first of equal ones); None for the bare car."""
+        if not self.equipment:
+            return None
+        return max(self.equipment, key=lambda unit: unit.mass)
+
+    def unit(self, name: str) -> EquipmentUnit:
+        """The equipment unit called ``name`` (VehicleFileError naming the units if none)."""
+        for unit in self.equipment:
+            if unit.name == name:
+                return unit
+        names = [u.name for u in self.equipment]
+        raise VehicleFileError(f"{self.path or self.name}: no equipment unit '{name}'"
+                               f"{closest(name, names)} (units: {', '.join(names) or 'none'})")
+
+    def mount_hardware(self, name: str) -> MountHardware | None:
+        """The HSLDS hardware of unit ``name`` as built: ``[hslds_mounts.<name>]``, or the
+        short form's ``[hslds_mount]``; None when its mounts are designed automatically."""
+        if self.is_short_form and name == self.equipment[0].name:
+            return self.hslds_mount
+        return dict(self.hslds_mounts).get(name)
+
+    @property
+    def warnings(self) -> list[str]:
+        """What the file allows but an engineer should look at (overlapping supports)."""
+        return support_overlaps(self.equipment)
 
     # ---------------------------------------------------------------- geometry
     @property
     def has_absorber(self) -> bool:
-        """True for the 8-DOF vehicle (absorber present)."""
-        return self.absorber is not None
+        """True when the vehicle carries equipment (the 8-DOF vehicle of the short form)."""
+        return bool(self.equipment)
 
     @property
     def wheel_positions_m(self) -> tuple[float, float, float, float]:
@@ -491,46 +579,81 @@ def _validate(data: dict, origin: str) -> list[str]:
     errors: list[str] = []
     if not isinstance(data, dict):
         return [f"{origin}: a vehicle file must be a TOML table"]
+    known = tuple(SCHEMA) + LIST_SECTIONS
     for section in data:
-        if section not in SCHEMA:
+        if section not in known:
             what = f"section [{section}]" if isinstance(data[section], dict) \
                 else f"top-level key '{section}'"
-            errors.append(f"{origin}: unknown {what}{closest(section, SCHEMA)}; sections: "
-                          f"{', '.join(SCHEMA)}")
+            errors.append(f"{origin}: unknown {what}{closest(section, known)}; sections: "
+                          f"{', '.join(known)}")
     for section, keys in SCHEMA.items():
         table = data.get(section)
         if table is None:
             if section not in _OPTIONAL_SECTIONS:
                 errors.append(f"{origin}: missing section [{section}]")
             continue
-        if not isinstance(table, dict):
-            errors.append(f"{origin}: [{section}] must be a table")
-            continue
-        for key in table:
-            if key not in keys:
-                errors.append(f"{origin}: unknown key {section}.{key}{closest(key, keys)}")
-        for key, (rule, unit, meaning) in keys.items():
-            where = f"{origin}: {section}.{key}"
-            if key not in table:
-                if (section, key) not in _OPTIONAL_KEYS:
-                    errors.append(f"{where} is missing ({meaning}, {unit})")
-                continue
-            value = table[key]
-            message = _check_value(rule, value, unit) or _check_range(section, key, value, unit)
-            if message:
-                errors.append(f"{where} = {value!r}: {message}")
-    absorber = data.get("absorber")
-    if isinstance(absorber, dict) and absorber.get("isolator") == "hslds" \
-            and absorber.get("stiffness_per_side") == 0:
-        errors.append(f"{origin}: absorber.stiffness_per_side = 0: an HSLDS mount "
-                      "(absorber.isolator = 'hslds') is designed for a positive stiffness")
+        errors += _check_table(table, section, keys, origin)
+    errors += _check_absorber_spelling(data, origin)
+    unit_names = []
+    if "equipment" in data:
+        list_errors, unit_names = check_equipment_list(data["equipment"], origin)
+        errors += list_errors
+        if "absorber" in data:
+            errors.append(f"{origin}: give either [absorber] (one unit at the car body centre) "
+                          "or [[equipment]], not both")
     if not errors:
-        errors += _check_flexible_body(data, origin)
-    return errors + _check_mount_section(data, origin)
+        errors += _check_flexible_body(data, origin) + _check_supports_on_body(data, origin)
+    return errors + _check_mount_section(data, origin) + _check_unit_mounts(data, origin,
+                                                                            unit_names)
+
+
+def _check_table(table, section: str, keys: dict, origin: str) -> list[str]:
+    """Every key of one table against its rules: unknown, missing, value and range."""
+    if not isinstance(table, dict):
+        return [f"{origin}: [{section}] must be a table"]
+    schema_section = section.split(".")[0]   # hslds_mounts.<name> has [hslds_mount]'s rules
+    schema_section = "hslds_mount" if schema_section == "hslds_mounts" else schema_section
+    errors = []
+    for key in table:
+        if key not in keys:
+            errors.append(f"{origin}: unknown key {section}.{key}{closest(key, keys)}")
+    for key, (rule, unit, meaning) in keys.items():
+        where = f"{origin}: {section}.{key}"
+        if key not in table:
+            if (schema_section, key) not in _OPTIONAL_KEYS:
+                errors.append(f"{where} is missing ({meaning}, {unit})")
+            continue
+        value = table[key]
+        message = _check_value(rule, value, unit) or \
+            range_message(PLAUSIBLE_RANGES.get((schema_section, key)), value, unit)
+        if message:
+            errors.append(f"{where} = {value!r}: {message}")
+    return errors
+
+
+def _check_absorber_spelling(data: dict, origin: str) -> list[str]:
+    """``[absorber]`` gives each of k_e and c_e once, by its new name or its old one; an HSLDS
+    absorber needs a positive stiffness."""
+    absorber = data.get("absorber")
+    if not isinstance(absorber, dict):
+        return []
+    errors = []
+    for new, old in ABSORBER_KEY_ALIASES:
+        given = [k for k in (new, old) if k in absorber]
+        if len(given) != 1:
+            rule, unit, meaning = SCHEMA["absorber"][new]
+            errors.append(f"{origin}: absorber.{new} " + (
+                "is missing" if not given else f"and its old name absorber.{old} are both "
+                "given (give one)") + f" ({meaning}, {unit})")
+    key = "stiffness_per_support" if "stiffness_per_support" in absorber else "stiffness_per_side"
+    if absorber.get("isolator") == "hslds" and absorber.get(key) == 0:
+        errors.append(f"{origin}: absorber.{key} = 0: an HSLDS mount "
+                      "(absorber.isolator = 'hslds') is designed for a positive stiffness")
+    return errors
 
 
 def _check_flexible_body(data: dict, origin: str) -> list[str]:
-    """A flexible car body needs its length and EI, and every attachment on the beam."""
+    """A flexible car body needs its length and EI, and the bogies on the beam."""
     cb = data["car_body"]
     if not cb.get("bending_modes", 0):
         return []
@@ -541,14 +664,29 @@ def _check_flexible_body(data: dict, origin: str) -> list[str]:
     if errors:
         return errors
     half = 0.5 * cb["length"]
-    spans = [("car_body.bogie_half_spacing", cb["bogie_half_spacing"])]
+    if cb["bogie_half_spacing"] > half:
+        errors.append(f"{origin}: car_body.bogie_half_spacing = {cb['bogie_half_spacing']!r} "
+                      f"lies beyond the car body's end (car_body.length / 2 = {half:g} m): "
+                      "every attachment must be on the beam")
+    return errors
+
+
+def _check_supports_on_body(data: dict, origin: str) -> list[str]:
+    """Both supports of every unit within the car body: ±``car_body.length``/2 when given,
+    else within the bogie centres ± 5 m."""
+    extent, what = support_extent_m(data["car_body"])
     if isinstance(data.get("absorber"), dict):
-        spans.append(("absorber.half_support_span", data["absorber"]["half_support_span"]))
-    for key, value in spans:
-        if value > half:
-            errors.append(f"{origin}: {key} = {value!r} lies beyond the car body's end "
-                          f"(car_body.length / 2 = {half:g} m): every attachment must be on "
-                          "the beam")
+        units = [("absorber.half_support_span", 0.0, data["absorber"]["half_support_span"])]
+    else:
+        units = [(f"equipment.{t['name']}.position", t["position"], t["half_support_span"])
+                 for t in data.get("equipment", ())]
+    errors = []
+    for key, position, span in units:
+        for side, x in (("front", position + span), ("rear", position - span)):
+            if abs(x) > extent + 1e-12:
+                errors.append(f"{origin}: {key}: the {side} support at x = {x:+g} m lies "
+                              f"beyond the car body's end ({what} = {extent:g} m): every "
+                              "support must be on the car body")
     return errors
 
 
@@ -560,6 +698,14 @@ def _mount_hardware(table: dict | None) -> MountHardware | None:
                             for k, v in table.items() if k in fields})
 
 
+def _preload_rule(table: dict, section: str, origin: str) -> list[str]:
+    given = [k for k in ("preload_deflection", "seat_height") if k in table]
+    if len(given) == 1:
+        return []
+    return [f"{origin}: {section}: give exactly one of preload_deflection and seat_height "
+            f"(got {', '.join(given) or 'neither'})"]
+
+
 def _check_mount_section(data: dict, origin: str) -> list[str]:
     """Rules across keys of [hslds_mount]: it needs [absorber], and exactly one of
     preload_deflection and seat_height."""
@@ -568,54 +714,37 @@ def _check_mount_section(data: dict, origin: str) -> list[str]:
         return []
     errors = []
     if "absorber" not in data:
-        errors.append(f"{origin}: [hslds_mount] needs an [absorber] section (the mounts carry it)")
-    given = [k for k in ("preload_deflection", "seat_height") if k in table]
-    if len(given) != 1:
-        errors.append(f"{origin}: hslds_mount: give exactly one of preload_deflection and "
-                      f"seat_height (got {', '.join(given) or 'neither'})")
+        errors.append(f"{origin}: [hslds_mount] needs an [absorber] section (the mounts carry it)"
+                      + ("; the units of [[equipment]] take [hslds_mounts.<name>]"
+                         if "equipment" in data else ""))
+    return errors + _preload_rule(table, "hslds_mount", origin)
+
+
+def _check_unit_mounts(data: dict, origin: str, unit_names) -> list[str]:
+    """``[hslds_mounts.<name>]``: one table per unit of the list, each with the
+    ``[hslds_mount]`` keys and rules."""
+    mounts = data.get("hslds_mounts")
+    if mounts is None:
+        return []
+    if not isinstance(mounts, dict):
+        return [f"{origin}: hslds_mounts must hold one table per unit, [hslds_mounts.<name>]"]
+    errors = []
+    for name, table in mounts.items():
+        section = f"hslds_mounts.{name}"
+        if name not in unit_names:
+            errors.append(f"{origin}: [{section}]: no equipment unit '{name}'"
+                          f"{closest(str(name), unit_names)} (units: "
+                          f"{', '.join(unit_names) or 'none'})")
+        errors += _check_table(table, section, SCHEMA["hslds_mount"], origin)
+        if isinstance(table, dict):
+            errors += _preload_rule(table, section, origin)
     return errors
 
 
-def _check_range(section: str, key: str, value, unit: str) -> str | None:
-    bounds = PLAUSIBLE_RANGES.get((section, key))
-    if bounds is None or bounds[0] <= value <= bounds[1]:
-        return None
-    return (f"outside the plausible range {bounds[0]:g}-{bounds[1]:g} {unit} of a railway "
-            "vehicle (a unit mistake?)")
-
-
 def _check_value(rule: str, value, unit: str) -> str | None:
-    if rule == "text":
-        return None if isinstance(value, str) else "must be a string"
-    if rule == "isolator":
-        if value not in ISOLATOR_KINDS:
-            return f"must be one of {', '.join(ISOLATOR_KINDS)}{closest(str(value), ISOLATOR_KINDS)}"
-        return None
     if rule == "bending_modes":
         if isinstance(value, bool) or not isinstance(value, int) or not \
                 0 <= value <= MAX_BENDING_MODES:
             return f"must be an integer from 0 (rigid body) to {MAX_BENDING_MODES}"
         return None
-    if rule == "ratio":
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-                not (0.0 <= value < 1.0):
-            return "must be a damping ratio, 0 <= zeta < 1 (fraction of critical)"
-        return None
-    if rule == "count":
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            return "must be an integer >= 1"
-        return None
-    if rule == "mounts":
-        if isinstance(value, bool) or not isinstance(value, int) or value < 2 or value % 2:
-            return "must be an even integer >= 2 (half the isolators at each support)"
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return f"must be a number in {unit} (SI; no unit strings)"
-    if not math.isfinite(value):
-        return ("must be finite (TOML reads a number beyond 1.8e308, such as 1e400, as inf)"
-                if math.isinf(value) else "must be finite")
-    if rule == "positive" and not value > 0:
-        return f"must be positive ({unit})"
-    if rule == "nonnegative" and value < 0:
-        return f"must not be negative ({unit})"
-    return None
+    return check_value(rule, value, unit)

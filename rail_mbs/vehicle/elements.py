@@ -4,8 +4,20 @@ The linear model assembles M, C, K, K_w, C_w from it; the Exudyn model creates o
 :class:`Body` and one spring-damper (or HSLDS isolator set) per :class:`SpringDamper`.
 
 Conventions (docs/theory.md §1): x forward, z up; a point at body-local x has vertical displacement
-``z - x*theta``. Body DOF order: ``[z_b, th_b, z_t1, th_t1, z_t2, th_t2, z_e, th_e]``, then
-the bending coordinates ``q_b1, q_b2, ...`` of a flexible car body.
+``z - x*theta``. Body DOF order: ``[z_b, th_b, z_t1, th_t1, z_t2, th_t2]``, then
+``z_<name>, theta_<name>`` of each equipment unit in file order (``z_e, theta_e`` for the
+``[absorber]`` short form), then the bending coordinates ``q_b1, q_b2, ...`` of a flexible car
+body.
+
+Equipment (docs/theory.md §10): each unit of ``vehicle.equipment`` is a :class:`Body` named as
+the unit, centred at its ``position``, and two :class:`SpringDamper` supports of stage
+``"absorber"`` named ``<name> front`` and ``<name> rear`` (``unit`` = the unit's name), each
+from the car body point at ``position ± half_support_span`` (upper end, rigid motion plus the
+bending shapes there) to the unit point at ``± half_support_span`` (lower end) with the unit's
+``stiffness_per_support`` and ``damping_per_support``. Its element vector is
+``body(x) - (e_z - s l e_theta)``, assembled as ``k v v^T`` and ``c v v^T``. Front supports come
+before rear ones, unit after unit; the short form gives today's ``absorber front`` and
+``absorber rear``.
 
 Flexible body (:class:`BeamBending`): a uniform free-free Euler-Bernoulli beam of length L,
 mass m and bending stiffness EI. Its bending modes have ``cos(beta_k L) cosh(beta_k L) = 1``,
@@ -154,8 +166,9 @@ class SpringDamper:
 
     The stiffness and damping are the planar (both-sides lumped) values. Elongation is
     ``z_upper_point - z_lower_point``; the force on the upper end is ``-k*e - c*de/dt``.
-    ``stage``: "primary", "secondary" or "absorber" (absorber supports are what HSLDS isolators
-    replace in the nonlinear model).
+    ``stage``: "primary", "secondary" or "absorber" (an equipment unit's supports: what HSLDS
+    isolators replace in the nonlinear model); ``unit``: the equipment unit a support carries
+    ("" for the vehicle's own suspension).
     """
 
     name: str
@@ -164,10 +177,11 @@ class SpringDamper:
     lower: Attachment
     stiffness: float
     damping: float
+    unit: str = ""
 
 
 def bodies(vehicle: Vehicle) -> list[Body]:
-    """The rigid bodies, in DOF order (absorber last, if present)."""
+    """The rigid bodies, in DOF order: car body, bogies, then each equipment unit (file order)."""
     cb, bg = vehicle.car_body, vehicle.bogie
     lb = cb.bogie_half_spacing
     bending = None
@@ -179,9 +193,8 @@ def bodies(vehicle: Vehicle) -> list[Body]:
         Body("bogie_1", bg.mass, bg.pitch_inertia, +lb, 0.7),
         Body("bogie_2", bg.mass, bg.pitch_inertia, -lb, 0.7),
     ]
-    if vehicle.absorber is not None:
-        ab = vehicle.absorber
-        out.append(Body("absorber", ab.mass, ab.pitch_inertia, 0.0, 1.2))
+    for unit in vehicle.equipment:
+        out.append(Body(unit.name, unit.mass, unit.pitch_inertia, unit.position, 1.2))
     return out
 
 
@@ -189,7 +202,8 @@ def force_elements(vehicle: Vehicle) -> list[SpringDamper]:
     """Every spring-damper of the vehicle, from its definition (docs/theory.md §1).
 
     Primary w1..w4 (2 k_p, 2 c_p per wheelset, N/m and N s/m), secondary leading/trailing
-    (2 k_s, 2 c_s per bogie), then the absorber front/rear supports (k_e, c_e each at ±l_e).
+    (2 k_s, 2 c_s per bogie), then each equipment unit's front and rear supports (k_i, c_i
+    each, at x_i ± l_i on the car body and ± l_i on the unit).
     """
     lb, lw = vehicle.car_body.bogie_half_spacing, vehicle.bogie.half_wheelbase
     kp, cp = 2 * vehicle.primary.stiffness, 2 * vehicle.primary.damping
@@ -206,21 +220,21 @@ def force_elements(vehicle: Vehicle) -> list[SpringDamper]:
         elements.append(SpringDamper(
             f"secondary {side}", "secondary", Attachment("car_body", x_car),
             Attachment(bogie, 0.0), ks, cs))
-    if vehicle.absorber is not None:
-        ab = vehicle.absorber
-        le = ab.half_support_span
-        for x_local, side in ((+le, "front"), (-le, "rear")):
+    for unit in vehicle.equipment:
+        span = unit.half_support_span
+        for x_local, name in zip((+span, -span), unit.support_names):
             elements.append(SpringDamper(
-                f"absorber {side}", "absorber", Attachment("car_body", x_local),
-                Attachment("absorber", x_local), ab.stiffness_per_side, ab.damping_per_side))
+                name, "absorber", Attachment("car_body", unit.position + x_local),
+                Attachment(unit.name, x_local), unit.stiffness_per_support,
+                unit.damping_per_support, unit.name))
     return elements
 
 
 def dof_names(vehicle: Vehicle) -> list[str]:
     """Generalised coordinate names in the public DOF order (bending coordinates last)."""
     names = ["z_b", "theta_b", "z_t1", "theta_t1", "z_t2", "theta_t2"]
-    if vehicle.absorber is not None:
-        names += ["z_e", "theta_e"]
+    for unit in vehicle.equipment:
+        names += list(unit.dof_names)
     names += [f"q_b{k}" for k in range(1, vehicle.car_body.bending_modes + 1)]
     return names
 

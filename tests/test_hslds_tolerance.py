@@ -215,7 +215,7 @@ def test_report_item_picks_or_freezes_the_mount_of_its_vehicle(tmp_path, frozen)
     any other: its own automatic design frozen into a file the sweep varies."""
     from types import SimpleNamespace
 
-    from rail_mbs.report.build import _tolerance_model
+    from rail_mbs.report.items.beyond import tolerance_model
     from rail_mbs.vehicle.definition import resolve_model_path
 
     text = resolve_model_path("crh-trailer").read_text()
@@ -228,9 +228,9 @@ def test_report_item_picks_or_freezes_the_mount_of_its_vehicle(tmp_path, frozen)
         return SimpleNamespace(vehicle=vehicle, model=model, is_paper=is_paper,
                                out_dir=tmp_path / "out")
 
-    assert _tolerance_model(ctx(frozen, MODEL, False)) == MODEL
-    assert _tolerance_model(ctx(Vehicle.load("crh-trailer"), "crh-trailer", True)) == MODEL
-    model = _tolerance_model(ctx(heavier, str(path), False))
+    assert tolerance_model(ctx(frozen, MODEL, False)) == MODEL
+    assert tolerance_model(ctx(Vehicle.load("crh-trailer"), "crh-trailer", True)) == MODEL
+    model = tolerance_model(ctx(heavier, str(path), False))
     mine = Vehicle.load(model)
     assert mine.absorber.mass == 6300.0 and mine.hslds_mount is not None
     design = design_hslds_mounts(heavier)

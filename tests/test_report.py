@@ -12,9 +12,10 @@ from html.parser import HTMLParser
 
 import pytest
 
-from rail_mbs.report import build as report_module
+from rail_mbs.report import run as report_run
 from rail_mbs.report.build import ITEMS, PAPER_ITEMS, Item, reproduce
 from rail_mbs.report.page import markdown_to_html
+from rail_mbs.tables import markdown_table
 from rail_mbs.report.labels import readable_label, readable_pair, readable_range, readable_value
 
 # The figure each docs/theory.md §8 item must produce (named as the scripts name them).
@@ -162,7 +163,7 @@ def test_tolerance_item_table_is_its_json_and_states_the_findings(quick_report):
 def _items_with(monkeypatch, key, run):
     items = tuple(Item(i.key, i.title, i.spec, i.shows, run) if i.key == key else i
                   for i in ITEMS)
-    monkeypatch.setattr(report_module, "ITEMS", items)
+    monkeypatch.setattr(report_run, "ITEMS", items)
 
 
 def test_a_failing_item_is_recorded_and_the_rest_is_kept(tmp_path, monkeypatch):
@@ -268,14 +269,14 @@ def test_markdown_tables_render_to_html():
     assert [t["body"] for t in tables] == [[["1", "2"]], [["3", "4", "5"]]]
     # a '|' inside a cell (|A/θ_st|) stays inside it
     piped = assert_tables_well_formed(markdown_to_html(
-        report_module.markdown_table(["peak |A/θ_st|", "λ"], [["4.32", "|x|"]])))
+        markdown_table(["peak |A/θ_st|", "λ"], [["4.32", "|x|"]])))
     assert piped[0]["head"] == [["peak |A/θ_st|", "λ"]]
     assert piped[0]["body"] == [["4.32", "|x|"]]
 
 
 def test_report_html_tables_contents_and_labels(tmp_path, monkeypatch):
     def labelled(ctx, out):
-        out.table(report_module.markdown_table(
+        out.table(markdown_table(
             ["Exudyn check", "value"],
             [[readable_label(k)[0], readable_value(k, v)]
              for k, v in {"mount_stiffness_n_per_m": 2.638e4, "sperling": {"centre": 2.1},

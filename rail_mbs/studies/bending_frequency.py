@@ -24,6 +24,7 @@ __all__ = ["BENDING_FREQUENCIES_HZ", "first_bending_hz", "bending_frequency_swee
 
 BENDING_FREQUENCIES_HZ = tuple(float(f) for f in np.arange(6.0, 14.01, 0.5))
 
+
 def first_bending_hz(vehicle: Vehicle) -> float:
     """Free-free first bending frequency (Hz) of a flexible vehicle's car body."""
     return float(bodies(vehicle)[0].bending.natural_frequencies_hz()[0])

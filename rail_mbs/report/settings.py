@@ -1,0 +1,58 @@
+"""What a reproduction run is: the paper's items in order, and the record lengths and case
+counts of the full and the quick run (SI: s, km/h).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..studies.equipment_stiffness import FIG16_STIFFNESS_PER_MOUNT
+
+
+__all__ = ["PAPER_ITEMS", "Settings", "FULL", "QUICK", "REPORT_DPI"]
+
+
+#: The docs/theory.md §8 items, in the paper's order; the report names each.
+PAPER_ITEMS = ("Fig. 2", "Table 2/3 (linear)", "Fig. 4", "Fig. 5", "Fig. 6", "Fig. 7", "Fig. 8",
+              "Fig. 9", "Fig. 12", "Fig. 13", "Fig. 15", "Table 3", "Fig. 16")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Record lengths and case counts of a run (SI: s, km/h)."""
+
+    name: str
+    fig15_duration_s: float
+    fig15_seed: int
+    fig16_check_duration_s: float
+    amplitude_duration_s: float
+    amplitude_scales: tuple
+    sweep16_per_mount: tuple
+    sweep16_duration_s: float
+    monte_carlo_seeds: tuple
+    monte_carlo_duration_s: float
+    optimise_speeds_kmh: tuple
+    optimise_evaluations: int
+    speed_step_kmh: float
+    hslds_tolerance_duration_s: float
+    wheel_rail_duration_s: float
+
+FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_duration_s=120.0,
+                amplitude_duration_s=120.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
+                sweep16_per_mount=FIG16_STIFFNESS_PER_MOUNT,
+                sweep16_duration_s=120.0, monte_carlo_seeds=tuple(range(1, 33)),
+                monte_carlo_duration_s=120.0,
+                optimise_speeds_kmh=tuple(float(v) for v in range(200, 401, 25)),
+                optimise_evaluations=300, speed_step_kmh=10.0, hslds_tolerance_duration_s=60.0,
+                wheel_rail_duration_s=3.0)
+
+QUICK = Settings("quick", fig15_duration_s=60.0, fig15_seed=1, fig16_check_duration_s=40.0,
+                 amplitude_duration_s=40.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
+                 sweep16_per_mount=(12e3, 18e3, 23.5e3, 32e3, 45e3), sweep16_duration_s=40.0,
+                 monte_carlo_seeds=(1, 2, 3, 4), monte_carlo_duration_s=40.0,
+                 optimise_speeds_kmh=(200.0, 300.0, 400.0), optimise_evaluations=60,
+                 speed_step_kmh=25.0, hslds_tolerance_duration_s=20.0,
+                 wheel_rail_duration_s=2.0)
+
+#: Resolution of the report's figures (PNG, dots per inch).
+REPORT_DPI = 100

@@ -26,6 +26,7 @@ from .data import load_toml
 from .errors import InputError, closest
 from .track.events import events_from_list
 from .track.profile import X_UNITS, Z_UNITS, parse_columns
+from .track.structure import load_track_structure
 
 __all__ = [
     "ScenarioKey", "SCENARIO_KEYS", "Scenario", "RunChoices", "scenario_from_mapping",
@@ -199,6 +200,10 @@ SCENARIO_KEYS = (
                 "wheelsets as bodies (the vehicle's unsprung mass) on nonlinear Hertzian "
                 "wheel-rail contacts that may lose contact; without, each wheelset follows the "
                 "rail (--no-wheelsets: over a scenario file's true)", flag="--wheelsets"),
+    ScenarioKey("track_structure", "track_structure", "text", "", "", "rigid",
+                "the track under the wheelsets: 'rigid' (the rail fixed to ground), a name in "
+                "models/tracks/ (e.g. p2-reference, ballasted-high-speed) or a TOML path; "
+                "only with wheelsets", flag="--track-structure"),
     ScenarioKey("user_function", None, "choice", "", "", "symbolic",
                 "HSLDS force law as a compiled symbolic or a Python user function",
                 flag="--user-function", choices=("symbolic", "python")),
@@ -227,7 +232,9 @@ class Scenario:
     ``profile_columns``, ``profile_z_unit``, ``profile_x_unit``) instead of a synthesised
     track, and discrete ``events`` (:mod:`rail_mbs.track.events`; mappings and
     ``kind:key=value`` strings are converted). ``spectrum = "none"``: level track.
-    ``wheelsets``: the wheelsets are bodies on Hertzian contacts. ``dt_s`` None (the default)
+    ``wheelsets``: the wheelsets are bodies on Hertzian contacts; ``track_structure``: the
+    track under them (``"rigid"``, a name in ``models/tracks/`` or a TOML path; only with
+    wheelsets, :mod:`rail_mbs.track.structure`). ``dt_s`` None (the default)
     is :data:`DEFAULT_TIME_STEP_S`, or :data:`WHEELSET_TIME_STEP_S` with wheelsets.
     """
 
@@ -244,6 +251,7 @@ class Scenario:
     profile_x_unit: str = "m"
     events: tuple = ()
     wheelsets: bool = False
+    track_structure: str = "rigid"
 
     def __post_init__(self):
         errors = []
@@ -272,6 +280,15 @@ class Scenario:
                           f"{MAX_WHEELSET_TIME_STEP_S:g} s (the wheelset on its Hertzian contacts "
                           f"is a ~180 Hz mode; {WHEELSET_TIME_STEP_S:g} s, the default, "
                           "resolves it)")
+        if not errors and self.track_structure != "rigid" and not self.wheelsets:
+            errors.append(f"scenario track_structure = {self.track_structure!r}: a track "
+                          "structure carries wheelset bodies; give wheelsets = true "
+                          "(--wheelsets) or track_structure = 'rigid'")
+        if not errors and self.track_structure != "rigid":
+            try:   # the file is read and checked before any work
+                load_track_structure(self.track_structure)
+            except InputError as exc:
+                errors.append(f"scenario {exc}")
         if not errors and self.dt_s > self.duration_s:
             errors.append(f"scenario dt = {self.dt_s:g} s is longer than duration = "
                           f"{self.duration_s:g} s")
@@ -404,7 +421,7 @@ def scenario_from_mapping(data: dict, origin: str = "<scenario>", base_dir=None,
     if errors:
         raise InputError("; ".join(errors))
     if base_dir is not None:
-        for name in ("model", "spectrum", "profile"):
+        for name in ("model", "spectrum", "profile", "track_structure"):
             text = values.get(name)
             if isinstance(text, str) and (name == "profile" or text.endswith(".toml")
                                           or "/" in text):

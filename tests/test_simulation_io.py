@@ -97,11 +97,11 @@ def test_primary_channels_carry_the_track_input_and_the_weight(hslds_run, paper_
     speed = hslds_run.scenario.speed_kmh / 3.6
     lag = (v.wheel_positions_m[0] - v.wheel_positions_m[3]) / speed
     t = hslds_run.time_s
-    assert np.max(np.abs(s["wheel_1_z"])) > 1e-4
+    assert np.max(np.abs(s["track_input_z_w1"])) > 1e-4
     later = t > lag
-    np.testing.assert_allclose(s["wheel_4_z"][later],
-                               np.interp(t[later] - lag, t, s["wheel_1_z"]),
-                               atol=1e-3 * np.max(np.abs(s["wheel_1_z"])))
+    np.testing.assert_allclose(s["track_input_z_w4"][later],
+                               np.interp(t[later] - lag, t, s["track_input_z_w1"]),
+                               atol=1e-3 * np.max(np.abs(s["track_input_z_w1"])))
 
 
 # ------------------------------------------------------------------------------ history file

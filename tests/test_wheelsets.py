@@ -86,18 +86,18 @@ def test_cosine_dip_with_wheelsets_equals_solve_ivp(vehicle):
     exudyn, reference = _cosine_run(vehicle, 3.0)
     assert exudyn.scenario.dt_s == WHEELSET_TIME_STEP_S
     for name in ("car_body_acc_centre", "car_body_acc_leading", "car_body_acc_trailing",
-                 "wheel_rail_w1_force", "wheel_rail_w4_force", "wheelset_1_z"):
+                 "wheel_rail_force_w1", "wheel_rail_force_w4", "wheelset_z_w1"):
         a, b = exudyn.signals[name], reference.signals[name]
         assert np.max(np.abs(a)) == pytest.approx(np.max(np.abs(b)), rel=0.01), name
-    for name in ("car_body_acc_centre", "car_body_acc_leading", "wheelset_1_z"):
+    for name in ("car_body_acc_centre", "car_body_acc_leading", "wheelset_z_w1"):
         a, b = exudyn.signals[name], reference.signals[name]   # sample by sample
         assert np.max(np.abs(a - b)) < 0.02 * np.max(np.abs(b)), name
-    force = exudyn.signals["wheel_rail_w1_force"]
+    force = exudyn.signals["wheel_rail_force_w1"]
     assert force.min() > 0.0
     summary = exudyn.summary()
     assert summary["contact_loss_fraction"] == 0.0
     assert summary["wheel_rail_force_max_n"] == pytest.approx(
-        max(np.max(exudyn.signals[f"wheel_rail_w{i}_force"]) for i in range(1, 5)))
+        max(np.max(exudyn.signals[f"wheel_rail_force_w{i}"]) for i in range(1, 5)))
     assert summary["wheel_rail_force_max_n"] > 1.5 * _static_wheel_load(vehicle)
 
 
@@ -106,16 +106,16 @@ def test_short_dip_lifts_the_wheels_off_as_in_solve_ivp(vehicle):
     # 2 mm over 1.6 m: the rail drops at up to (d/2)(2 pi V/L)^2 ~ 110 m/s^2, faster than the
     # static wheel load can pull the wheelset down (~75 m/s^2): the wheels lift off
     exudyn, reference = _cosine_run(vehicle, 1.6)
-    a, b = exudyn.signals["wheel_rail_w1_force"], reference.signals["wheel_rail_w1_force"]
+    a, b = exudyn.signals["wheel_rail_force_w1"], reference.signals["wheel_rail_force_w1"]
     assert a.min() == 0.0 and b.min() == 0.0
     first_a = exudyn.time_s[np.argmax(a <= 0.0)]
     first_b = reference.time_s[np.argmax(b <= 0.0)]
     assert first_a == pytest.approx(first_b, abs=5e-4)   # lift-off within two steps
-    for name in ("car_body_acc_leading", "wheelset_1_z"):
+    for name in ("car_body_acc_leading", "wheelset_z_w1"):
         x, y = exudyn.signals[name], reference.signals[name]
         assert np.max(np.abs(x)) == pytest.approx(np.max(np.abs(y)), rel=0.03), name
     wheel_rail = exudyn.wheel_rail()
-    lost = np.mean(np.any([exudyn.signals[f"wheel_rail_w{i}_force"] <= 0 for i in range(1, 5)],
+    lost = np.mean(np.any([exudyn.signals[f"wheel_rail_force_w{i}"] <= 0 for i in range(1, 5)],
                           axis=0)[int(round(exudyn.transient_start_s() * exudyn.fs_hz)):])
     assert wheel_rail["contact_loss_fraction"] == pytest.approx(lost) and lost > 0.0
     assert [w["contact_loss_fraction"] > 0 for w in wheel_rail["wheelsets"]] == [True] * 4
@@ -181,9 +181,9 @@ def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_
     assert [w["name"] for w in summary["wheelset_contacts"]] == ["w1", "w2", "w3", "w4"]
     assert summary["contact_loss_fraction"] == 0.0 and summary["warnings"]
     history = np.load(out / "history.npz")
-    assert "wheel_rail_w1_force" in history.files and "wheelset_4_z" in history.files
+    assert "wheel_rail_force_w1" in history.files and "wheelset_z_w4" in history.files
     window = history["time_s"] >= summary["transient_start_s"] - 1e-12
-    forces = np.array([history[f"wheel_rail_w{i}_force"][window] for i in range(1, 5)])
+    forces = np.array([history[f"wheel_rail_force_w{i}"][window] for i in range(1, 5)])
     assert summary["wheel_rail_force_max_n"] == forces.max()
     assert summary["wheel_rail_force_min_n"] == forces.min() > 0.0
     static = summary["wheelset_contacts"][0]["static_wheel_load_n"]

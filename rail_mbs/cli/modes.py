@@ -6,6 +6,8 @@ from ..io import save_figure
 from ..linear.modal import format_mode_table, linear_modes, modes_to_json
 from ..linear.mode_shapes import plot_mode_shapes, shape_to_json
 from ..mbs.analysis import exudyn_modes
+from ..errors import InputError
+from ..track.structure import RIGID, load_track_structure
 from ..vehicle.definition import Vehicle
 from ._common import add_model_args, print_json
 
@@ -20,6 +22,13 @@ def register(sub) -> None:
                         "static equilibrium")
     p.add_argument("--isolator", choices=("linear", "hslds"), default=None,
                    help="absorber isolators of the Exudyn model (default: the vehicle file's)")
+    p.add_argument("--wheelsets", action="store_true",
+                   help="Exudyn engine: wheelsets as bodies on their Hertz contacts (linearised "
+                        "at the static compression); their modes are listed too")
+    p.add_argument("--track-structure", default="rigid", metavar="NAME|PATH",
+                   help="Exudyn engine with --wheelsets: the track under the wheelsets, 'rigid' "
+                        "(default), a name in models/tracks/ or a TOML path; a lumped track adds "
+                        "the P2 mode (wheelset on the track) and the P1 mode")
     p.add_argument("--shapes", action="store_true",
                    help="add the mode shapes: per DOF, normalised by the dominant DOF (table or "
                         "JSON key 'shape'), and DIR/modes.png (the deformed vehicle per mode)")
@@ -37,15 +46,24 @@ def run(args) -> int:
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:
         vehicle = vehicle.without_absorber()
+    if args.track_structure != RIGID and not args.wheelsets:
+        raise InputError(f"--track-structure {args.track_structure}: a track structure carries "
+                         "wheelset bodies; add --wheelsets")
+    if args.wheelsets and args.engine != "exudyn":
+        raise InputError("--wheelsets: wheelset bodies are in the Exudyn model only; add "
+                         "--engine exudyn")
     if args.engine == "exudyn":
-
+        track = load_track_structure(args.track_structure)
         modes = exudyn_modes(vehicle, isolator=args.isolator or (
-            vehicle.absorber.isolator if vehicle.absorber else "linear"))
+            vehicle.absorber.isolator if vehicle.absorber else "linear"),
+            wheelsets=args.wheelsets, track_structure=track)
     else:
 
         modes = linear_modes(vehicle)
     title = (f"{vehicle.name} ({args.engine} model"
-             f"{', no absorber' if args.no_absorber else ''})")
+             f"{', no absorber' if args.no_absorber else ''}"
+             f"{', wheelsets' if args.wheelsets else ''}"
+             f"{f', track {args.track_structure}' if args.track_structure != RIGID else ''})")
     if args.json:
         doc = modes_to_json(modes)
         if args.shapes:

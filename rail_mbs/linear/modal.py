@@ -31,6 +31,13 @@ _CATEGORY = {
 # A flexible car body's bending coordinates q_b1, q_b2, ...: "car body first bending", ...
 _CATEGORY.update({f"q_b{k}": f"car body {ordinal} bending"
                   for k, ordinal in enumerate(BENDING_ORDINALS, start=1)})
+# Wheelset bodies z_w1 ... and, on a lumped track, the rail (track mass) under each, z_r1 ...
+_CATEGORY.update({f"z_w{i}": "wheelset bounce" for i in range(1, 5)})
+_CATEGORY.update({f"z_r{i}": "track bounce" for i in range(1, 5)})
+#: The names of a wheelset's modes on a lumped track: the wheelset and the track mass moving
+#: together on the track spring (P2), or against each other on the contact (P1).
+P2_MODE_NAME = "P2: wheelset on the track"
+P1_MODE_NAME = "P1: wheelset against the track"
 
 
 @dataclass
@@ -109,6 +116,13 @@ def _refine(category: str, mode: Mode) -> str:
     if category == "bogie pitch":
         return "leading bogie pitch" if shares["theta_t1"] >= shares["theta_t2"] \
             else "trailing bogie pitch"
+    if category in ("wheelset bounce", "track bounce") and any(d.startswith("z_r")
+                                                               for d in shape):
+        wheel = max((d for d in shape if d.startswith("z_w")), key=lambda d: shares[d])
+        rail = f"z_r{wheel[3:]}"
+        if rail in shape:
+            return P2_MODE_NAME if (shape[wheel] * np.conj(shape[rail])).real > 0 \
+                else P1_MODE_NAME
     return category
 
 

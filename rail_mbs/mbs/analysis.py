@@ -79,7 +79,8 @@ class ExudynLinearization:
 
 
 def exudyn_linearization(vehicle: Vehicle | None = None, isolator: str = "linear",
-                         user_function: str = "symbolic") -> ExudynLinearization:
+                         user_function: str = "symbolic", *, wheelsets: bool = False,
+                         track_structure=None) -> ExudynLinearization:
     """Build the Exudyn model, solve the static equilibrium and linearise it there.
 
     Parameters
@@ -90,6 +91,12 @@ def exudyn_linearization(vehicle: Vehicle | None = None, isolator: str = "linear
         Absorber isolators; HSLDS mounts are linearised by Exudyn at their operating point
         (numerical tangent of the user function).
     user_function : {"symbolic", "python"}
+    wheelsets : bool
+        Wheelset bodies on their Hertz contacts (linearised at the static compression); their
+        heights ``z_w1 …`` join the DOFs.
+    track_structure : str, optional
+        The track under them (:func:`rail_mbs.track.structure.load_track_structure`); on a
+        lumped track the rail heights ``z_r1 …`` join the DOFs too.
 
     Returns
     -------
@@ -98,18 +105,21 @@ def exudyn_linearization(vehicle: Vehicle | None = None, isolator: str = "linear
 
     vehicle = Vehicle.load() if vehicle is None else vehicle
     with build_exudyn_vehicle(vehicle, isolator, user_function=user_function,
-                              with_sensors=False) as model:
+                              with_sensors=False, wheelsets=wheelsets,
+                              track_structure=track_structure) as model:
         model.solve_static()
         M, C, K = model.linearized_matrices()
+        dofs = dof_names(vehicle) + model.wheel_dof_names()
         values = model.complex_eigenvalues()
         supports = [s.to_json() for s in model.supports]
         kind = model.isolator
     values = values[values.imag > 1e-9 * max(np.abs(values).max(), 1.0)]
-    return ExudynLinearization(M, C, K, dof_names(vehicle), values, kind, supports)
+    return ExudynLinearization(M, C, K, dofs, values, kind, supports)
 
 
 def exudyn_modes(vehicle: Vehicle | None = None, isolator: str = "linear",
-                 user_function: str = "symbolic") -> list[Mode]:
+                 user_function: str = "symbolic", *, wheelsets: bool = False,
+                 track_structure=None) -> list[Mode]:
     """Damped modes of the Exudyn model at its static equilibrium, named like the linear ones.
 
     Shapes and names come from :func:`rail_mbs.linear.modal.modal_analysis` of the Exudyn
@@ -122,13 +132,17 @@ def exudyn_modes(vehicle: Vehicle | None = None, isolator: str = "linear",
     vehicle : Vehicle, optional
     isolator : {"linear", "hslds"}
     user_function : {"symbolic", "python"}
+    wheelsets, track_structure
+        As :func:`exudyn_linearization`: with wheelset bodies (and a lumped track) their modes
+        are listed too, e.g. the P2 mode of the wheelset on the track.
 
     Returns
     -------
     list of Mode
         Sorted by damped frequency; same fields and JSON as the linear engine's.
     """
-    lin = exudyn_linearization(vehicle, isolator, user_function)
+    lin = exudyn_linearization(vehicle, isolator, user_function, wheelsets=wheelsets,
+                               track_structure=track_structure)
     modes = modal_analysis(lin.M, lin.C, lin.K, lin.dofs)
     available = list(lin.eigenvalues)
     for mode in modes:

@@ -58,6 +58,11 @@ One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehi
   just touches). The force is zero once the wheel lifts off (contact lost) and C¹ at touch-down
   (dF/dδ ∝ δ^{1/2} → 0), so Newton converges through it. The primary element is then a plain
   built-in spring-damper between bogie and wheelset, and no wheel-input load is applied.
+* **Lumped track** (``track_structure``, wheelsets only; docs/theory.md §11): under each
+  wheelset a track mass 2 M_t (``Node1D`` + ``ObjectMass1D``, its coordinate the rail's height)
+  on a built-in ``CartesianSpringDamper`` 2 K_t, 2 C_t to ground, with gravity; the wheelset's
+  contact then acts between the track mass and the wheelset, δ = z_r + y_t − y_w, with z_r the
+  irregularity and events (the rail's top relative to the track mass).
 * **Gravity**: ``LoadMassProportional`` on every body (and wheelset).
 
 Static equilibrium (:meth:`ExudynVehicle.solve_static`): the initial state is set to the
@@ -87,7 +92,9 @@ from .model import (NEWTON_ABSOLUTE_TOLERANCE, RAIL_HEIGHT_VARIABLES,
                     IsolatorSupport, WheelsetContact, exudyn_module, quiet_console,
                     solver_settings, zero_wheel_forces)
 from .sensors import add_sensors
-from .statics import small_angle_equilibrium, static_contact_deflections, static_wheel_loads
+from ..track.structure import RIGID, load_track_structure
+from .statics import (small_angle_equilibrium, static_contact_deflections, static_track_deflections,
+                      static_wheel_loads)
 from .user_functions import attach_contact_law, attach_force_law, attach_wheel_force
 
 # The model's data classes, settings and statics live in rail_mbs.mbs.model and
@@ -116,7 +123,8 @@ __all__ = [
 
 def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
                          user_function: str = "symbolic", isolator_model=None,
-                         with_sensors: bool = True, wheelsets: bool = False) -> ExudynVehicle:
+                         with_sensors: bool = True, wheelsets: bool = False,
+                         track_structure=None) -> ExudynVehicle:
     """Assemble the Exudyn model of ``vehicle`` (not yet in static equilibrium).
 
     Parameters
@@ -138,6 +146,10 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
     wheelsets : bool
         Wheelsets as bodies (``vehicle.wheelset``: unsprung mass, Hertz coefficient) on
         nonlinear wheel-rail contacts; default False: each wheelset follows the rail.
+    track_structure : str, TrackStructure or None
+        The track under the wheelsets (:func:`rail_mbs.track.structure.load_track_structure`:
+        ``"rigid"``, a shipped name or a path); None or ``"rigid"``: the rail fixed to ground.
+        A lumped track needs ``wheelsets``.
 
     Returns
     -------
@@ -158,6 +170,10 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
     check_choice("user_function", user_function, USER_FUNCTION_KINDS)
     if vehicle.absorber is None:
         kind = "none"
+    track = load_track_structure(track_structure if track_structure is not None else RIGID)
+    if not track.is_rigid and not wheelsets:
+        raise InputError(f"track_structure = {track.name!r}: a track structure carries wheelset "
+                         "bodies; build with wheelsets=True or the rigid track")
 
     design = None
     mount = None
@@ -170,7 +186,8 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
 
     return _build(bodies(vehicle), force_elements(vehicle), vehicle=vehicle, isolator=kind,
                   user_function=user_function, mount=mount, design=design,
-                  with_sensors=with_sensors, wheelsets=bool(wheelsets))
+                  with_sensors=with_sensors, wheelsets=bool(wheelsets),
+                  track=None if track.is_rigid else track)
 
 
 def build_exudyn_system(body_list, element_list, *, with_sensors: bool = True) -> ExudynVehicle:
@@ -198,7 +215,7 @@ def build_exudyn_system(body_list, element_list, *, with_sensors: bool = True) -
 
 
 def _build(body_list, element_list, *, vehicle, isolator, user_function, mount, design,
-           with_sensors, wheelsets=False) -> ExudynVehicle:
+           with_sensors, wheelsets=False, track=None) -> ExudynVehicle:
     exu = exudyn_module()
     from exudyn import itemInterface as ii
 
@@ -208,7 +225,7 @@ def _build(body_list, element_list, *, vehicle, isolator, user_function, mount, 
     model = ExudynVehicle(vehicle=vehicle, body_list=body_list, element_list=element_list,
                           isolator=isolator, user_function=user_function,
                           system_container=sc, mbs=mbs, nodes={}, objects={}, supports=[],
-                          wheel_loads=[], design=design)
+                          wheel_loads=[], design=design, track=track)
     try:
         _assemble(model, ii, exu, mount, with_sensors, wheelsets)
     except BaseException:
@@ -246,6 +263,10 @@ def _initial_state(model: ExudynVehicle, mount, wheelsets: bool):
         raise InputError("wheelsets need a vehicle (its wheelset data)")
     wheel_heights = -static_contact_deflections(model.body_list, model.element_list,
                                                 initial, vehicle.wheelset)
+    if model.track is not None:   # on the track mass, sunk under the wheel load
+        model.track_heights = -static_track_deflections(
+            model.body_list, model.element_list, initial, vehicle.wheelset, model.track)
+        wheel_heights = wheel_heights + model.track_heights
     initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mount,
                                       wheel_z=wheel_heights)
     return initial, wheel_heights
@@ -426,13 +447,37 @@ def _add_wheelset(model: ExudynVehicle, ii, ground: int, element, x_ref: float,
     marker = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=mass, localPosition=[0.0, 0.0, 0.0]))
     rail = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=ground,
                                                localPosition=[x_ref, 0.0, 0.0]))
+    ground_point = rail
+    if model.track is not None:   # the contact stands on the track mass under the wheelset
+        track_node, track_mass = _track_body(model, ii, x_ref, model.track_heights[wheel])
+        rail = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=track_mass,
+                                                   localPosition=[0.0, 0.0, 0.0]))
     connector = mbs.AddObject(ii.CartesianSpringDamper(
         markerNumbers=[rail, marker], stiffness=[0.0, 0.0, 0.0], damping=[0.0, 0.0, 0.0]))
     contact = WheelsetContact(name=f"w{wheel + 1}", wheel=wheel, x_m=float(x_ref),
                               mass_kg=ws.mass, contact_coefficient=ws.hertz_coefficient,
                               node=node, connector=connector)
+    if model.track is not None:   # the track spring-damper 2 K_t, 2 C_t (two rails) to ground
+        contact.track, contact.track_node = model.track, track_node
+        contact.track_connector = mbs.AddObject(ii.CartesianSpringDamper(
+            markerNumbers=[ground_point, rail], stiffness=[0.0, 2.0 * model.track.stiffness, 0.0],
+            damping=[0.0, 2.0 * model.track.damping, 0.0]))
+        model.nodes[f"track_{wheel + 1}"] = track_node
     attach_contact_law(model, connector, 2.0 * contact.contact_coefficient,
                         RAIL_HEIGHT_VARIABLES[wheel])
     model.wheelsets.append(contact)
     model.nodes[f"wheelset_{wheel + 1}"] = node
     return marker
+
+
+def _track_body(model: ExudynVehicle, ii, x_ref: float, y0: float):
+    """The track mass 2 M_t under a wheelset at x_ref (a 1D mass, its coordinate the rail's
+    height, starting at y0) with gravity; returns (node, mass object)."""
+    mbs = model.mbs
+    node = mbs.AddNode(ii.Node1D(referenceCoordinates=[0.0], initialCoordinates=[float(y0)]))
+    mass = mbs.AddObject(ii.ObjectMass1D(nodeNumber=node, mass=2.0 * model.track.mass,
+                                         referencePosition=[x_ref, 0.0, 0.0],
+                                         referenceRotation=_VERTICAL_AXIS))
+    mbs.AddLoad(ii.LoadMassProportional(markerNumber=mbs.AddMarker(ii.MarkerBodyMass(
+        bodyNumber=mass)), loadVector=[0.0, -GRAVITY, 0.0]))
+    return node, mass

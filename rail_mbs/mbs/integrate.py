@@ -438,14 +438,17 @@ def derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
     # more (Exudyn's time accumulates round-off over long runs): hold the last row there.
     wheel_z, wheel_forces = (held_rows(np.asarray(a), n) for a in (wheel_z, wheel_forces))
     for i in range(min(wheel_z.shape[1], 4)):
-        out[f"wheel_{i + 1}_z"] = np.ascontiguousarray(wheel_z[:n, i])
+        out[f"track_input_z_w{i + 1}"] = np.ascontiguousarray(wheel_z[:n, i])
     for ws in model.wheelsets:   # one wheel's Hertz force from the rail and wheelset heights
-        name = f"wheelset_{ws.wheel + 1}_z"
+        name = f"wheelset_z_w{ws.wheel + 1}"
         if name in model.sensors:
             _, rise = model.read_sensor(name)   # from the equilibrium, where z_w = -δ₀
+            if ws.track_node is not None:   # relative to the track mass under it
+                _, rail = model.read_sensor(f"rail_z_w{ws.wheel + 1}")
+                rise = rise - rail if rail.size >= n else rise[:0]
             if rise.size >= n:
                 compression = wheel_z[:n, ws.wheel] - (rise[:n] - ws.static_deflection_m)
-                out[f"wheel_rail_w{ws.wheel + 1}_force"] = ws.wheel_force(compression)
+                out[f"wheel_rail_force_w{ws.wheel + 1}"] = ws.wheel_force(compression)
     for element in model.element_list:
         if element.name not in model.element_force_sensors:
             continue

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SimulationDivergedError, SnapThroughError
-from ..vehicle.definition import Vehicle
+from ..vehicle.definition import GRAVITY, Vehicle
 from ..vehicle.elements import dof_slices, point_gradient
 
 __all__ = [
@@ -239,6 +239,14 @@ class WheelsetContact:
         Load of one wheel on the rail at the static equilibrium, N (NaN before it).
     static_deflection_m : float
         Contact compression δ₀ at the static equilibrium, m (NaN before it).
+    track_node, track_connector : int or None
+        On a lumped track: the Exudyn node of the track mass under the wheelset (its one
+        coordinate is the rail's height) and its spring-damper to ground; None on the rigid
+        track.
+    track : TrackStructure or None
+        The lumped track under it (values per wheel; the wheelset stands on twice them).
+    static_track_deflection_m : float
+        How far the track mass sank under the static wheel load and its own weight, m.
     """
 
     name: str
@@ -250,6 +258,10 @@ class WheelsetContact:
     connector: int
     static_wheel_load_n: float = math.nan
     static_deflection_m: float = math.nan
+    track_node: int | None = None
+    track_connector: int | None = None
+    track: object = None
+    static_track_deflection_m: float = 0.0
 
     def wheel_force(self, compression_m):
         """Hertz force of one wheel, N, for contact compression δ (m; ≤ 0: no contact)."""
@@ -262,12 +274,23 @@ class WheelsetContact:
         dF/dδ = 3/2 C_H δ₀^{1/2}, N/m."""
         return 1.5 * self.contact_coefficient * math.sqrt(max(self.static_deflection_m, 0.0))
 
+    def track_force(self, rail_rise_m, rail_velocity_m_s):
+        """The force one wheel puts into the lumped track beyond the track mass's own weight,
+        N: ``K_t (d₀ − rise) − C_t ṙise − M_t g`` with d₀ the static track deflection (so
+        at rest it is the static wheel load)."""
+        t = self.track
+        return t.stiffness * (self.static_track_deflection_m - np.asarray(rail_rise_m)) \
+            - t.damping * np.asarray(rail_velocity_m_s) - t.mass * GRAVITY
+
     def to_json(self) -> dict:
-        return {"name": self.name, "x_m": self.x_m, "mass_kg": self.mass_kg,
-                "contact_coefficient_n_per_m1_5": self.contact_coefficient,
-                "static_wheel_load_n": self.static_wheel_load_n,
-                "static_deflection_m": self.static_deflection_m,
-                "contact_stiffness_n_per_m": self.contact_stiffness_n_per_m}
+        out = {"name": self.name, "x_m": self.x_m, "mass_kg": self.mass_kg,
+               "contact_coefficient_n_per_m1_5": self.contact_coefficient,
+               "static_wheel_load_n": self.static_wheel_load_n,
+               "static_deflection_m": self.static_deflection_m,
+               "contact_stiffness_n_per_m": self.contact_stiffness_n_per_m}
+        if self.track is not None:
+            out["static_track_deflection_m"] = self.static_track_deflection_m
+        return out
 
 
 @dataclass
@@ -309,6 +332,8 @@ class ExudynVehicle:
         with wheelsets).
     wheelsets : list of WheelsetContact
         The wheelset bodies, front to back (empty: each wheelset follows the rail).
+    track : TrackStructure or None
+        The lumped track under the wheelsets (None: the rigid rail).
     """
 
     vehicle: Vehicle | None
@@ -329,6 +354,8 @@ class ExudynVehicle:
     static_coordinates: np.ndarray | None = None
     floor_nodes: dict = field(default_factory=dict)   # (body, x) -> floor node (flexible body)
     wheelsets: list = field(default_factory=list)
+    track: object = None
+    track_heights: np.ndarray | None = None   # the track masses' start heights, m (lumped)
     symbolic_functions: list = field(default_factory=list, repr=False)
     python_functions: list = field(default_factory=list, repr=False)
 
@@ -418,6 +445,11 @@ class ExudynVehicle:
         self.static_coordinates = q
         for ws in self.wheelsets:   # contact compression and wheel load at equilibrium
             y = float(np.ravel(mbs.GetNodeOutput(ws.node, exu.OutputVariableType.Coordinates))[0])
+            if ws.track_node is not None:   # the rail sank with the track mass
+                rail = float(np.ravel(mbs.GetNodeOutput(
+                    ws.track_node, exu.OutputVariableType.Coordinates))[0])
+                ws.static_track_deflection_m = -rail
+                y -= rail
             ws.static_deflection_m = -y
             ws.static_wheel_load_n = float(ws.wheel_force(-y))
         for support in self.supports:
@@ -460,6 +492,21 @@ class ExudynVehicle:
             out += [first, first + 1] if body.bending is not None else [first + 1, first + 2]
         return out
 
+    def wheel_coordinate_indices(self) -> list[int]:
+        """Exudyn ODE2 indices of the wheelset heights, then of the track masses' heights
+        (lumped track), front to back: the DOFs ``z_w1 …`` and ``z_r1 …`` after the bodies'."""
+        self._check_open()
+        nodes = [ws.node for ws in self.wheelsets] + [ws.track_node for ws in self.wheelsets
+                                                       if ws.track_node is not None]
+        return [self.mbs.GetNodeODE2Index(node) for node in nodes]
+
+    def wheel_dof_names(self) -> list[str]:
+        """Names of :meth:`wheel_coordinate_indices`' DOFs: ``z_w{i}`` (wheelset bodies), then
+        ``z_r{i}`` (the rail on a lumped track under wheelset i)."""
+        names = [f"z_w{ws.wheel + 1}" for ws in self.wheelsets]
+        names += [f"z_r{ws.wheel + 1}" for ws in self.wheelsets if ws.track_node is not None]
+        return names
+
     def dof_transform(self) -> np.ndarray:
         """T with ``q_exudyn = T Z`` to first order: Exudyn ODE2 coordinates from the project's
         DOFs Z (public order, bending coordinates last).
@@ -470,7 +517,10 @@ class ExudynVehicle:
         """
         self._check_open()
         n_dof = sum(2 + b.n_bending for b in self.body_list)
-        T = np.zeros((self.mbs.systemData.ODE2Size(), n_dof))
+        extra = self.wheel_coordinate_indices()
+        T = np.zeros((self.mbs.systemData.ODE2Size(), n_dof + len(extra)))
+        for j, index in enumerate(extra):   # wheelset and track heights: themselves
+            T[index, n_dof + j] = 1.0
         for body, (iz, ith, iq) in zip(self.body_list, dof_slices(self.body_list).values()):
             first = self.mbs.GetNodeODE2Index(self.nodes[body.name])
             if body.bending is None:
@@ -501,8 +551,9 @@ class ExudynVehicle:
             T = self.dof_transform()
             return tuple(T.T @ np.asarray(A) @ T for A in (M, D, K))
         idx = self.coordinate_indices()
-        sign = np.array([1.0, -1.0] * (len(idx) // 2))
-        T = np.diag(sign)
+        extra = self.wheel_coordinate_indices()
+        T = np.diag(np.r_[[1.0, -1.0] * (len(idx) // 2), np.ones(len(extra))])
+        idx = idx + extra
 
         def pick(A):
             A = np.asarray(A)[np.ix_(idx, idx)]

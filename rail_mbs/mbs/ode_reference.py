@@ -31,20 +31,23 @@ from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradien
 from ..isolator.design import design_hslds_mounts
 from .result import SimulationResult
 from .simulation import track_inputs
-from .statics import small_angle_equilibrium, static_contact_deflections, static_wheel_loads
+from ..track.structure import load_track_structure
+from .statics import (small_angle_equilibrium, static_contact_deflections, static_track_deflections,
+                      static_wheel_loads)
 
 __all__ = ["solve_ivp_reference"]
 
 
-def _matrices(vehicle: Vehicle, hslds: bool, wheelsets: bool = False):
+def _matrices(vehicle: Vehicle, hslds: bool, wheelsets: bool = False, track=None):
     """M, K, C, K_w, C_w in the public DOFs (a flexible car body's modal coordinates last,
     its forces through the mode shapes; with ``wheelsets`` the four wheelset heights after
-    them, K_w = C_w = 0), the HSLDS supports' rows v_s, gravity, and the rows v of every
-    absorber support (its compression v·q)."""
+    them, K_w = C_w = 0, and on a lumped ``track`` the four track masses' heights after those,
+    each 2 M_t on 2 K_t, 2 C_t to ground), the HSLDS supports' rows v_s, gravity, and the rows
+    v of every absorber support (its compression v·q)."""
     body_list = bodies(vehicle)
     slices = dof_slices(body_list)
     n_bodies = sum(2 + b.n_bending for b in body_list)
-    n = n_bodies + (4 if wheelsets else 0)
+    n = n_bodies + (4 if wheelsets else 0) + (4 if track is not None else 0)
     M, K, C = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
     gravity = np.zeros(n)
     for b, (iz, ith, iq) in zip(body_list, slices.values()):
@@ -58,6 +61,10 @@ def _matrices(vehicle: Vehicle, hslds: bool, wheelsets: bool = False):
         for i in range(4):
             M[n_bodies + i, n_bodies + i] = vehicle.wheelset.mass
             gravity[n_bodies + i] = -GRAVITY * vehicle.wheelset.mass
+    if track is not None:   # two rails under the planar wheelset
+        for i in range(n_bodies + 4, n_bodies + 8):
+            M[i, i], K[i, i], C[i, i] = 2 * track.mass, 2 * track.stiffness, 2 * track.damping
+            gravity[i] = -GRAVITY * 2 * track.mass
     Kw, Cw = np.zeros((n, 4)), np.zeros((n, 4))
     supports, absorber_rows = [], []
     for element in force_elements(vehicle):
@@ -133,8 +140,10 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     started = time.perf_counter()
     hslds = isolator == "hslds" and vehicle.absorber is not None
     wheelsets = bool(scenario.wheelsets)
+    track = load_track_structure(scenario.track_structure)
+    track = None if track.is_rigid else track
     body_list, M, K, C, Kw, Cw, V, gravity, absorber_rows, n_bodies = _matrices(
-        vehicle, hslds, wheelsets)
+        vehicle, hslds, wheelsets, track)
     n = M.shape[0]
     contact = 2.0 * vehicle.wheelset.hertz_coefficient   # both wheels of a wheelset
     mount, count = None, 0.0
@@ -147,14 +156,23 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     q0 = small_angle_equilibrium(body_list, elements, vehicle, mount)
     if wheelsets:   # on the compressed contacts: δ₀ = (W/C_H)^{2/3} under each wheel's load W
         wheel_load = static_wheel_loads(body_list, elements, q0, vehicle.wheelset.mass)
-        z_w0 = -static_contact_deflections(body_list, elements, q0, vehicle.wheelset)
+        delta0 = static_contact_deflections(body_list, elements, q0, vehicle.wheelset)
+        z_w0 = -delta0
+        z_t0 = np.zeros(0)
+        if track is not None:   # on the track masses, sunk by (W + M_t g)/K_t
+            z_t0 = -static_track_deflections(body_list, elements, q0, vehicle.wheelset, track)
+            z_w0 = z_w0 + z_t0
         q0 = np.concatenate([small_angle_equilibrium(body_list, elements, vehicle, mount,
-                                                     wheel_z=z_w0), z_w0])
+                                                     wheel_z=z_w0), z_w0, z_t0])
     m_inv = 1.0 / np.diag(M)
     evaluate = inputs.evaluate_scalar
 
+    wheelset_rows = slice(n_bodies, n_bodies + 4)
+    track_rows = slice(n_bodies + 4, n_bodies + 8)
+
     def contact_force(z_rail, q):   # upward on each wheelset, N (both wheels)
-        d = np.maximum(np.asarray(z_rail) - q[n_bodies:], 0.0)
+        rail = np.asarray(z_rail) + (q[track_rows] if track is not None else 0.0)
+        d = np.maximum(rail - q[wheelset_rows], 0.0)
         return contact * d * np.sqrt(d)
 
     def generalized_force(t, q, qd):
@@ -163,7 +181,10 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         if hslds:
             f = f - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
         if wheelsets:
-            f[n_bodies:] += contact_force(z, q)
+            contact_now = contact_force(z, q)
+            f[wheelset_rows] += contact_now
+            if track is not None:   # and down on the track masses
+                f[track_rows] -= contact_now
         return f
 
     def rhs(t, x):
@@ -185,7 +206,9 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         force = force - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
     if wheelsets:
         wheel_rail = np.stack([contact_force(z[j], q[:, j]) for j in range(q.shape[1])], 1)
-        force[n_bodies:] += wheel_rail
+        force[wheelset_rows] += wheel_rail
+        if track is not None:
+            force[track_rows] -= wheel_rail
     qdd = m_inv[:, None] * force
     lb = vehicle.car_body.bogie_half_spacing
     floor = {name: point_gradient(body_list, "car_body", x) @ qdd[:n_bodies]
@@ -198,8 +221,13 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
             signals[f"isolator_{side}_deflection"] = v @ q
     if wheelsets:   # one wheel's force on the rail, and the heights from equilibrium
         for i in range(4):
-            signals[f"wheel_rail_w{i + 1}_force"] = 0.5 * wheel_rail[i]
-            signals[f"wheelset_{i + 1}_z"] = q[n_bodies + i] - q0[n_bodies + i]
+            signals[f"wheel_rail_force_w{i + 1}"] = 0.5 * wheel_rail[i]
+            signals[f"wheelset_z_w{i + 1}"] = q[n_bodies + i] - q0[n_bodies + i]
+            if track is not None:   # the rail's rise and one wheel's force into the track
+                j = n_bodies + 4 + i
+                signals[f"rail_z_w{i + 1}"] = q[j] - q0[j]
+                signals[f"track_force_w{i + 1}"] = -track.stiffness * q[j] \
+                    - track.damping * qd[j] - track.mass * GRAVITY
     return SimulationResult(
         time_s=t_eval, signals={k: np.ascontiguousarray(v) for k, v in signals.items()},
         fs_hz=1.0 / dt, scenario=scenario, vehicle_name=vehicle.name, vehicle=vehicle,
@@ -213,6 +241,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
              "mass_kg": vehicle.wheelset.mass,
              "contact_coefficient_n_per_m1_5": 0.5 * contact,
              "static_wheel_load_n": float(wheel_load[i]),
-             "static_deflection_m": float(-z_w0[i]),
-             "contact_stiffness_n_per_m": float(0.75 * contact * math.sqrt(-z_w0[i]))}
-            for i in range(4)])
+             "static_deflection_m": float(delta0[i]),
+             "contact_stiffness_n_per_m": float(0.75 * contact * math.sqrt(delta0[i]))}
+            for i in range(4)],
+        track_structure=track.to_json() if track is not None else None)

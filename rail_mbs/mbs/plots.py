@@ -148,7 +148,7 @@ def plot_simulation(result, t_max: float | None = None):
         Last time shown in the time histories, s (default: the whole record).
     """
     sig = result.signals
-    wheels = [i for i in range(1, 5) if f"wheel_rail_w{i}_force" in sig]
+    wheels = [i for i in range(1, 5) if f"wheel_rail_force_w{i}" in sig]
     fig, axes = new_figure(4 if wheels else 3, 2, width=13.0, height=13.0 if wheels else 10.0)
     t = result.time_s
     keep = slice(None) if t_max is None else t <= t_max
@@ -196,9 +196,9 @@ def plot_simulation(result, t_max: float | None = None):
     if wheels:   # wheelset bodies: one wheel's force on the rail, and the wheelset heights
         ax, ax_z = axes[3, 0], axes[3, 1]
         for i in wheels:
-            ax.plot(t[keep], sig[f"wheel_rail_w{i}_force"][keep] / 1e3, lw=0.5, label=f"w{i}")
-            if f"wheelset_{i}_z" in sig:
-                ax_z.plot(t[keep], 1e3 * sig[f"wheelset_{i}_z"][keep], lw=0.5, label=f"w{i}")
+            ax.plot(t[keep], sig[f"wheel_rail_force_w{i}"][keep] / 1e3, lw=0.5, label=f"w{i}")
+            if f"wheelset_z_w{i}" in sig:
+                ax_z.plot(t[keep], 1e3 * sig[f"wheelset_z_w{i}"][keep], lw=0.5, label=f"w{i}")
         static = sorted({round(w["static_wheel_load_n"], 1) for w in result.wheelset_contacts})
         for j, load in enumerate(static):   # one line per distinct static load
             ax.axhline(load / 1e3, color="0.3", ls="--", lw=0.8,

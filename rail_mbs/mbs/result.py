@@ -22,10 +22,12 @@ from ..isolator.model import MountStops
 from ..ride.indices import ride_indices, welch_psd
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms
 from ..scenario import Scenario
+from ..track.structure import TrackStructure
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
 from .plots import plot_simulation
-from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS
+from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS, current_channel_name
+from .track_forces import TRACK_FORCE_METRICS, track_force_metrics
 
 __all__ = [
     "SimulationResult",
@@ -109,6 +111,9 @@ class SimulationResult:
     warnings : list of str
         What the run's set-up would have an engineer check (e.g. a time step too coarse for
         the wheelsets).
+    track_structure : dict or None
+        The track under the wheelsets (:meth:`rail_mbs.track.structure.TrackStructure.to_json`);
+        None for a result that does not record it (the rigid track).
     """
 
     time_s: np.ndarray
@@ -134,6 +139,7 @@ class SimulationResult:
     vehicle: Vehicle | None = field(default=None, repr=False)
     wheelset_contacts: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
+    track_structure: dict | None = None
 
     @property
     def vehicle_digest(self) -> str:
@@ -393,7 +399,7 @@ class SimulationResult:
             return None
         per, lost_any = [], None
         for ws in self.wheelset_contacts:
-            f = self._transient(f"wheel_rail_{ws['name']}_force", discard_s)
+            f = self._transient(f"wheel_rail_force_{ws['name']}", discard_s)
             if f.size == 0:
                 continue
             lost = f <= 0.0
@@ -416,6 +422,18 @@ class SimulationResult:
                 "contact_loss_fraction": float(np.mean(lost_any)),
                 "contact_loss_time_s": float(np.count_nonzero(lost_any) / self.fs_hz),
                 "wheelsets": per}
+
+    def track_forces(self, discard_s: float | None = None) -> dict:
+        """Low-passed wheel and track force peaks after :meth:`transient_start_s` and the P2
+        formula (:func:`rail_mbs.mbs.track_forces.track_force_metrics`; all None without
+        wheelsets)."""
+        doc = self.track_structure or {}
+        track = None if doc.get("kind", "rigid") == "rigid" else TrackStructure(
+            name=doc["name"], kind=doc["kind"], mass=doc["mass_kg"],
+            stiffness=doc["stiffness_n_per_m"], damping=doc["damping_n_s_per_m"])
+        start = int(round(self.transient_start_s(discard_s) * self.fs_hz))
+        return track_force_metrics(self.signals, self.fs_hz, start, self.wheelset_contacts,
+                                   track, self.events, self.scenario.speed_kmh)
 
     def _output_welch(self, discard: float, segment_s: float | None) -> PSDResult | None:
         """Welch PSD of summary.json and psd.csv: ``segment_s`` segments, shortened to the
@@ -495,6 +513,12 @@ class SimulationResult:
         for key in WHEEL_RAIL_METRICS:
             out[key] = None if wheel_rail is None else _finite_or_none(wheel_rail[key])
         out["wheelset_contacts"] = [] if wheel_rail is None else wheel_rail["wheelsets"]
+        out["track_structure"] = self.track_structure or {"name": "rigid", "kind": "rigid",
+                                                          "sha256": ""}
+        forces = self.track_forces(discard)
+        for key in TRACK_FORCE_METRICS:
+            out[key] = forces[key]
+        out["force_lowpass"] = forces["lowpass"]
         out["warnings"] = list(self.warnings)
         out["track"] = self.track_source
         if self.profile is not None:
@@ -670,7 +694,8 @@ def load_simulation(directory) -> SimulationResult:
         raise InputError(f"{path}: result fields this version does not know: "
                          f"{', '.join(unknown)}")
     return SimulationResult(time_s=arrays["time_s"],
-                            signals={n: arrays[n] for n in names if n != "time_s"},
+                            signals={current_channel_name(n): arrays[n] for n in names
+                                     if n != "time_s"},
                             scenario=scenario, **meta)
 
 

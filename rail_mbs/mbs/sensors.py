@@ -4,6 +4,7 @@ primary and secondary element, wheelset heights and the absorber supports."""
 
 from __future__ import annotations
 
+from ..vehicle.definition import GRAVITY
 from ..vehicle.elements import dof_slices, point_gradient
 from ..vehicle.outputs import POINT_SIDES
 from .model import ExudynVehicle, Sensor
@@ -61,8 +62,21 @@ def add_sensors(model: ExudynVehicle, ii, exu) -> None:
     for ws in model.wheelsets:
         s = mbs.AddSensor(ii.SensorNode(nodeNumber=ws.node, storeInternal=True,
                                         outputVariableType=exu.OutputVariableType.Coordinates))
-        model.sensors[f"wheelset_{ws.wheel + 1}_z"] = Sensor(
+        model.sensors[f"wheelset_z_w{ws.wheel + 1}"] = Sensor(
             s, 1, static_of=(f"wheelset_{ws.wheel + 1}", 0))
+    for ws in model.wheelsets:   # a lumped track: the rail's height and the force into it
+        if ws.track_node is None:
+            continue
+        s = mbs.AddSensor(ii.SensorNode(nodeNumber=ws.track_node, storeInternal=True,
+                                        outputVariableType=exu.OutputVariableType.Coordinates))
+        model.sensors[f"rail_z_w{ws.wheel + 1}"] = Sensor(
+            s, 1, static_of=(f"track_{ws.wheel + 1}", 0))
+        # spring + damper force 2 K_t y_t + 2 C_t ẏ_t (y_t < 0 pressed): one wheel's share of
+        # it, downward, beyond the track mass's own weight (at rest: the static wheel load)
+        s = mbs.AddSensor(ii.SensorObject(objectNumber=ws.track_connector, storeInternal=True,
+                                          outputVariableType=exu.OutputVariableType.Force))
+        model.sensors[f"track_force_w{ws.wheel + 1}"] = Sensor(
+            s, 2, sign=-0.5, subtract=ws.track.mass * GRAVITY)
     for support in model.supports:
         side = support.name.split()[-1]   # "front" / "rear"
         for what, var in (("deflection", exu.OutputVariableType.Displacement),

@@ -6,7 +6,8 @@ named and given its unit in one place.
 
 from __future__ import annotations
 
-__all__ = ["OUTPUT_SIGNALS", "SIGNAL_UNITS", "HISTORY_CHANNEL_UNITS"]
+__all__ = ["OUTPUT_SIGNALS", "SIGNAL_UNITS", "HISTORY_CHANNEL_UNITS", "RENAMED_CHANNELS",
+           "current_channel_name"]
 
 #: PSD output name -> signal name.
 OUTPUT_SIGNALS = {"bounce": "car_body_acc_bounce", "pitch": "car_body_acc_pitch",
@@ -24,8 +25,12 @@ SIGNAL_UNITS = {
     "isolator_front_stop_force": "N", "isolator_rear_stop_force": "N",
     # with wheelset bodies: each wheelset's height from its equilibrium, and the vertical
     # force of one of its two wheels on the rail (positive pressing; 0 once contact is lost)
-    **{f"wheelset_{i}_z": "m" for i in range(1, 5)},
-    **{f"wheel_rail_w{i}_force": "N" for i in range(1, 5)},
+    **{f"wheelset_z_w{i}": "m" for i in range(1, 5)},
+    **{f"wheel_rail_force_w{i}": "N" for i in range(1, 5)},
+    # on a lumped track: the rail's (track mass's) height from its equilibrium, and the force
+    # one wheel puts into the track (spring + damper, beyond the track mass's own weight)
+    **{f"rail_z_w{i}": "m" for i in range(1, 5)},
+    **{f"track_force_w{i}": "N" for i in range(1, 5)},
 }
 #: Channels of the force elements, bogies and wheel inputs (written to history.npz beside the
 #: sensors above). Forces are the load an element carries, N, positive in the sense of its
@@ -40,9 +45,23 @@ HISTORY_CHANNEL_UNITS = {
     **{f"primary_w{i}_axle_box_force": "N" for i in range(1, 5)},
     "bogie_leading_z": "m", "bogie_leading_theta": "rad",
     "bogie_trailing_z": "m", "bogie_trailing_theta": "rad",
-    **{f"wheel_{i}_z": "m" for i in range(1, 5)},
+    # the rail height each wheel sees (irregularity and events; on a lumped track relative to
+    # the track mass)
+    **{f"track_input_z_w{i}": "m" for i in range(1, 5)},
     # with wheelset bodies: the vertical force of one of the wheelset's two wheels on the rail
     # (positive pressing; 0 once contact is lost)
-    **{f"wheel_rail_w{i}_force": "N" for i in range(1, 5)},
+    **{f"wheel_rail_force_w{i}": "N" for i in range(1, 5)},
 }
 SIGNAL_UNITS.update(HISTORY_CHANNEL_UNITS)
+#: Channel names of earlier history.npz files -> today's (one scheme for the wheels: what the
+#: wheel sees, the wheelset body, the wheel-rail force, the rail under it, per wheel w1 ... w4).
+RENAMED_CHANNELS = {
+    **{f"wheel_{i}_z": f"track_input_z_w{i}" for i in range(1, 5)},
+    **{f"wheelset_{i}_z": f"wheelset_z_w{i}" for i in range(1, 5)},
+    **{f"wheel_rail_w{i}_force": f"wheel_rail_force_w{i}" for i in range(1, 5)},
+}
+
+
+def current_channel_name(name: str) -> str:
+    """Today's name of a channel read from a file (earlier names: :data:`RENAMED_CHANNELS`)."""
+    return RENAMED_CHANNELS.get(name, name)

@@ -148,7 +148,8 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
     started = time.perf_counter()
     inputs = track_inputs(vehicle, scenario)
     model = build_exudyn_vehicle(vehicle, isolator, user_function=user_function,
-                                 isolator_model=isolator_model, wheelsets=scenario.wheelsets)
+                                 isolator_model=isolator_model, wheelsets=scenario.wheelsets,
+                                 track_structure=scenario.track_structure)
     interrupted = None
     try:
         model.solve_static()
@@ -176,7 +177,8 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         track_source=inputs.profile.source, profile=inputs.profile.info,
         events=inputs.event_schedule(),
         wheelset_contacts=[w.to_json() for w in model.wheelsets],
-        warnings=[w for w in (scenario.time_step_warning,) if w])
+        warnings=[w for w in (scenario.time_step_warning,) if w],
+        track_structure=model.track.to_json() if model.track is not None else None)
     if interrupted is not None:
         interrupted.partial_result = result
         raise interrupted

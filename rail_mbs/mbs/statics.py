@@ -9,7 +9,8 @@ import numpy as np
 from ..vehicle.definition import GRAVITY
 from ..vehicle.elements import dof_slices, point_gradient
 
-__all__ = ["small_angle_equilibrium", "static_contact_deflections", "static_wheel_loads"]
+__all__ = ["small_angle_equilibrium", "static_contact_deflections", "static_wheel_loads",
+           "static_track_deflections"]
 
 
 def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None,
@@ -78,3 +79,12 @@ def static_wheel_loads(body_list, element_list, equilibrium, wheelset_mass_kg: f
             primary = -element.stiffness * float(row @ equilibrium[:row.size])   # compression
             loads[element.lower.wheel] = 0.5 * (primary + wheelset_mass_kg * GRAVITY)
     return loads
+
+
+def static_track_deflections(body_list, element_list, equilibrium, wheelset, track) -> np.ndarray:
+    """How far the lumped track sinks under each wheel at rest, (W + M_t g)/K_t (m, wheel
+    order): one wheel's load W (:func:`static_wheel_loads`) and the track mass's own weight on
+    the track spring (per wheel; the statically determinate vehicle's loads do not depend on
+    the track)."""
+    loads = static_wheel_loads(body_list, element_list, equilibrium, wheelset.mass)
+    return (loads + track.mass * GRAVITY) / track.stiffness

@@ -23,7 +23,10 @@ def register(sub) -> None:
                                    "DIR/psd.csv and DIR/psd.png. With several --model (or "
                                    "--variant no-absorber) the curves are overlaid in psd.png, "
                                    "psd.csv holds the first vehicle, psd_variant_N.csv each one, "
-                                   "and psd_comparison.csv their band RMS side by side.")
+                                   "and psd_comparison.csv their band RMS side by side. A "
+                                   "unit's own harmonic force is a line beside the PSD: "
+                                   "DIR/psd_lines.csv (amplitude per output) and a marker "
+                                   "at A^2/2 in psd.png; the band RMS includes it.")
     p.add_argument("--speed", type=speed_kmh, required=True, metavar="KMH",
                    help=f"vehicle speed in km/h (0 < v <= {MAX_SPEED_KMH:g})")
     add_model_args(p, multiple=True)
@@ -45,6 +48,12 @@ def run(args) -> int:
     outputs = tuple(LinearModel.from_vehicle(variants[0][1], points=args.points).outputs)
     first = results[0][2]
     first.to_csv(out / "psd.csv")
+    if first.lines:   # deterministic lines beside the PSD, never spread into a bin
+        first.lines_to_csv(out / "psd_lines.csv")
+        for line in first.lines:
+            print(f"harmonic line of {line.source} at {line.frequency_hz:g} Hz beside the PSD: "
+                  "amplitude " + ", ".join(f"{o} {line.amplitude[o]:.4g}" for o in outputs
+                                           if o != "pitch") + " m/s^2 (in psd_lines.csv)")
     several = len(results) > 1
     fig = None
     for label, _, result in results:

@@ -18,6 +18,12 @@ over all wavelengths, while the spectral route honours the band. For the default
 and the Sperling weighting the difference is far below the 0.01 agreement asked of the two
 routes (the weighting and the vehicle remove what lies outside the band).
 
+An equipment unit's own harmonic force F sin(w t) is deterministic: its weighted variance
+``|W(iw) a(iw)|^2 F^2 / 2`` is added to the Lyapunov one, with the acceleration per newton
+``a(iw)`` from the same state space, ``(iw I - A)^-1 b``, and W(iw) from the weighting's
+state-space realisation (:func:`harmonic_line_variances`), not from the spectral route's
+closed-form weighting.
+
 Delays: e^{-sT} is approximated by ``n_sections`` cascaded [order/order] Pade sections of
 T/n_sections each (a single high-order Pade is numerically ill-conditioned). Default: order 4,
 sections of at most 0.04 s; at 200–400 km/h the Sperling indices then agree with order 2 at
@@ -38,7 +44,7 @@ from .model import LinearModel
 from .pem import wheel_time_lags
 
 __all__ = ["CovarianceResult", "pade_delay", "track_shaping_filter", "weighted_variance",
-           "sperling_covariance"]
+           "sperling_covariance", "harmonic_line_variances"]
 
 
 @dataclass
@@ -199,9 +205,10 @@ def weighted_variance(model: LinearModel, spectrum, speed_m_s: float, weighting:
     if unknown:
         raise InputError(f"output(s) {', '.join(unknown)}: not outputs of this model (have "
                          f"{', '.join(model.outputs)})")
-    acc_rows = {name: np.hstack([rows[index[name]] @ (B_v @ U)[n:],
-                                 rows[index[name]] @ A_v[n:]])
+    acc_rows = {name: np.hstack([rows[index[name]] @ (B_v @ U)[n:2 * n],
+                                 rows[index[name]] @ A_v[n:2 * n]])
                 for name in outputs}
+    lines = harmonic_line_variances(model, weighting, outputs)
     Aw, Bw, Cw, Dw = _weighting_ss(weighting)
     if np.any(Dw):
         raise AssertionError("weighting filters here are strictly proper")
@@ -212,11 +219,37 @@ def weighted_variance(model: LinearModel, spectrum, speed_m_s: float, weighting:
     for name in outputs:
         A_all = np.block([[A_chain, np.zeros((n_c, n_w))], [Bw @ acc_rows[name][None, :], Aw]])
         P = linalg.solve_continuous_lyapunov(A_all, -B_all @ B_all.T)
-        sigma = float(np.sqrt(max((C_all @ P @ C_all.T).item(), 0.0)))
+        variance = (C_all @ P @ C_all.T).item()
+        if model.sources:
+            variance += lines[name]
+        sigma = float(np.sqrt(max(variance, 0.0)))
         variances[name] = sigma
         if weighting == "sperling":
             sperling[name] = sperling_from_sigma(sigma)
     return CovarianceResult(variances, sperling, pade_order, section_delay_s, n_c + n_w)
+
+
+def harmonic_line_variances(model: LinearModel, weighting: str, outputs) -> dict:
+    """Weighted variance (m/s^2)^2 of the units' own harmonic forces at each output, summed
+    over the sources: ``|W(iw) r (A (iw I - A)^-1 b + b)_acc|^2 F^2 / 2`` per source, with b the
+    force's input column of the state space and W(iw) the weighting's realisation."""
+    A_v, _ = model.state_space()
+    n = model.n_dof
+    rows = model.output_rows()
+    index = {name: i for i, name in enumerate(model.outputs)}
+    Aw, Bw, Cw, Dw = _weighting_ss(weighting)
+    out = dict.fromkeys(outputs, 0.0)
+    Minv = np.linalg.inv(model.M)
+    for source in model.sources:
+        jw = 2j * np.pi * source.frequency_hz
+        b = np.zeros(A_v.shape[0])
+        b[n:2 * n] = Minv @ model.force_vector(source.unit)
+        X = np.linalg.solve(jw * np.eye(A_v.shape[0]) - A_v, b)
+        acceleration = rows @ (jw * X)[n:2 * n]           # per newton, each output
+        W = (Cw @ np.linalg.solve(jw * np.eye(Aw.shape[0]) - Aw, Bw) + Dw).item()
+        for name in outputs:
+            out[name] += 0.5 * abs(W * acceleration[index[name]]) ** 2 * source.amplitude_n ** 2
+    return out
 
 
 def sperling_covariance(model: LinearModel, spectrum, speed_m_s: float,

@@ -3,6 +3,13 @@
 ``M Z'' + C Z' + K Z = K_w z_w + C_w z_w'``, Z in the public DOF order, z_w the four wheelset
 inputs (front to back). State space: X = [Z; Z'], X' = A X + B u, u = [z_w; z_w'].
 
+A three-element mount adds, per support, the series branch k2 + c2 with its internal state y
+(the damper's displacement): force ``-k2 (e - y) v`` on the DOFs, ``c2 y' = k2 (e - y)``. In the
+frequency domain it is the complex stiffness ``k2 i w c2 / (k2 + i w c2)`` in parallel with
+k + i w c (:meth:`LinearModel.dynamic_stiffness`); in the state space the y's follow [Z; Z']
+(:meth:`LinearModel.state_space`). An equipment unit's own harmonic force F sin(2 pi f t) acts
+on its bounce DOF (:attr:`LinearModel.sources`, :meth:`LinearModel.force_vector`).
+
 A flexible car body adds its bending coordinates q_k (modal mass m_b, stiffness m_b w_k^2,
 damping 2 zeta_k m_b w_k) after the rigid DOFs; every element end on it acts through the mode
 shapes at its attachment point (:func:`rail_mbs.elements.point_gradient`).
@@ -19,7 +26,36 @@ from ..vehicle.definition import Vehicle
 from ..vehicle.elements import bodies, dof_names, dof_slices, force_elements, point_gradient
 from ..vehicle.outputs import OUTPUTS, floor_point_name
 
-__all__ = ["LinearModel", "state_matrix", "check_floor_points"]
+__all__ = ["LinearModel", "SeriesBranch", "HarmonicSource", "state_matrix",
+           "check_floor_points"]
+
+
+@dataclass(frozen=True)
+class SeriesBranch:
+    """The series spring k2 (N/m) and damper c2 (N s/m) of one three-element support: element
+    ``name``, elongation ``e = v . Z - w . z_w``."""
+
+    name: str
+    v: np.ndarray
+    w: np.ndarray
+    stiffness: float
+    damping: float
+
+    def complex_stiffness(self, omega) -> np.ndarray:
+        """``k2 i w c2 / (k2 + i w c2)`` at the angular frequencies ``omega`` (rad/s), N/m."""
+        jwc = 1j * np.asarray(omega, dtype=float) * self.damping
+        return self.stiffness * jwc / (self.stiffness + jwc)
+
+
+@dataclass(frozen=True)
+class HarmonicSource:
+    """An equipment unit's own force ``amplitude_n`` sin(2 pi ``frequency_hz`` t) on its
+    bounce DOF (index ``dof``)."""
+
+    unit: str
+    dof: int
+    amplitude_n: float
+    frequency_hz: float
 
 
 def check_floor_points(vehicle: Vehicle, points) -> tuple:
@@ -78,6 +114,8 @@ class LinearModel:
     C_w: np.ndarray
     points: tuple = ()
     body_list: list | None = None
+    branches: tuple = ()      # SeriesBranch per three-element support
+    sources: tuple = ()       # HarmonicSource per unit with an excitation
 
     @classmethod
     def from_vehicle(cls, vehicle: Vehicle, points=()) -> "LinearModel":
@@ -94,6 +132,7 @@ class LinearModel:
                 C[iq, iq] = b.bending.modal_damping()
                 K[iq, iq] = b.bending.modal_stiffness()
         C_w, K_w = np.zeros((n, 4)), np.zeros((n, 4))
+        branches = []
         for element in force_elements(vehicle):
             # Elongation e = v . Z - w . z_w; force on the DOFs = -(k e + c e') v.
             v = np.zeros(n)
@@ -107,7 +146,15 @@ class LinearModel:
             C += element.damping * np.outer(v, v)
             K_w += element.stiffness * np.outer(v, w)
             C_w += element.damping * np.outer(v, w)
-        return cls(vehicle, dof_names(vehicle), M, C, K, K_w, C_w, points, body_list)
+            if element.has_series_branch:
+                branches.append(SeriesBranch(element.name, v, w, element.series_stiffness,
+                                             element.series_damping))
+        names = dof_names(vehicle)
+        sources = tuple(HarmonicSource(unit.name, names.index(unit.dof_names[0]),
+                                       unit.excitation_amplitude, unit.excitation_frequency)
+                        for unit in vehicle.equipment if unit.is_source)
+        return cls(vehicle, names, M, C, K, K_w, C_w, points, body_list, tuple(branches),
+                   sources)
 
     @property
     def outputs(self) -> tuple:
@@ -119,13 +166,72 @@ class LinearModel:
         """Number of degrees of freedom (8 with absorber, 6 without; + bending modes)."""
         return self.M.shape[0]
 
+    @property
+    def n_states(self) -> int:
+        """Length of the state vector: 2 n_dof, plus one per three-element support."""
+        return 2 * self.n_dof + len(self.branches)
+
     def state_space(self):
-        """``(A, B)`` of X' = A X + B u with X = [Z; Z'], u = [z_w; z_w']."""
-        n = self.n_dof
+        """``(A, B)`` of X' = A X + B u with X = [Z; Z'; y], u = [z_w; z_w'].
+
+        y: the damper displacement of each three-element support (none without), first-order
+        states ``y' = (k2/c2)(v . Z - w . z_w - y)`` whose force ``-k2 (v . Z - w . z_w - y) v``
+        enters Z''.
+        """
+        n, m = self.n_dof, len(self.branches)
         Minv = np.linalg.inv(self.M)
-        A = state_matrix(self.M, self.C, self.K)
-        B = np.block([[np.zeros((n, 8))], [Minv @ self.K_w, Minv @ self.C_w]])
+        A = np.zeros((2 * n + m, 2 * n + m))
+        A[:2 * n, :2 * n] = state_matrix(self.M, self.C, self.K)
+        B = np.zeros((2 * n + m, 8))
+        B[n:2 * n] = np.hstack([Minv @ self.K_w, Minv @ self.C_w])
+        for j, branch in enumerate(self.branches):
+            row, rate = 2 * n + j, branch.stiffness / branch.damping
+            force = Minv @ (branch.stiffness * branch.v)
+            A[n:2 * n, :n] -= np.outer(force, branch.v)
+            A[n:2 * n, row] += force
+            B[n:2 * n, :4] += np.outer(force, branch.w)
+            A[row, :n] = rate * branch.v
+            A[row, row] = -rate
+            B[row, :4] = -rate * branch.w
         return A, B
+
+    def force_vector(self, unit: str) -> np.ndarray:
+        """Generalised force per newton on unit ``unit``'s bounce (its ``z_`` DOF), (n_dof,)."""
+        for u in self.vehicle.equipment:
+            if u.name == unit:
+                g = np.zeros(self.n_dof)
+                g[self.dofs.index(u.dof_names[0])] = 1.0
+                return g
+        raise InputError(f"no equipment unit '{unit}' (units: "
+                         f"{', '.join(u.name for u in self.vehicle.equipment) or 'none'})")
+
+    def dynamic_stiffness(self, f_hz) -> np.ndarray:
+        """``K + i w C - w^2 M`` plus each series branch's complex stiffness ``kappa(w) v v^T``,
+        shape (len(f), n, n), complex (N/m)."""
+        omega = 2 * np.pi * np.atleast_1d(np.asarray(f_hz, dtype=float))
+        jw = 1j * omega[:, None, None]
+        out = self.K[None] + jw * self.C[None] + (jw ** 2) * self.M[None]
+        for branch in self.branches:
+            out = out + branch.complex_stiffness(omega)[:, None, None] * np.outer(
+                branch.v, branch.v)[None]
+        return out
+
+    def wheel_stiffness(self, f_hz) -> np.ndarray:
+        """``K_w + i w C_w`` plus each series branch's ``kappa(w) v w^T``, (len(f), n, 4)."""
+        omega = 2 * np.pi * np.atleast_1d(np.asarray(f_hz, dtype=float))
+        out = self.K_w[None] + 1j * omega[:, None, None] * self.C_w[None]
+        for branch in self.branches:
+            out = out + branch.complex_stiffness(omega)[:, None, None] * np.outer(
+                branch.v, branch.w)[None]
+        return out
+
+    def force_receptance(self, f_hz, unit: str, rows=None) -> np.ndarray:
+        """Displacement per newton of unit ``unit``'s own force, (len(f), n_dof) complex (m/N),
+        or ``rows @`` it, (len(f), r), with output rows ``rows`` (r, n_dof)."""
+        g = self.force_vector(unit)
+        Z = np.linalg.solve(self.dynamic_stiffness(f_hz), np.broadcast_to(
+            g, (np.size(f_hz), self.n_dof))[..., None])[..., 0]
+        return Z if rows is None else Z @ np.asarray(rows).T
 
     def output_rows(self) -> np.ndarray:
         """Rows mapping Z (or its derivatives) to :attr:`outputs`, shape (5 + points, n).
@@ -156,23 +262,21 @@ class LinearModel:
         """
         omega = 2 * np.pi * np.atleast_1d(np.asarray(f_hz, dtype=float))
         if method == "solve":
-            jw = 1j * omega[:, None, None]
-            dynamic = self.K[None] + jw * self.C[None] + (jw ** 2) * self.M[None]
-            rhs = self.K_w[None] + jw * self.C_w[None]
-            H = np.linalg.solve(dynamic, rhs)
+            H = np.linalg.solve(self.dynamic_stiffness(f_hz), self.wheel_stiffness(f_hz))
             return H if rows is None else np.asarray(rows) @ H
         if method != "modal":
             raise ValueError(f"receptance method '{method}': use 'solve' or 'modal'")
         n = self.n_dof
         A, B = self.state_space()
         lam, V = np.linalg.eig(A)
-        WB = np.linalg.solve(V, B)                          # (2n, 8): [per z_w | per z_w']
-        RV = V[:n] if rows is None else np.asarray(rows) @ V[:n]   # (r, 2n)
+        ns = A.shape[0]                                     # 2n, plus the series states
+        WB = np.linalg.solve(V, B)                          # (ns, 8): [per z_w | per z_w']
+        RV = V[:n] if rows is None else np.asarray(rows) @ V[:n]   # (r, ns)
         r = RV.shape[0]
-        G = 1.0 / (1j * omega[:, None] - lam[None, :])     # (f, 2n) modal transfer functions
+        G = 1.0 / (1j * omega[:, None] - lam[None, :])     # (f, ns) modal transfer functions
         # u = [z_w; i w z_w]: per wheel, modal input WB[:, :4] + i w WB[:, 4:]
-        P_disp = (RV[:, :, None] * WB[None, :, :4]).transpose(1, 0, 2).reshape(2 * n, r * 4)
-        P_rate = (RV[:, :, None] * WB[None, :, 4:]).transpose(1, 0, 2).reshape(2 * n, r * 4)
+        P_disp = (RV[:, :, None] * WB[None, :, :4]).transpose(1, 0, 2).reshape(ns, r * 4)
+        P_rate = (RV[:, :, None] * WB[None, :, 4:]).transpose(1, 0, 2).reshape(ns, r * 4)
         return (G @ P_disp + 1j * omega[:, None] * (G @ P_rate)).reshape(len(omega), r, 4)
 
     def static_response(self, wheel_displacements) -> np.ndarray:

@@ -5,18 +5,24 @@ For a stationary, fully coherent track input with wheel time lags t_i, the pseud
 and the one-sided output PSD is ``|w^2 c Z|^2`` — equal to ``c H S_in H^H c^T``. All frequencies
 are evaluated in one batched solve; the receptance H does not depend on speed, so a speed sweep
 re-uses it.
+
+An equipment unit's own harmonic force F sin(2 pi f t) (:attr:`LinearModel.sources`) is a
+deterministic line beside the PSD: amplitude ``w^2 |c H_F(w)| F`` at each output, with H_F the
+displacement per newton on the unit's bounce (:func:`harmonic_lines`); it does not depend on
+speed.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..ride.psd import PSDResult
+from ..ride.psd import HarmonicLine, PSDResult
 from ..units import kmh
 from .model import LinearModel
 
 __all__ = ["default_frequency_grid", "wheel_time_lags", "pem_psd", "pem_psd_speeds",
-           "output_receptance", "output_acceleration_response", "kmh"]
+           "output_receptance", "output_acceleration_response", "harmonic_lines",
+           "kmh"]
 
 
 def default_frequency_grid(f_min: float = 0.1, f_max: float = 40.0, fine_step: float = 0.005,
@@ -61,6 +67,20 @@ def output_acceleration_response(model: LinearModel, f_hz, speed_m_s: float,
     return np.einsum("fow,fw->fo", Ha, phasors)
 
 
+def harmonic_lines(model: LinearModel) -> tuple:
+    """The :class:`HarmonicLine` of each unit's own force in ``model.outputs``: acceleration
+    amplitude ``w^2 |c H_F(w)| F`` at the force's frequency (m/s², pitch rad/s²)."""
+    rows = model.output_rows()
+    out = []
+    for source in model.sources:
+        omega = 2 * np.pi * source.frequency_hz
+        H = model.force_receptance([source.frequency_hz], source.unit, rows)[0]
+        amplitude = omega ** 2 * np.abs(H) * source.amplitude_n
+        out.append(HarmonicLine(source.unit, float(source.frequency_hz),
+                                {name: float(a) for name, a in zip(model.outputs, amplitude)}))
+    return tuple(out)
+
+
 def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptance=None,
             label: str = "") -> PSDResult:
     """One-sided acceleration PSDs of the car-body outputs (``model.outputs``) at a speed.
@@ -77,7 +97,8 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
     Returns
     -------
     PSDResult with (m/s^2)^2/Hz for bounce/centre/leading/trailing (and the extra floor
-    points) and (rad/s^2)^2/Hz for pitch.
+    points) and (rad/s^2)^2/Hz for pitch; ``lines``: the units' own harmonic lines
+    (:func:`harmonic_lines`), beside the PSD.
     """
     f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
     speed = kmh(speed_kmh)
@@ -87,7 +108,8 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
     return PSDResult(f_hz, {name: psd[:, i] for i, name in enumerate(model.outputs)},
                      speed_kmh=float(speed_kmh), spectrum=spectrum.name,
                      label=label or f"PEM {speed_kmh:g} km/h",
-                     meta={"vehicle": model.vehicle.name, "vehicle_digest": model.vehicle.digest})
+                     meta={"vehicle": model.vehicle.name, "vehicle_digest": model.vehicle.digest},
+                     lines=harmonic_lines(model))
 
 
 def pem_psd_speeds(model: LinearModel, spectrum, speeds_kmh, f_hz=None) -> list[PSDResult]:

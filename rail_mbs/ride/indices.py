@@ -96,6 +96,7 @@ __all__ = [
     "wb_rms_from_psd",
     "nmv_z_from_psd",
     "band_rms_from_psd",
+    "line_weighted_variance",
     "weighted_signal",
     "sperling_from_time_history",
     "sperling_cubic_from_time_history",
@@ -499,6 +500,20 @@ def weighted_variance_from_psd(f_hz, psd, weighting="sperling"):
     return float(np.trapezoid(g * _weighting_squared(f, weighting), f))
 
 
+def line_weighted_variance(lines, weighting="sperling") -> float:
+    """Variance of the weighted signal of deterministic harmonic lines, ``Σ A_i²/2 |W(f_i)|²``.
+
+    ``lines``: pairs (f_i in Hz, amplitude A_i) of sinusoids (m/s² for acceleration) at
+    distinct sources, incoherent with each other and with the random part, so that their
+    variances add; weighting as :func:`weighted_variance_from_psd`. 0 for no lines.
+    """
+    total = 0.0
+    for f, amplitude in lines:
+        total += 0.5 * float(amplitude) ** 2 * float(
+            _weighting_squared(np.array([float(f)]), weighting)[0])
+    return total
+
+
 def sperling_from_psd(f_hz, psd):
     """Sperling index W_z of a one-sided acceleration PSD (RMS / spectral route).
 
@@ -540,14 +555,19 @@ def _gbt5599_sum(f_lines, amplitude):
                                       axis=-1) ** 0.1
 
 
-def _psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max):
-    """Lines ``f_i = i/T_w`` in [f_min, f_max] and ``A_i = sqrt(2 ∫ G df)`` over their bins."""
+def _psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max, lines=()):
+    """Lines ``f_i = i/T_w`` in [f_min, f_max] and ``A_i = sqrt(2 ∫ G df)`` over their bins;
+    a harmonic line (f, A) of ``lines`` adds A² to the bin it falls in (its amplitude there)."""
     f, g = _as_psd(f_hz, psd)
     window_s = _positive("window_s", window_s)
     i = _line_frequencies(window_s, _non_negative("f_min", f_min), _positive("f_max", f_max))
     df = 1.0 / window_s
     f_lines = i * df
     a2 = 2.0 * _linear_integral(f, g, f_lines - 0.5 * df, f_lines + 0.5 * df)
+    for f_line, amplitude in lines:
+        k = int(np.floor(float(f_line) / df + 0.5)) - int(i[0])
+        if 0 <= k < a2.size:
+            a2[k] += float(amplitude) ** 2
     return f_lines, np.sqrt(np.maximum(a2, 0.0))
 
 
@@ -681,17 +701,22 @@ def nmv_z_from_psd(f_hz, psd):
     return 6.0 * wb_rms_from_psd(f_hz, psd)
 
 
-def band_rms_from_psd(f_hz, psd, f_lo, f_hi):
+def band_rms_from_psd(f_hz, psd, f_lo, f_hi, lines=()):
     """RMS in the band [f_lo, f_hi] Hz of a one-sided PSD (linear interpolant integrated).
 
     Returns the square root of ``∫_{f_lo}^{f_hi} G df`` in the unit of the signal (m/s² for
-    an acceleration PSD). The PSD is taken as zero outside its grid.
+    an acceleration PSD), plus ``A²/2`` of each harmonic line (f, A) of ``lines`` in the band.
+    The PSD is taken as zero outside its grid.
     """
     f, g = _as_psd(f_hz, psd)
     lo, hi = _non_negative("f_lo", f_lo), _positive("f_hi", f_hi)
     if hi <= lo:
         raise InputError(f"band must have f_hi > f_lo, got [{f_lo}, {f_hi}] Hz")
-    return math.sqrt(max(float(_linear_integral(f, g, lo, hi)), 0.0))
+    variance = float(_linear_integral(f, g, lo, hi))
+    for f_line, amplitude in lines:
+        if lo <= f_line <= hi:
+            variance += 0.5 * float(amplitude) ** 2
+    return math.sqrt(max(variance, 0.0))
 
 
 # ------------------------------------------------------------------------------------------
@@ -1157,7 +1182,8 @@ class RideIndices:
 
 
 def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s=5.0,
-                 discard_s=0.0, f_min=0.5, f_max=40.0, missing_ok: bool = False) -> RideIndices:
+                 discard_s=0.0, f_min=0.5, f_max=40.0, missing_ok: bool = False,
+                 lines=()) -> RideIndices:
     """All ride indices from either a PSD or a time history.
 
     Parameters
@@ -1177,6 +1203,11 @@ def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s
         For a time history too short for an index (the frequency-line Sperling indices and
         N_MV need one window after the run-in): that index is NaN and the reason is in
         ``RideIndices.missing``, instead of an error.
+    lines : sequence of (f in Hz, amplitude in m/s²), optional
+        Deterministic harmonic lines beside a PSD (an equipment unit's own excitation): each
+        adds ``A²/2`` times the squared weighting at f to the RMS routes' variance (B² for
+        Sperling, W_b² for W_b RMS and N_MV) and its amplitude to the frequency line it falls
+        in.
 
     Returns
     -------
@@ -1190,16 +1221,25 @@ def ride_indices(*, psd=None, f_hz=None, acceleration=None, fs_hz=None, window_s
     if have_psd:
         if psd is None or f_hz is None:
             raise InputError("a PSD needs both psd= and f_hz=")
-        lines = _psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max)
+        harmonic = tuple(lines)
+        bins = _psd_line_amplitudes(f_hz, psd, window_s, f_min, f_max, harmonic)
+        if harmonic:
+            sigma_b = math.sqrt(weighted_variance_from_psd(f_hz, psd, "sperling")
+                                + line_weighted_variance(harmonic, "sperling"))
+            sigma_wb = math.sqrt(weighted_variance_from_psd(f_hz, psd, "wb")
+                                 + line_weighted_variance(harmonic, "wb"))
+            sperling, wb = sperling_from_sigma(sigma_b), sigma_wb
+        else:   # the random part alone, as it always was
+            sperling, wb = sperling_from_psd(f_hz, psd), wb_rms_from_psd(f_hz, psd)
         return RideIndices(
-            sperling=sperling_from_psd(f_hz, psd),
-            sperling_cubic=float(_cubic_sum(*lines)),
+            sperling=sperling,
+            sperling_cubic=float(_cubic_sum(*bins)),
             sperling_cubic_std=None,
-            wb_rms=wb_rms_from_psd(f_hz, psd),
-            nmv_z=nmv_z_from_psd(f_hz, psd),
+            wb_rms=wb,
+            nmv_z=nmv_z_from_psd(f_hz, psd) if not harmonic else 6.0 * wb,
             source="psd",
             window_s=float(window_s),
-            sperling_gbt5599=float(_gbt5599_sum(*lines)),
+            sperling_gbt5599=float(_gbt5599_sum(*bins)),
             nmv_note="stationary estimate 6 sigma_Wb from a PSD (no 5 s statistics)",
             f_band_hz=(float(f_min), float(f_max)),
         )
@@ -1258,8 +1298,10 @@ def point_ride_indices(result, window_s: float, points) -> dict:
     """``{kind: {point: value}}`` of the ride indices (:data:`RIDE_KINDS`) of a PSD result
     (anything with ``f_hz`` and ``result[point]``) at ``points``."""
     out = {kind: {} for kind in RIDE_KINDS}
+    line_pairs = getattr(result, "line_pairs", None)
     for point in points:
-        indices = ride_indices(f_hz=result.f_hz, psd=result[point], window_s=window_s)
+        indices = ride_indices(f_hz=result.f_hz, psd=result[point], window_s=window_s,
+                               lines=line_pairs(point) if line_pairs else ())
         for kind in RIDE_KINDS:
             out[kind][point] = float(getattr(indices, kind))
     return out

@@ -10,14 +10,28 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..io import write_csv
+from ..io import write_csv, write_text
 from ..plotting import new_figure
 from ..vehicle.outputs import OUTPUTS, output_unit
 from .indices import band_rms_from_psd
 
-__all__ = ["PSDResult", "CSV_HEADER", "read_psd_csv", "band_rms", "energy_band_limits"]
+__all__ = ["PSDResult", "HarmonicLine", "CSV_HEADER", "LINES_CSV_HEADER", "read_psd_csv",
+           "band_rms", "energy_band_limits"]
 
 CSV_HEADER = ("frequency_hz",) + OUTPUTS
+#: Columns of the harmonic lines' file beside a PSD: then one amplitude column per output.
+LINES_CSV_HEADER = ("source", "frequency_hz")
+
+
+@dataclass(frozen=True)
+class HarmonicLine:
+    """A deterministic sinusoid in the outputs (an equipment unit's own force): its ``source``
+    (the unit), ``frequency_hz`` and ``amplitude`` per output (m/s², pitch rad/s²). Its
+    variance ``A²/2`` is beside the continuous PSD, not in it."""
+
+    source: str
+    frequency_hz: float
+    amplitude: dict
 
 
 @dataclass
@@ -34,6 +48,20 @@ class PSDResult:
     spectrum: str = ""
     label: str = ""
     meta: dict = field(default_factory=dict)
+    lines: tuple = ()      # HarmonicLine beside the continuous PSD
+
+    def line_pairs(self, name: str) -> tuple:
+        """(frequency in Hz, amplitude) of each harmonic line in output ``name``."""
+        return tuple((line.frequency_hz, line.amplitude[name]) for line in self.lines)
+
+    def lines_to_csv(self, path) -> None:
+        """Write ``source,frequency_hz,<output amplitudes>`` (m/s², pitch rad/s²), atomic."""
+        names = self.outputs
+        rows = [",".join(LINES_CSV_HEADER + names)]
+        for line in self.lines:
+            rows.append(",".join([line.source, f"{line.frequency_hz:.10g}"] + [
+                f"{line.amplitude[o]:.10g}" for o in names]))
+        write_text(path, "\n".join(rows) + "\n")
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.psd[name]
@@ -51,8 +79,9 @@ class PSDResult:
             o for o in self.psd if o not in OUTPUTS)
 
     def band_rms(self, name: str, f_lo: float, f_hi: float) -> float:
-        """RMS of output ``name`` in [f_lo, f_hi] Hz (m/s^2, pitch rad/s^2)."""
-        return band_rms(self.f_hz, self.psd[name], f_lo, f_hi)
+        """RMS of output ``name`` in [f_lo, f_hi] Hz (m/s^2, pitch rad/s^2), harmonic lines in
+        the band included."""
+        return band_rms_from_psd(self.f_hz, self.psd[name], f_lo, f_hi, self.line_pairs(name))
 
     def peak(self, name: str, f_lo: float = 0.0, f_hi: float = np.inf) -> tuple[float, float]:
         """(frequency, PSD value) of the largest PSD value in [f_lo, f_hi]."""
@@ -95,7 +124,11 @@ class PSDResult:
         label = self.label if label is None else label
         for ax, name in zip(axes, outputs):
             values = np.where(self.psd[name] > 0, self.psd[name], np.nan)  # outside the band
-            ax.loglog(self.f_hz, values, label=label or None, **line_kw)
+            drawn = ax.loglog(self.f_hz, values, label=label or None, **line_kw)
+            for line in self.lines:   # a line beside the PSD: a marker of its variance A²/2
+                ax.plot([line.frequency_hz], [0.5 * line.amplitude[name] ** 2], marker="v",
+                        ls="none", color=drawn[0].get_color(), ms=6,
+                        label=f"{line.source} {line.frequency_hz:g} Hz line (A²/2)")
             ax.set_xlabel("frequency (Hz)")
             ax.set_ylabel(f"PSD (({output_unit(name)})$^2$/Hz)")
             ax.set_title(_TITLES.get(name, name))

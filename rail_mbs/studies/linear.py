@@ -193,7 +193,8 @@ def ride_report(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH,
     frequency-line method with the Garg–Dukkipati weighting under ``sperling_cubic``, GB/T
     5599-2019 Annex E under ``sperling_gbt5599``, the covariance (Lyapunov) route under
     ``sperling_covariance`` (German spectra only), W_b RMS and stationary N_MV,z; each keyed by
-    point (:data:`POINTS`, then the extra floor points ``floor_x+3.5`` ...)."""
+    point (:data:`POINTS`, then the extra floor points ``floor_x+3.5`` ...). Units with their
+    own harmonic force add their lines to every index, and ``excitation`` names them."""
 
     doc = ride_vs_speed(vehicle, spectrum, speeds_kmh, window_s=window_s,
                         floor_points=floor_points).to_json()
@@ -207,4 +208,8 @@ def ride_report(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH,
     doc["vehicle"] = vehicle.name
     doc["absorber"] = vehicle.has_absorber
     doc["spectrum"] = spectrum.name
+    sources = [u for u in vehicle.equipment if u.is_source]
+    if sources:   # the indices include these units' own harmonic lines
+        doc["excitation"] = {u.name: {"amplitude_n": u.excitation_amplitude,
+                                      "frequency_hz": u.excitation_frequency} for u in sources}
     return doc

@@ -168,7 +168,9 @@ class SpringDamper:
     ``z_upper_point - z_lower_point``; the force on the upper end is ``-k*e - c*de/dt``.
     ``stage``: "primary", "secondary" or "absorber" (an equipment unit's supports: what HSLDS
     isolators replace in the nonlinear model); ``unit``: the equipment unit a support carries
-    ("" for the vehicle's own suspension).
+    ("" for the vehicle's own suspension). ``series_stiffness`` k2 and ``series_damping`` c2:
+    a three-element mount's series branch in parallel with k and c (0, 0: none); its force is
+    ``-k2 (e - y)`` with the damper's displacement y, ``c2 y' = k2 (e - y)``.
     """
 
     name: str
@@ -178,6 +180,13 @@ class SpringDamper:
     stiffness: float
     damping: float
     unit: str = ""
+    series_stiffness: float = 0.0
+    series_damping: float = 0.0
+
+    @property
+    def has_series_branch(self) -> bool:
+        """True for a three-element mount whose series branch carries force (k2, c2 > 0)."""
+        return self.series_stiffness > 0.0 and self.series_damping > 0.0
 
 
 def bodies(vehicle: Vehicle) -> list[Body]:
@@ -226,7 +235,7 @@ def force_elements(vehicle: Vehicle) -> list[SpringDamper]:
             elements.append(SpringDamper(
                 name, "absorber", Attachment("car_body", unit.position + x_local),
                 Attachment(unit.name, x_local), unit.stiffness_per_support,
-                unit.damping_per_support, unit.name))
+                unit.damping_per_support, unit.name, *unit.series_branch()))
     return elements
 
 

@@ -37,9 +37,15 @@ from ..errors import closest
 __all__ = ["EquipmentUnit", "EQUIPMENT_SCHEMA", "EQUIPMENT_RANGES", "EQUIPMENT_REQUIRED",
            "ISOLATOR_KINDS", "UNIT_NAME_PATTERN", "RESERVED_UNIT_NAMES", "check_value",
            "range_message", "check_equipment_list", "support_overlaps", "unit_from_table",
-           "support_extent_m", "DEFAULT_MOUNTS", "DEFAULT_WORKING_RANGE"]
+           "support_extent_m", "DEFAULT_MOUNTS", "DEFAULT_WORKING_RANGE",
+           "EXCITATION_RANGE_HZ", "check_unit_source",
+           "UNIT_ISOLATOR_KINDS"]
 
 ISOLATOR_KINDS = ("linear", "hslds")
+#: A unit of the equipment list may also take the three-element mount (linear, rate-dependent).
+UNIT_ISOLATOR_KINDS = ISOLATOR_KINDS + ("three-element",)
+#: The analysed frequency range of the linear routes, Hz: a unit's excitation lies inside it.
+EXCITATION_RANGE_HZ = (0.0, 40.0)
 #: Isolators in all per unit when a file does not say (two at each support).
 DEFAULT_MOUNTS = 4
 #: HSLDS design requirement when a file does not say, m (the isolator design default).
@@ -59,10 +65,17 @@ EQUIPMENT_SCHEMA: dict[str, tuple[str, str, str]] = {
     "half_support_span": ("positive", "m", "supports at position +/- this span, l_i"),
     "stiffness_per_support": ("nonnegative", "N/m", "k_i, all the mounts of one support"),
     "damping_per_support": ("nonnegative", "N s/m", "c_i, all the mounts of one support"),
-    "isolator": ("isolator", "", "'linear' or 'hslds' (nonlinear model only)"),
+    "isolator": ("unit_isolator", "", "'linear', 'hslds' (nonlinear model only) or "
+                                 "'three-element' (k parallel to k2 in series with c2)"),
     "mounts": ("mounts", "", "number of isolators of this unit, an even number >= 2"),
     "working_range": ("positive", "m", "HSLDS design: amplitude of relative motion over which "
                                        "the mount stiffness stays within +/-20 %"),
+    "series_stiffness_per_support": ("positive", "N/m", "k2 of a three-element mount, in "
+                                                         "series with its damper c2"),
+    "series_damping_per_support": ("nonnegative", "N s/m", "c2 of a three-element mount"),
+    "excitation_amplitude": ("nonnegative", "N", "amplitude F of the unit's own harmonic "
+                                                 "force F sin(2 pi f t) on its bounce"),
+    "excitation_frequency": ("positive", "Hz", "frequency f of that force"),
 }
 EQUIPMENT_REQUIRED = ("name", "mass", "pitch_inertia", "position", "half_support_span",
                       "stiffness_per_support", "damping_per_support")
@@ -75,6 +88,9 @@ EQUIPMENT_RANGES: dict[str, tuple[float, float]] = {
     "stiffness_per_support": (0.0, 1.0e9),
     "damping_per_support": (0.0, 1.0e7),
     "working_range": (1.0e-4, 0.5),
+    "series_stiffness_per_support": (0.0, 1.0e11),
+    "series_damping_per_support": (0.0, 1.0e7),
+    "excitation_amplitude": (0.0, 1.0e6),
 }
 
 
@@ -98,6 +114,26 @@ class EquipmentUnit:
     mounts: int = DEFAULT_MOUNTS
     working_range: float = DEFAULT_WORKING_RANGE
     short_form: bool = False
+    series_stiffness_per_support: float = 0.0
+    series_damping_per_support: float = 0.0
+    excitation_amplitude: float = 0.0
+    excitation_frequency: float = 0.0
+
+    @property
+    def is_source(self) -> bool:
+        """True when the unit shakes the car body with its own harmonic force."""
+        return self.excitation_amplitude > 0.0
+
+    @property
+    def is_three_element(self) -> bool:
+        """True for a three-element mount (k parallel to k2 in series with c2)."""
+        return self.isolator == "three-element"
+
+    def series_branch(self) -> tuple[float, float]:
+        """(k2, c2) of each support's series branch (N/m, N s/m), (0, 0) without one."""
+        if not self.is_three_element:
+            return 0.0, 0.0
+        return self.series_stiffness_per_support, self.series_damping_per_support
 
     # the short form's historical key names (k_e, c_e per support)
     @property
@@ -135,11 +171,19 @@ class EquipmentUnit:
                     "damping_per_side": self.damping_per_support,
                     "half_support_span": self.half_support_span, "isolator": self.isolator,
                     "mounts": self.mounts, "working_range": self.working_range}
-        return {"name": self.name, "mass": self.mass, "pitch_inertia": self.pitch_inertia,
-                "position": self.position, "half_support_span": self.half_support_span,
-                "stiffness_per_support": self.stiffness_per_support,
-                "damping_per_support": self.damping_per_support, "isolator": self.isolator,
-                "mounts": self.mounts, "working_range": self.working_range}
+        out = {"name": self.name, "mass": self.mass, "pitch_inertia": self.pitch_inertia,
+               "position": self.position, "half_support_span": self.half_support_span,
+               "stiffness_per_support": self.stiffness_per_support,
+               "damping_per_support": self.damping_per_support, "isolator": self.isolator,
+               "mounts": self.mounts, "working_range": self.working_range}
+        # the optional keys only when set, so that a file without them keeps its digest
+        if self.is_three_element:
+            out["series_stiffness_per_support"] = self.series_stiffness_per_support
+            out["series_damping_per_support"] = self.series_damping_per_support
+        if self.excitation_frequency > 0.0:
+            out["excitation_amplitude"] = self.excitation_amplitude
+            out["excitation_frequency"] = self.excitation_frequency
+        return out
 
 
 def unit_from_table(table: dict, short_form: bool = False) -> EquipmentUnit:
@@ -156,7 +200,11 @@ def unit_from_table(table: dict, short_form: bool = False) -> EquipmentUnit:
         str(name), float(table["mass"]), float(table["pitch_inertia"]), float(position),
         float(table["half_support_span"]), float(stiffness), float(damping),
         table.get("isolator", "linear"), int(table.get("mounts", DEFAULT_MOUNTS)),
-        float(table.get("working_range", DEFAULT_WORKING_RANGE)), short_form)
+        float(table.get("working_range", DEFAULT_WORKING_RANGE)), short_form,
+        float(table.get("series_stiffness_per_support", 0.0)),
+        float(table.get("series_damping_per_support", 0.0)),
+        float(table.get("excitation_amplitude", 0.0)),
+        float(table.get("excitation_frequency", 0.0)))
 
 
 def support_extent_m(car_body: dict) -> tuple[float, str]:
@@ -201,7 +249,35 @@ def check_equipment_list(items, origin: str) -> tuple[list[str], list[str]]:
         if table.get("isolator") == "hslds" and table.get("stiffness_per_support") == 0:
             errors.append(f"{origin}: {label}.stiffness_per_support = 0: an HSLDS mount "
                           f"({label}.isolator = 'hslds') is designed for a positive stiffness")
+        errors += check_unit_source(table, f"{origin}: {label}")
     return errors, names
+
+
+def check_unit_source(table: dict, where: str) -> list[str]:
+    """Errors of a unit's pairs of optional keys: the harmonic excitation (amplitude and
+    frequency together, the frequency inside :data:`EXCITATION_RANGE_HZ`) and the three-element
+    mount (its series spring and damper given exactly when ``isolator = 'three-element'``)."""
+    errors = []
+    given = [key in table for key in ("excitation_amplitude", "excitation_frequency")]
+    if any(given) and not all(given):
+        errors.append(f"{where}: give excitation_amplitude (N) and excitation_frequency (Hz) "
+                      "together")
+    f = table.get("excitation_frequency")
+    lo, hi = EXCITATION_RANGE_HZ
+    if isinstance(f, (int, float)) and not isinstance(f, bool) and f > 0 and not f <= hi:
+        errors.append(f"{where}.excitation_frequency = {f!r}: beyond the analysed range "
+                      f"{lo:g}-{hi:g} Hz (the frequency grid of the linear routes; must be "
+                      f"> {lo:g} and <= {hi:g} Hz)")
+    series = [key for key in ("series_stiffness_per_support", "series_damping_per_support")
+              if key in table]
+    if table.get("isolator") == "three-element":
+        for key in ("series_stiffness_per_support", "series_damping_per_support"):
+            if key not in table:
+                errors.append(f"{where}.{key} is missing (isolator = 'three-element': k2 in "
+                              "series with c2)")
+    elif series:
+        errors.append(f"{where}.{series[0]}: only for isolator = 'three-element'")
+    return errors
 
 
 def support_overlaps(units) -> list[str]:
@@ -233,7 +309,8 @@ def check_value(rule: str, value, unit: str) -> str | None:
     """The rule a value of a vehicle file breaks, in words, or None.
 
     Rules: ``positive`` (> 0, finite), ``nonnegative`` (>= 0), ``number`` (finite), ``text``,
-    ``unit_name``, ``isolator``, ``mounts`` (even integer >= 2), ``count`` (integer >= 1),
+    ``unit_name``, ``isolator`` (``unit_isolator``: also a three-element mount), ``mounts``
+    (even integer >= 2), ``count`` (integer >= 1),
     ``ratio`` (0 <= zeta < 1).
     """
     if rule == "text":
@@ -244,9 +321,10 @@ def check_value(rule: str, value, unit: str) -> str | None:
         if value in RESERVED_UNIT_NAMES:
             return f"is taken by the vehicle itself (reserved: {', '.join(RESERVED_UNIT_NAMES)})"
         return None
-    if rule == "isolator":
-        if value not in ISOLATOR_KINDS:
-            return f"must be one of {', '.join(ISOLATOR_KINDS)}{closest(str(value), ISOLATOR_KINDS)}"
+    if rule in ("isolator", "unit_isolator"):
+        kinds = ISOLATOR_KINDS if rule == "isolator" else UNIT_ISOLATOR_KINDS
+        if value not in kinds:
+            return f"must be one of {', '.join(kinds)}{closest(str(value), kinds)}"
         return None
     if rule == "ratio":
         if isinstance(value, bool) or not isinstance(value, (int, float)) or \

@@ -6,6 +6,8 @@ weightings' realisations); a pure line against the classic single-frequency Sper
 zero amplitude against the vehicle without the keys, bit for bit.
 """
 
+import dataclasses
+import json
 import math
 import subprocess
 import sys
@@ -16,6 +18,7 @@ import pytest
 
 from rail_mbs.errors import VehicleFileError
 from rail_mbs.linear.covariance import harmonic_line_variances, weighted_variance
+from rail_mbs.linear.modal import linear_modes, linear_relaxations
 from rail_mbs.linear.model import LinearModel
 from rail_mbs.linear.pem import harmonic_lines, pem_psd
 from rail_mbs.ride.indices import (
@@ -160,3 +163,151 @@ def test_psd_writes_the_line_beside_the_psd(tmp_path):
     rows = (tmp_path / "psd_lines.csv").read_text().splitlines()
     assert rows[0].startswith("source,frequency_hz,bounce,pitch,centre")
     assert rows[1].startswith("converter_front,25,")
+
+
+# ------------------------------------------------------------------ the three-element mount
+def three_element(k2, c2, c=0.0, unit="converter_front"):
+    return Vehicle.load(MODEL).with_overrides({
+        f"equipment.{unit}.isolator": "three-element",
+        f"equipment.{unit}.damping_per_support": c,
+        f"equipment.{unit}.series_stiffness_per_support": k2,
+        f"equipment.{unit}.series_damping_per_support": c2})
+
+
+def ride_numbers(vehicle, spectrum):
+    model = LinearModel.from_vehicle(vehicle)
+    psd = pem_psd(model, spectrum, 350.0)
+    indices = ride_indices(psd=psd["leading"], f_hz=psd.f_hz, lines=psd.line_pairs("leading"))
+    covariance = weighted_variance(model, spectrum, kmh(350.0), outputs=("leading",))
+    return indices.sperling, covariance.sperling["leading"]
+
+
+def test_a_rigid_series_spring_is_the_spring_damper(spectrum):
+    c2 = 12064.0
+    spring_damper = Vehicle.load(MODEL).with_overrides(
+        {"equipment.converter_front.damping_per_support": c2})
+    stiff = three_element(1.0e10, c2)
+    for got, want in zip(ride_numbers(stiff, spectrum), ride_numbers(spring_damper, spectrum)):
+        assert got == pytest.approx(want, rel=1e-5)
+    f = np.linspace(0.5, 40.0, 60)
+    a = LinearModel.from_vehicle(stiff).dynamic_stiffness(f)
+    b = LinearModel.from_vehicle(spring_damper).dynamic_stiffness(f)
+    assert np.abs(a - b).max() <= 1e-4 * np.abs(b).max()
+
+    # the two converters' modes are near-degenerate (their names may mix): compare frequencies
+    got = sorted(m.natural_frequency_hz for m in linear_modes(stiff))
+    want = sorted(m.natural_frequency_hz for m in linear_modes(spring_damper))
+    assert got == pytest.approx(want, rel=1e-4)
+
+
+def test_a_vanishing_series_damper_leaves_the_spring(spectrum):
+    spring = Vehicle.load(MODEL).with_overrides(
+        {"equipment.converter_front.damping_per_support": 0.0})
+    loose = three_element(3.0e6, 1.0e-3)
+    for got, want in zip(ride_numbers(loose, spectrum), ride_numbers(spring, spectrum)):
+        assert got == pytest.approx(want, rel=1e-6)
+
+
+def test_three_element_state_space_equals_its_complex_stiffness(spectrum):
+    model = LinearModel.from_vehicle(three_element(3.0e6, 2.0e4, c=2000.0))
+    assert model.n_states == 2 * model.n_dof + 2
+    f = np.linspace(0.1, 40.0, 200)
+    solve, modal = model.receptance(f, "solve"), model.receptance(f, "modal")
+    assert np.abs(solve - modal).max() <= 1e-9 * np.abs(solve).max()
+    spectral, covariance = ride_numbers(three_element(3.0e6, 2.0e4, c=2000.0), spectrum)
+    assert spectral == pytest.approx(covariance, rel=1e-3)
+
+
+def test_relaxations_are_real_eigenvalues_named_by_unit():
+
+    k2, c2 = 3.0e6, 2.0e4
+    vehicle = three_element(k2, c2)
+    found = linear_relaxations(vehicle)
+    assert [r.name for r in found] == ["converter_front relaxation"] * 2
+    assert {r.support for r in found} == {"converter_front front", "converter_front rear"}
+    # a series node on a nearly still body relaxes at about (k2/c2) k/(k + k2) ... k2/c2
+    assert all(0.3 * k2 / c2 < -r.eigenvalue < 3 * k2 / c2 for r in found)
+    assert not any("relaxation" in m.name for m in linear_modes(vehicle))
+
+
+@pytest.mark.parametrize("keys, words", [
+    ({"isolator": "three-element"}, ["series_stiffness_per_support is missing"]),
+    ({"series_damping_per_support": 10.0}, ["only for isolator = 'three-element'"]),
+])
+def test_three_element_keys_go_together(keys, words):
+    data = Vehicle.load(MODEL).to_dict()
+    data["equipment"][1].update(keys)
+    with pytest.raises(VehicleFileError) as info:
+        Vehicle.from_dict(data, origin="bad.toml")
+    assert all(word in str(info.value) for word in words)
+
+
+# ------------------------------------------------------------------ frequency responses
+def test_single_wheel_transmissibility_at_rest_is_the_lever_ratio():
+    vehicle = Vehicle.load(MODEL)
+    lb = vehicle.car_body.bogie_half_spacing
+    model = LinearModel.from_vehicle(vehicle, points=(-12.0, 3.5, 11.0))
+    frf = model.frf([0.0])
+    xs = (0.0, lb, -lb, -12.0, 3.5, 11.0)
+    T = frf.wheel_transmissibility[0].real                     # (points, 4)
+    assert np.abs(frf.wheel_transmissibility[0].imag).max() == 0.0
+    for i, x in enumerate(xs):
+        front, rear = 0.5 * (0.5 + x / (2 * lb)), 0.5 * (0.5 - x / (2 * lb))
+        assert T[i] == pytest.approx([front, front, rear, rear], abs=1e-12)
+        assert T[i].sum() == pytest.approx(1.0, abs=1e-12)     # the whole vehicle lifted
+    for unit, force in frf.force_transmissibility.items():
+        assert force[0] == pytest.approx(1.0, abs=1e-12)        # all of it, at rest
+
+
+def test_accelerance_of_one_unit_on_a_very_heavy_body_is_the_two_dof():
+
+    base = Vehicle.load("crh-trailer")
+    unit = base.absorber
+    model = LinearModel.from_vehicle(base)
+    M = model.M.copy()
+    big = 1.0e8                               # the body barely moves: a free mass
+    M[0, 0], M[1, 1] = big, big * 100.0
+    heavy = dataclasses.replace(model, M=M)
+    f = np.linspace(2.0, 40.0, 39)
+    w = 2 * np.pi * f
+    frf = heavy.frf(f)
+    k, c, m = 2 * unit.stiffness_per_support, 2 * unit.damping_per_support, unit.mass
+    for i, wi in enumerate(w):
+        mount = k + 1j * wi * c
+        dynamic = np.array([[mount - wi ** 2 * m, -mount], [-mount, mount - wi ** 2 * big]])
+        z_unit, z_body = np.linalg.solve(dynamic, [1.0, 0.0])
+        assert frf.accelerance["absorber"][i, 0] == pytest.approx(-wi ** 2 * z_body, rel=1e-3)
+        assert frf.force_transmissibility["absorber"][i] == pytest.approx(
+            mount / (mount - wi ** 2 * m), rel=1e-3)
+
+
+@pytest.mark.parametrize("name", [MODEL, "crh-trailer-flexible-3-equipment"])
+def test_track_transmissibility_squared_times_the_track_is_the_pem_psd(name, spectrum):
+    model = LinearModel.from_vehicle(Vehicle.load(name))
+    f = np.geomspace(0.2, 40.0, 300)
+    frf = model.frf(f, 300.0)
+    psd = pem_psd(model, spectrum, 300.0, f)
+    s_z = spectrum.temporal_psd(f, kmh(300.0))
+    for i, point in enumerate(frf.points):
+        want = psd[point]
+        got = np.abs(frf.track_transmissibility[:, i]) ** 2 * (2 * np.pi * f) ** 4 * s_z
+        assert np.abs(got - want).max() <= 1e-9 * want.max()
+
+
+def test_frf_command_writes_csv_png_and_json(tmp_path):
+    run = subprocess.run([sys.executable, "-m", "rail_mbs", "frf", "--model", MODEL,
+                          "--speed", "350", "--out", str(tmp_path), "--json"],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+
+    doc = json.loads(run.stdout)
+    front = doc["units"]["converter_front"]
+    assert front["excitation"] == {"amplitude_n": 150.0, "frequency_hz": 25.0}
+    assert front["force_transmissibility_at_excitation"] < 1.0     # 25 Hz > sqrt 2 x 8 Hz
+    header = (tmp_path / "frf.csv").read_text().splitlines()[0].split(",")
+    assert header[0] == "frequency_hz"
+    for column in ("accelerance_converter_front_centre_m_s2_per_n",
+                   "force_transmissibility_converter_front", "wheel_transmissibility_centre_w1",
+                   "track_transmissibility_trailing"):
+        assert column in header
+    assert (tmp_path / "frf.png").stat().st_size > 0

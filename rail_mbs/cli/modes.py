@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..io import save_figure
-from ..linear.modal import format_mode_table, linear_modes, modes_to_json
+from ..linear.modal import format_mode_table, linear_modes, linear_relaxations, modes_to_json
 from ..linear.mode_shapes import plot_mode_shapes, shape_to_json
 from ..mbs.analysis import exudyn_modes
 from ..errors import InputError
@@ -57,22 +57,23 @@ def run(args) -> int:
         modes = exudyn_modes(vehicle, isolator=args.isolator or (
             vehicle.absorber.isolator if vehicle.absorber else "linear"),
             wheelsets=args.wheelsets, track_structure=track)
-    else:
-
+    relaxation_list = []
+    if args.engine != "exudyn":
         modes = linear_modes(vehicle)
+        relaxation_list = linear_relaxations(vehicle)
     title = (f"{vehicle.name} ({args.engine} model"
              f"{', no absorber' if args.no_absorber else ''}"
              f"{', wheelsets' if args.wheelsets else ''}"
              f"{f', track {args.track_structure}' if args.track_structure != RIGID else ''})")
     if args.json:
-        doc = modes_to_json(modes)
+        doc = modes_to_json(modes, relaxation_list)
         if args.shapes:
             ordered = sorted(modes, key=lambda m: m.frequency_hz)   # the document's order
             for entry, mode in zip(doc["modes"], ordered):
                 entry["shape"] = shape_to_json(mode)
         print_json(doc)
     else:
-        print(format_mode_table(modes, title))
+        print(format_mode_table(modes, title, relaxation_list))
         if args.shapes:
             print("\nmode shapes (real part, normalised by the dominant DOF; m and rad)")
             dofs = list(modes[0].energy_shares) if modes else []

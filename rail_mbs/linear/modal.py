@@ -6,6 +6,9 @@ kinetic-energy shares ``m_j |phi_j|^2`` per DOF (diagonal mass matrix assumed, a
 about their centres). The same naming serves the linear and the Exudyn model. An equipment
 unit's modes are "<name> bounce" and "<name> pitch" (the short form's: "absorber bounce",
 "absorber pitch").
+
+A three-element mount's series node is a first-order state: its real eigenvalue is no mode; it
+is listed apart as ``"<unit> relaxation"`` (:class:`Relaxation`, :func:`linear_relaxations`).
 """
 
 from __future__ import annotations
@@ -15,11 +18,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..vehicle.definition import Vehicle
-from ..vehicle.elements import BENDING_ORDINALS
+from ..vehicle.elements import BENDING_ORDINALS, force_elements
 from .model import LinearModel, state_matrix
 
-__all__ = ["Mode", "modal_analysis", "modes_to_json", "format_mode_table", "linear_modes",
-           "dof_category"]
+__all__ = ["Mode", "Relaxation", "modal_analysis", "modes_to_json", "format_mode_table",
+           "linear_modes", "linear_relaxations", "relaxations", "dof_category"]
 
 # DOF name -> energy category. Bogie categories are split by phase / leading-trailing below.
 _CATEGORY = {
@@ -60,19 +63,42 @@ class Mode:
                 "damping_ratio": float(self.damping_ratio)}
 
 
-def modal_analysis(M, C, K, dof_names) -> list[Mode]:
+@dataclass
+class Relaxation:
+    """The real eigenvalue of a three-element support's series node: ``name`` "<unit>
+    relaxation", the ``support`` element, eigenvalue (1/s), time constant -1/lambda (s) and
+    corner frequency |lambda|/2pi (Hz)."""
+
+    name: str
+    support: str
+    eigenvalue: float
+
+    @property
+    def time_constant_s(self) -> float:
+        return -1.0 / self.eigenvalue
+
+    def to_json(self) -> dict:
+        return {"name": self.name, "support": self.support, "eigenvalue": self.eigenvalue,
+                "time_constant_s": self.time_constant_s,
+                "corner_frequency_hz": abs(self.eigenvalue) / (2 * np.pi)}
+
+
+def modal_analysis(M, C, K, dof_names, state=None) -> list[Mode]:
     """Damped modes of ``M q'' + C q' + K q = 0``, sorted by damped frequency.
 
     Parameters
     ----------
     M, C, K : (n, n) arrays, SI (kg / kg m^2, N s/m, N/m).
     dof_names : names in :data:`rail_mbs.vehicle.elements.dof_names` convention (``z_b``, ``theta_b`` ...).
+    state : optional system matrix of ``[q; q'; y]`` with further first-order states y (a
+        three-element mount's series nodes, :meth:`LinearModel.state_space`); default the
+        matrix of M, C, K.
 
     Overdamped (real) eigenvalue pairs are not oscillatory modes and are not returned.
     """
     M = np.asarray(M, dtype=float)
     n = M.shape[0]
-    values, vectors = np.linalg.eig(state_matrix(M, C, K))
+    values, vectors = np.linalg.eig(state_matrix(M, C, K) if state is None else state)
     keep = values.imag > 1e-9 * np.abs(values).max()
     modes = []
     masses = np.diag(M)
@@ -146,22 +172,58 @@ def _name_modes(modes: list) -> None:
                                    else ("trailing bogie pitch", "leading bogie pitch"))
 
 
-def modes_to_json(modes) -> dict:
-    """The ``rail-mbs modes --json`` document."""
-    return {"modes": [m.to_json() for m in sorted(modes, key=lambda m: m.frequency_hz)]}
+def modes_to_json(modes, relaxation_list=()) -> dict:
+    """The ``rail-mbs modes --json`` document; ``relaxations`` when there are any."""
+    doc = {"modes": [m.to_json() for m in sorted(modes, key=lambda m: m.frequency_hz)]}
+    if relaxation_list:
+        doc["relaxations"] = [r.to_json() for r in relaxation_list]
+    return doc
 
 
-def format_mode_table(modes, title: str = "") -> str:
-    """Plain-text table: name, damped and natural frequency (Hz), damping ratio (%)."""
+def format_mode_table(modes, title: str = "", relaxation_list=()) -> str:
+    """Plain-text table: name, damped and natural frequency (Hz), damping ratio (%); then the
+    relaxations (real eigenvalues, no modes) with their time constants."""
     lines = [title] if title else []
     lines.append(f"{'mode':<40} {'f_d (Hz)':>9} {'f_n (Hz)':>9} {'zeta (%)':>9}")
     for m in modes:
         lines.append(f"{m.name:<40} {m.frequency_hz:9.3f} {m.natural_frequency_hz:9.3f} "
                      f"{100 * m.damping_ratio:9.2f}")
+    if relaxation_list:
+        lines.append(f"{'relaxation (real eigenvalue, no mode)':<40} {'lambda (1/s)':>12} "
+                     f"{'tau (s)':>10}  support")
+        for r in relaxation_list:
+            lines.append(f"{r.name:<40} {r.eigenvalue:12.4g} {r.time_constant_s:10.4g}  "
+                         f"{r.support}")
     return "\n".join(lines)
 
 
 def linear_modes(vehicle: Vehicle):
-    """Damped modes of the linear model (named, sorted by frequency)."""
+    """Damped modes of the linear model (named, sorted by frequency), three-element mounts'
+    series nodes included in the state."""
     model = LinearModel.from_vehicle(vehicle)
-    return modal_analysis(model.M, model.C, model.K, model.dofs)
+    state = model.state_space()[0] if model.branches else None
+    return modal_analysis(model.M, model.C, model.K, model.dofs, state)
+
+
+def relaxations(model: LinearModel) -> list[Relaxation]:
+    """The real eigenvalues of the three-element supports' series nodes, one per support: the
+    eigenvector whose largest component is that node's state (slowest first)."""
+    if not model.branches:
+        return []
+    n = model.n_dof
+    values, vectors = np.linalg.eig(model.state_space()[0])
+    real = np.abs(values.imag) <= 1e-9 * np.abs(values).max()
+    units = {e.name: e.unit for e in force_elements(model.vehicle)}
+    out = []
+    for lam, vec in zip(values[real], vectors[:, real].T):
+        y = np.abs(vec[2 * n:])
+        j = int(np.argmax(y))
+        if y[j] >= np.abs(vec[:n]).max():
+            support = model.branches[j].name
+            out.append(Relaxation(f"{units[support]} relaxation", support, float(lam.real)))
+    return sorted(out, key=lambda r: -r.eigenvalue)
+
+
+def linear_relaxations(vehicle: Vehicle) -> list[Relaxation]:
+    """:func:`relaxations` of the vehicle's linear model."""
+    return relaxations(LinearModel.from_vehicle(vehicle))

@@ -26,8 +26,32 @@ from ..vehicle.definition import Vehicle
 from ..vehicle.elements import bodies, dof_names, dof_slices, force_elements, point_gradient
 from ..vehicle.outputs import OUTPUTS, floor_point_name
 
-__all__ = ["LinearModel", "SeriesBranch", "HarmonicSource", "state_matrix",
+__all__ = ["LinearModel", "SeriesBranch", "HarmonicSource", "FRF", "state_matrix",
            "check_floor_points"]
+
+
+@dataclass
+class FRF:
+    """Frequency responses of a vehicle (SI, complex, on ``f_hz``), by the dense solve of the
+    dynamic stiffness (three-element mounts by their complex stiffness).
+
+    ``points``: the car-body floor points (centre, leading, trailing, then the extra points).
+    ``accelerance[unit]``: (f, points) acceleration per newton of the unit's own force,
+    (m/s^2)/N. ``force_transmissibility[unit]``: (f,) force the unit's two supports put into
+    the car body per newton of that force (1 at 0 Hz). ``wheel_transmissibility``: (f, points,
+    4) point displacement per displacement of one wheel, the others still (``-a/(w^2 z_w)``).
+    ``track_transmissibility``: (f, points) the same for the track input at ``speed_kmh`` with
+    the wheelbase lags, ``sum_w T_w e^{-i w t_w}`` (None without a speed); its squared modulus
+    times S_z(f) is the PEM PSD.
+    """
+
+    f_hz: np.ndarray
+    points: tuple
+    accelerance: dict
+    force_transmissibility: dict
+    wheel_transmissibility: np.ndarray
+    track_transmissibility: np.ndarray | None = None
+    speed_kmh: float | None = None
 
 
 @dataclass(frozen=True)
@@ -278,6 +302,42 @@ class LinearModel:
         P_disp = (RV[:, :, None] * WB[None, :, :4]).transpose(1, 0, 2).reshape(ns, r * 4)
         P_rate = (RV[:, :, None] * WB[None, :, 4:]).transpose(1, 0, 2).reshape(ns, r * 4)
         return (G @ P_disp + 1j * omega[:, None] * (G @ P_rate)).reshape(len(omega), r, 4)
+
+    def frf(self, f_hz, speed_kmh: float | None = None) -> FRF:
+        """The :class:`FRF` of this model on the grid ``f_hz`` (Hz): each unit's accelerance
+        and force transmissibility, the single-wheel and, at ``speed_kmh``, the track
+        transmissibility of the car-body floor points."""
+        f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+        omega = 2 * np.pi * f
+        rows = self.output_rows()[2:]
+        points = self.outputs[2:]
+        dynamic = self.dynamic_stiffness(f)
+        wheel = rows @ np.linalg.solve(dynamic, self.wheel_stiffness(f))      # (f, p, 4)
+        body_list = self.body_list or bodies(self.vehicle)
+        accelerance, transmitted = {}, {}
+        for unit in self.vehicle.equipment:
+            g = np.broadcast_to(self.force_vector(unit.name), (f.size, self.n_dof))
+            Z = np.linalg.solve(dynamic, g[..., None])[..., 0]                # (f, n)
+            accelerance[unit.name] = -(omega ** 2)[:, None] * (Z @ rows.T)
+            force = np.zeros(f.size, dtype=complex)
+            for element in force_elements(self.vehicle):
+                if element.unit != unit.name:
+                    continue
+                v = point_gradient(body_list, "car_body", element.upper.x_m) - point_gradient(
+                    body_list, unit.name, element.lower.x_m)
+                stiffness = element.stiffness + 1j * omega * element.damping
+                if element.has_series_branch:
+                    jwc = 1j * omega * element.series_damping
+                    stiffness = stiffness + element.series_stiffness * jwc / (
+                        element.series_stiffness + jwc)
+                force -= stiffness * (Z @ v)      # on the body: -kappa e, e = body - unit
+            transmitted[unit.name] = force
+        track = None
+        if speed_kmh is not None:
+            lags = np.asarray(self.vehicle.wheel_lags_m) / (float(speed_kmh) / 3.6)
+            track = np.einsum("fpw,fw->fp", wheel, np.exp(-1j * omega[:, None] * lags[None]))
+        return FRF(f, points, accelerance, transmitted, wheel, track,
+                   None if speed_kmh is None else float(speed_kmh))
 
     def static_response(self, wheel_displacements) -> np.ndarray:
         """Static Z for constant wheel displacements z_w (m): K Z = K_w z_w."""

@@ -170,6 +170,11 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
     check_choice("user_function", user_function, USER_FUNCTION_KINDS)
     if vehicle.absorber is None:
         kind = "none"
+    three_element = [u.name for u in vehicle.equipment if u.is_three_element]
+    if three_element:
+        raise InputError(f"equipment unit(s) {', '.join(three_element)}: the three-element mount "
+                         "is in the linear engine (psd, ride, modes, frf) only so far; set "
+                         "isolator = 'linear' for a multibody run")
     track = load_track_structure(track_structure if track_structure is not None else RIGID)
     if not track.is_rigid and not wheelsets:
         raise InputError(f"track_structure = {track.name!r}: a track structure carries wheelset "

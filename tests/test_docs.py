@@ -39,6 +39,7 @@ def test_readme_is_short_and_types_no_dated_measurements():
         assert f"](docs/{doc}.md)" in text and (ROOT / "docs" / f"{doc}.md").is_file()
 
 
+@pytest.mark.slow
 def test_the_tour_tunes_the_vehicle_it_made(tmp_path):
     """Steps 1-2 of the README's tour, run as written: the file they make is the 8 t car with
     the absorber tune's own values in it (the tune of the finished file answers itself)."""

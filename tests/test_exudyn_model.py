@@ -231,6 +231,7 @@ def test_hslds_run_matches_pem_and_stays_near_linear_isolators(vehicle):
     assert {"working_range_used", "left_loaded_branch"} <= set(motion[0])
 
 
+@pytest.mark.slow
 def test_hslds_run_equals_solve_ivp_of_the_same_equations(vehicle):
     """Exudyn (compiled full-travel force law, generalized-alpha) vs scipy RK45 on the
     small-angle ODEs (rail_mbs.mbs.ode_reference) at x4, where both mounts strike both stops:
@@ -259,6 +260,7 @@ def test_hslds_run_equals_solve_ivp_of_the_same_equations(vehicle):
             assert np.sqrt(np.mean((linear.signals[name] - want) ** 2)) / scale > 4 * error
 
 
+@pytest.mark.slow
 def test_same_seed_identical_and_symbolic_equals_python_user_function(vehicle):
     scenario = Scenario(duration_s=20.0, seed=7)
     first = simulate(vehicle, scenario, isolator="hslds")
@@ -337,6 +339,7 @@ def test_sweep_engine_case(vehicle):
 
 
 # ------------------------------------------------------------------------------ CLI
+@pytest.mark.slow
 def test_cli_simulate_writes_contract_files(run_cli, tmp_path):
     out = tmp_path / "run"
     status, stdout, err = run_cli("simulate", "--speed", 350, "--duration", 30, "--isolator",
@@ -355,6 +358,7 @@ def test_cli_simulate_writes_contract_files(run_cli, tmp_path):
     assert (out / "history.npz").is_file()
 
 
+@pytest.mark.slow
 def test_cli_scenario_file_and_flag_override(run_cli, tmp_path):
     scenario = tmp_path / "s.toml"
     scenario.write_text('speed = 250.0\nduration = 25.0\nseed = 4\nabsorber = false\n'
@@ -412,6 +416,7 @@ def test_cli_bad_options_exit_2_with_one_line(run_cli, tmp_path):
     assert status == 2 and "at most" in err
 
 
+@pytest.mark.slow
 def test_cli_compare_writes_ratios_and_figure(run_cli, tmp_path):
     status, _, err = run_cli("compare", "--speed", 350, "--duration", 40, "--no-absorber",
                              "--out", tmp_path, "--quiet")
@@ -423,6 +428,7 @@ def test_cli_compare_writes_ratios_and_figure(run_cli, tmp_path):
 
 
 # ------------------------------------------------------------------------------ studies
+@pytest.mark.slow
 def test_equipment_stiffness_study_finds_the_minimum_and_plots(tmp_path):
     from rail_mbs.io import save_figure
     from rail_mbs.linear.model import LinearModel
@@ -449,6 +455,7 @@ def test_equipment_stiffness_study_finds_the_minimum_and_plots(tmp_path):
     assert study.to_json()["optimum_stiffness_n_per_m"] == study.optimum_per_mount
     assert save_figure(study.plot(), tmp_path / "fig16.png").stat().st_size > 10_000
 
+@pytest.mark.slow
 def test_amplitude_study_linear_scales_exactly_and_hslds_departs(vehicle, tmp_path):
     from rail_mbs.studies.amplitude import amplitude_study
     from rail_mbs.io import save_figure

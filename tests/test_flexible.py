@@ -190,6 +190,7 @@ def test_covariance_route_agrees_with_the_spectral_route(flexible, spectrum):
         assert value == pytest.approx(spectral.sperling[point][0], abs=1e-3)
 
 
+@pytest.mark.slow
 def test_cli_modes_psd_and_ride_accept_the_flexible_model(run_cli, tmp_path):
     status, out, _ = run_cli("modes", "--model", "crh-trailer-flexible", "--json")
     assert status == 0
@@ -330,6 +331,7 @@ def test_exudyn_welch_matches_pem_on_the_flexible_body(flexible):
     assert welch.band_rms("centre", 5.0, 15.0) > 2 * welch.band_rms("bounce", 5.0, 15.0)
 
 
+@pytest.mark.slow
 def test_simulate_compare_and_sweep_accept_the_flexible_model_with_the_same_keys(run_cli,
                                                                                 tmp_path):
     summaries = {}

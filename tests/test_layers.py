@@ -188,6 +188,7 @@ def test_tf_to_ss_realises_the_transfer_function():
         tf_to_ss([1.0, 0.0, 0.0], [1.0, 1.0])
 
 
+@pytest.mark.slow
 def test_the_readme_python_example_runs_with_one_import():
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     code = re.search(r"```python\n(.+?)\n```", text, flags=re.S).group(1)

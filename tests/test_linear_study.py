@@ -17,6 +17,7 @@ from rail_mbs.ride.indices import sperling_from_psd
 from rail_mbs.track.spectra import load_spectrum
 
 
+@pytest.mark.slow
 def test_psd_command_writes_contract_csv(tmp_path, run_cli):
     status, out, err = run_cli("psd", "--speed", 350, "--out", tmp_path)
     assert status == 0, err

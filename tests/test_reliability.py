@@ -1,7 +1,7 @@
 """Reliability of runs and inputs: interrupts, output folders, limits, unreadable files.
 
-Every test here checks one promise of the README's "Reliability" paragraph and fails for the
-behaviour it replaced.
+Every test here checks one promise of docs/cli.md ("Input, output, exit status") and fails for
+the behaviour it replaced.
 """
 
 from __future__ import annotations
@@ -66,10 +66,14 @@ def test_keyboard_interrupt_raised_by_another_handler_is_an_interrupt_too(vehicl
     assert info.value.partial_result.interrupted
 
 
+@pytest.mark.parametrize("started_with", [signal.default_int_handler, signal.SIG_IGN],
+                         ids=["default", "ignored"])
 def test_cli_ctrl_c_exits_130_with_one_line_and_an_honest_summary(run_cli, tmp_path,
-                                                                  monkeypatch):
-    # no ctrl_c fixture: the command itself makes SIGINT Ctrl-C for its run, even when this
-    # process was started with SIGINT ignored, and gives the previous disposition back
+                                                                  monkeypatch, ctrl_c,
+                                                                  started_with):
+    # SIG_IGN: how a background job of a script or `nohup ... &` starts; the command makes
+    # SIGINT Ctrl-C for its run all the same, and gives the disposition back at the end
+    signal.signal(signal.SIGINT, started_with)
     before = signal.getsignal(signal.SIGINT)
     _interrupt_after(monkeypatch, 0.7)
     status, _, err = run_cli("simulate", "--speed", 300, "--duration", 3, "--no-absorber",

@@ -165,6 +165,7 @@ def test_result_objects_plot_and_tabulate(hslds_run, tmp_path):
 
 
 # ------------------------------------------------------------------------------ CLI
+@pytest.mark.slow
 def test_cli_simulate_json_png_and_plot_overlay(run_cli, tmp_path):
     runs = []
     for name, extra in (("hslds", ["--isolator", "hslds"]), ("bare", ["--no-absorber"])):
@@ -202,6 +203,7 @@ def test_cli_plot_bad_folder_is_one_line_exit_2(run_cli, tmp_path):
     assert status == 2 and "--label given 1 times for 2 run folders" in err
 
 
+@pytest.mark.slow
 def test_every_cli_folder_loads_back(run_cli, tmp_path):
     from rail_mbs.folders import (load_comparison, load_folder, load_psd_variants,
                                           load_ride_table)

@@ -69,6 +69,7 @@ def test_bad_sweep_file_on_the_command_line_is_one_line_exit_2(tmp_path, run_cli
         assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_malformed_dask_address_is_one_line_exit_2(tmp_path):
     pytest.importorskip("distributed", reason="'distributed' is not installed")
     # a subprocess: a Client that failed to start must not linger in the test process
@@ -159,6 +160,7 @@ def test_results_match_a_direct_library_call(tmp_path):
     assert len(list((tmp_path / "out" / "cases").glob("[0-9a-f]*.json"))) == 6
 
 
+@pytest.mark.slow
 def test_identical_csv_on_one_two_workers_and_dask(tmp_path):
     sweep = load_sweep(write(tmp_path, SMALL))
     run_sweep(sweep, tmp_path / "w1", workers=1, progress=False)
@@ -177,6 +179,7 @@ def test_identical_csv_on_one_two_workers_and_dask(tmp_path):
     assert _csv(tmp_path / "w1") == _csv(tmp_path / "dask")
 
 
+@pytest.mark.slow
 def test_failing_case_is_recorded_and_others_finish(tmp_path, run_cli, gated):
     path = write(tmp_path, gated_sweep([1, 2, 3], fail_at=2))
     status, _, err = run_cli("sweep", path, "--out", tmp_path / "out", "--workers", "2")
@@ -217,6 +220,7 @@ def test_run_case_raises_a_picklable_one_line_error():
     assert str(pickle.loads(pickle.dumps(info.value))) == str(info.value)
 
 
+@pytest.mark.slow
 def test_rerun_skips_finished_cases(tmp_path):
     sweep = load_sweep(write(tmp_path, SMALL))
     out = tmp_path / "out"
@@ -305,6 +309,7 @@ def _ignore_sigint():
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc (Linux)")
 @pytest.mark.parametrize("how, workers", [("SIGINT", "2"), ("SIGTERM", "2"), ("SIGKILL", "2"),
                                           ("SIGINT", "1"), ("SIGKILL", "1")])
+@pytest.mark.slow
 def test_killed_sweep_resumes_without_duplicates(tmp_path, how, workers):
     """Cases 0-4 finish, the others wait on a gate file: the signal always finds exactly 5
     finished. Ctrl-C and SIGTERM write results.csv from them (exit 130 / 143); after any of
@@ -390,6 +395,7 @@ def test_metric_missing_from_results_is_an_input_error(tmp_path, monkeypatch):
         run_sweep(sweep, None, workers=1, progress=False)
 
 
+@pytest.mark.slow
 def test_shared_executor_and_cli_summary(tmp_path, run_cli):
     sweep = load_sweep(write(tmp_path, SMALL))
     with open_executor(workers=2) as info:
@@ -559,6 +565,7 @@ def test_plot_heat_map_of_a_large_2d_sweep_marks_the_minimum():
 
 # ------------------------------------------------------------------------------ reliability
 @pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.slow
 def test_interrupt_inside_a_case_stops_the_sweep_and_is_no_failure(tmp_path, gated, run_cli,
                                                                    workers):
     """A KeyboardInterrupt subclass raised inside a case (an interrupted Exudyn run) stops
@@ -702,6 +709,7 @@ def test_nan_and_numerically_equal_grid_values(tmp_path):
                          "cases": [{"window_s": 5}, {"window_s": 5.0}]})
 
 
+@pytest.mark.slow
 def test_a_record_with_a_non_number_metric_is_run_again(tmp_path, run_cli):
     import json
 
@@ -738,6 +746,7 @@ def test_empty_out_is_refused_and_a_busy_folder_says_who_holds_it(tmp_path, run_
     assert status == 0, err
 
 
+@pytest.mark.slow
 def test_workers_are_capped_at_the_cpus(run_cli, tmp_path):
     from rail_mbs.sweep.run import available_cpus
 

@@ -412,6 +412,7 @@ def test_cli_synth_bad_input_exits_2_with_one_line(run_cli, tmp_path, argv, matc
     assert list(tmp_path.iterdir()) == []                       # nothing half-written
 
 
+@pytest.mark.slow
 def test_cli_check_prints_ratios_and_writes_png(run_cli, tmp_path):
     path = synthesize_profile("german-high", 8000.0, seed=1).to_csv(tmp_path / "p.csv")
     status, stdout, stderr = run_cli("track", "check", path, "--spectrum", "german-high",

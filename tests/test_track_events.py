@@ -346,6 +346,7 @@ def test_harmonic_measured_profile_gives_the_linear_frequency_response(linear_ve
     assert result.profile["sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+@pytest.mark.slow
 def test_cli_simulate_with_profile_and_events_writes_the_metrics(run_cli, tmp_path):
     path = tmp_path / "flat.csv"
     path.write_text("chainage_m,left_mm,right_mm\n"

@@ -54,6 +54,7 @@ def test_energy_band_limits_on_a_peak_with_a_notch():
     assert energy_band_limits(f, np.zeros_like(f)) is None
 
 
+@pytest.mark.slow
 def test_cli_psd_several_models_side_by_side(run_cli, tmp_path, vehicle):
     single = tmp_path / "single"
     status, out, err = run_cli("psd", "--speed", 300, "--out", single)

@@ -169,6 +169,7 @@ def test_wheelset_vehicle_keys_are_validated():
     assert "unknown key wheelset.radius" in text and "wheel_radius" in text
 
 
+@pytest.mark.slow
 def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_path):
     out = tmp_path / "run"
     status, _, err = run_cli("simulate", "--speed", "300", "--duration", "0.5", "--spectrum",

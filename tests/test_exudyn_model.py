@@ -331,7 +331,9 @@ def test_sweep_engine_case(vehicle):
     out = flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
                                           "isolator": "hslds", "seed": 1}))
     assert set(METRICS) == set(out)
-    wheel_rail = set(WHEEL_RAIL_METRICS)   # null: no wheelset bodies
+    from rail_mbs.mbs.track_forces import TRACK_FORCE_METRICS
+
+    wheel_rail = set(WHEEL_RAIL_METRICS) | set(TRACK_FORCE_METRICS)   # null: no wheelset bodies
     assert all(math.isfinite(v) for k, v in out.items() if k not in wheel_rail)
     assert all(math.isnan(out[k]) for k in wheel_rail)
     with pytest.raises(Exception, match="did you mean 'duration'"):

@@ -15,6 +15,7 @@ import pytest
 from rail_mbs.report import run as report_run
 from rail_mbs.report.build import ITEMS, PAPER_ITEMS, Item, reproduce
 from rail_mbs.report.page import markdown_to_html
+from rail_mbs.vehicle.definition import Vehicle
 from rail_mbs.tables import markdown_table
 from rail_mbs.report.labels import readable_label, readable_pair, readable_range, readable_value
 
@@ -382,9 +383,25 @@ def test_wheel_rail_item_shows_its_study(quick_report):
     """The wheel-rail item's numbers are its study's, and its figure is written."""
     out, _ = quick_report
     item = json.loads((out / "results.json").read_text())["items"]["wheel_rail"]
-    assert item["status"] == "ok" and item["figures"] == ["wheel_rail_forces.png"]
-    assert (out / "wheel_rail_forces.png").is_file()
+    assert item["status"] == "ok"
+    assert item["figures"] == ["p2_forces.png", "wheel_rail_forces.png"]
+    assert (out / "wheel_rail_forces.png").is_file() and (out / "p2_forces.png").is_file()
     doc = item["numbers"]
+    # on the lumped track: the P2 formula for the run's own M_u, M_t, K_t, C_t, V, 2α and P0,
+    # and the low-passed track force's dynamic part near it; the rigid rows have no formula
+    from rail_mbs.track.structure import load_track_structure, p2_formula
+
+    ref = load_track_structure("p2-reference")
+    m_u = 0.5 * Vehicle.load().wheelset.mass
+    lumped = [r for r in doc["p2_rows"] if r["track"] == "p2-reference"]
+    assert lumped and all(r["p2_formula_n"] is None for r in doc["p2_rows"]
+                          if r["track"] == "rigid")
+    for r in lumped:
+        formula = p2_formula(r["dip_angle_rad"], r["speed_kmh"] / 3.6, m_u, ref,
+                             r["static_wheel_load_n"])
+        assert r["p2_formula_n"] == pytest.approx(formula, rel=1e-9)
+        assert r["track_force_max_n"] - r["static_wheel_load_n"] == pytest.approx(
+            formula - r["static_wheel_load_n"], rel=0.15)
     loads = [q / f for q, f in zip(doc["wheel_rail_force_max_n"], doc["dynamic_load_factor_max"])]
     assert loads == pytest.approx([doc["static_wheel_load_n"]] * len(loads), rel=1e-9)
     assert doc["wheel_rail_force_max_n"] == sorted(doc["wheel_rail_force_max_n"])  # deeper, harder

@@ -254,3 +254,18 @@ def test_old_history_channel_names_still_load(vehicle, tmp_path):
     loaded = load_simulation(tmp_path / "old")
     for now in old.values():
         np.testing.assert_array_equal(loaded.signals[now], result.signals[now])
+
+
+def test_a_sweep_over_track_structures_needs_wheelsets_before_it_runs():
+    from rail_mbs.sweep.definition import sweep_from_dict
+
+    data = {"engine": "exudyn", "metrics": ["p2_force_max_n", "track_force_max_n"],
+            "base": {"speed_kmh": 200.0, "duration": 0.2, "spectrum": "none"},
+            "grid": {"track_structure": ["rigid", "p2-reference"]}}
+    with pytest.raises(InputError, match="case 2 .*track_structure = 'p2-reference'.*wheelsets"):
+        sweep_from_dict(data, origin="t.toml")
+    data["base"]["wheelsets"] = True
+    assert len(sweep_from_dict(data, origin="t.toml").expand()) == 2
+    data["grid"]["track_structure"] = ["p2-referenc"]
+    with pytest.raises(InputError, match="unknown track structure"):
+        sweep_from_dict(data, origin="t.toml")

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
+from ..errors import InputError
 from ..io import save_figure
 from ..linear.modal import format_mode_table, linear_modes, linear_relaxations, modes_to_json
 from ..linear.mode_shapes import plot_mode_shapes, shape_to_json
 from ..mbs.analysis import exudyn_modes
-from ..errors import InputError
 from ..track.structure import RIGID, load_track_structure
 from ..vehicle.definition import Vehicle
 from ._common import add_model_args, print_json

@@ -47,9 +47,9 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", default=None, metavar="FILE.toml",
                    help="scenario file with the same keys as these options (speed, spectrum, "
                         "seed, duration, dt, scale, fade_in, profile, profile_columns, "
-                        "profile_z_unit, profile_x_unit, wheelsets, [[track.events]] tables, "
-                        "model, absorber, isolator, user_function); paths in it are relative "
-                        "to it; options override it")
+                        "profile_z_unit, profile_x_unit, wheelsets, track_structure, "
+                        "[[track.events]] tables, model, absorber, isolator, user_function); "
+                        "paths in it are relative to it; options override it")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
     p.add_argument("--json", action="store_true",

@@ -35,6 +35,7 @@ __all__ = [
     "USER_FUNCTION_KINDS",
     "NEWTON_ABSOLUTE_TOLERANCE",
     "WHEELSET_NEWTON_ABSOLUTE_TOLERANCE",
+    "TRACK_NEWTON_ABSOLUTE_TOLERANCE",
     "STATIC_NEWTON_ABSOLUTE_TOLERANCE",
     "STATIC_POSITION_TOLERANCE_M",
     "WHEEL_FORCE_VARIABLES",
@@ -54,6 +55,12 @@ NEWTON_ABSOLUTE_TOLERANCE = 1e-2
 #: nothing: 1 N is 1.4e-5 of a static wheel load and changed the car-body accelerations by
 #: ~1e-8 m/s² and the wheel-rail forces by ~2 N (german-high, 300 km/h, against 1e-5 N).
 WHEELSET_NEWTON_ABSOLUTE_TOLERANCE = 1.0
+#: Newton absolute tolerance with wheelsets on a lumped track, N. The track masses add a stiff
+#: mode (P1, ~410 Hz) the modified Newton iteration contracts slowly on: 1 N costs 2.7
+#: iterations per step against 2.0 on the rigid track; 10 N (1.4e-4 of a static wheel load)
+#: gives 2.1 and changed the car-body accelerations by 1e-6 and the wheel-rail and track forces
+#: by < 1e-3 of their RMS (german-high, 300 km/h, p2-reference, against 1e-3 N).
+TRACK_NEWTON_ABSOLUTE_TOLERANCE = 10.0
 #: Newton absolute tolerance of the static solve, N: tight, so the settled isolator
 #: deflections can be checked to :data:`STATIC_POSITION_TOLERANCE_M`.
 STATIC_NEWTON_ABSOLUTE_TOLERANCE = 1e-6
@@ -391,6 +398,8 @@ class ExudynVehicle:
     @property
     def newton_tolerance_n(self) -> float:
         """Newton absolute tolerance of this model's time integration, N."""
+        if self.track is not None:
+            return TRACK_NEWTON_ABSOLUTE_TOLERANCE
         return WHEELSET_NEWTON_ABSOLUTE_TOLERANCE if self.wheelsets \
             else NEWTON_ABSOLUTE_TOLERANCE
 

@@ -12,6 +12,7 @@ from ..errors import InputError
 from ..plotting import new_figure
 from ..vehicle.outputs import OUTPUT_UNITS, OUTPUTS
 from .signals import SIGNAL_UNITS
+from .track_forces import LOWPASS_CUTOFF_HZ, lowpass
 
 __all__ = ["plot_pem_comparison",
            "plot_time_history", "plot_simulation", "plot_runs"]
@@ -138,8 +139,11 @@ def plot_simulation(result, t_max: float | None = None):
     bogie bounce (mm). Right: the Welch PSD of the three car-body points; the force of one
     isolator mount (kN); the car-body bounce and pitch PSD. With wheelset bodies, a fourth row:
     the force of one wheel of each wheelset on the rail (kN) and the wheelset heights (mm),
-    shaded up to the start of the window of the wheel-rail metrics. The run-in discarded from
-    PSDs and ride indices is shaded.
+    shaded up to the start of the window of the wheel-rail metrics. With wheelset bodies and a
+    track event, a fifth row: each wheel's force on the rail (left) and into the track (right,
+    lumped track) against the chainage under that wheel around the first event, raw and
+    low-passed (:func:`rail_mbs.mbs.track_forces.lowpass`). The run-in discarded from PSDs and
+    ride indices is shaded.
 
     Parameters
     ----------
@@ -149,7 +153,9 @@ def plot_simulation(result, t_max: float | None = None):
     """
     sig = result.signals
     wheels = [i for i in range(1, 5) if f"wheel_rail_force_w{i}" in sig]
-    fig, axes = new_figure(4 if wheels else 3, 2, width=13.0, height=13.0 if wheels else 10.0)
+    event_row = bool(wheels and result.events and result.time_s.size > 1)
+    rows = 3 + bool(wheels) + event_row
+    fig, axes = new_figure(rows, 2, width=13.0, height=3.3 * rows)
     t = result.time_s
     keep = slice(None) if t_max is None else t <= t_max
     discard = result.default_discard_s()
@@ -264,11 +270,51 @@ def plot_simulation(result, t_max: float | None = None):
         ax_body.legend(fontsize=8, loc="upper right")
         for ax in (ax_points, ax_body):
             ax.set_xlabel("frequency (Hz)")
+    if event_row:
+        _plot_event_forces(axes[4, 0], axes[4, 1], result, wheels)
     state = "" if result.completed else f" - FAILED: {result.failure[:80]}"
     fig.suptitle(f"{result.label}; {result.simulated_time_s:g} s simulated, run-in "
                  f"{discard:g} s shaded{state}")
     fig.tight_layout()
     return fig
+
+
+def _plot_event_forces(ax_contact, ax_track, result, wheels) -> None:
+    """Wheel-rail and track forces of each wheel against the chainage under it, from 5 m
+    before the first event to 10 m after its end: raw (thin) and low-passed (thick)."""
+    sig, t = result.signals, result.time_s
+    event = min(result.events, key=lambda e: e["t_leading_arrives_s"])
+    speed = result.scenario.speed_kmh / 3.6
+    positions = result.vehicle.wheel_positions_m if result.vehicle is not None else [0.0] * 4
+    fs = result.fs_hz
+    for ax, kind, title in ((ax_contact, "wheel_rail_force", "wheel on the rail"),
+                            (ax_track, "track_force", "wheel into the track")):
+        drawn = False
+        for i in wheels:
+            name = f"{kind}_w{i}"
+            if name not in sig:
+                continue
+            # the chainage under wheel i: the leading wheel reaches the event's start at its
+            # arrival time, wheel i its lag behind later
+            lag = positions[0] - positions[i - 1]
+            x = event["at"] + speed * (t - event["t_leading_arrives_s"]) - lag
+            window = (x >= event["at"] - 5.0) & (x <= event["end"] + 10.0)
+            if not np.any(window):
+                continue
+            line, = ax.plot(x[window], sig[name][window] / 1e3, lw=0.4, alpha=0.5)
+            ax.plot(x[window], lowpass(sig[name], fs)[window] / 1e3, lw=1.4,
+                    color=line.get_color(), label=f"w{i}")
+            drawn = True
+        if not drawn:
+            _no_data(ax, "rigid track: no track force" if kind == "track_force"
+                     else "no wheel force around the event")
+            continue
+        ax.axvspan(event["at"], event["end"], color="0.92", zorder=0)
+        ax.set_xlabel("chainage under the wheel (m)")
+        ax.set_ylabel(f"{title},\none wheel (kN)")
+        ax.set_title(f"{event['kind']}: raw (thin), low-passed {LOWPASS_CUTOFF_HZ:g} Hz (thick)",
+                     fontsize=10)
+        ax.legend(fontsize=8, loc="upper right", ncol=4)
 
 
 def plot_runs(results, labels=None, t_max: float | None = 10.0):

@@ -63,8 +63,10 @@ ITEMS = (
          "rigid modes against a bending absorber, with each body's best frequency",
          beyond.equipment_frequency),
     Item("wheel_rail", "Beyond: wheel-rail forces over a dipped joint", None,
-         "the wheelsets as bodies on Hertzian contacts: largest and smallest wheel force and "
-         "contact loss against the joint depth", beyond.wheel_rail),
+         "the wheelsets as bodies on Hertzian contacts on a lumped track (p2-reference, "
+         "ballasted): P2 forces against speed and dip angle beside the P2 formula; on the rigid "
+         "track (the limit): largest and smallest wheel force and contact loss against the joint "
+         "depth", beyond.wheel_rail),
     Item("hslds_tolerance", "Beyond: HSLDS mount tolerances", None,
          "the HSLDS mount under disc-force (±5 %), equipment-mass (±10 %) and rubber (±15 %) "
          "tolerances, as built and with the seat re-set: equilibrium offset, tangent "

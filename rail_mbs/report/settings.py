@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..studies.equipment_stiffness import FIG16_STIFFNESS_PER_MOUNT
+from ..studies.p2_force import P2_SPEEDS_KMH
 
 
 __all__ = ["PAPER_ITEMS", "Settings", "FULL", "QUICK", "REPORT_DPI"]
@@ -36,6 +37,7 @@ class Settings:
     speed_step_kmh: float
     hslds_tolerance_duration_s: float
     wheel_rail_duration_s: float
+    p2_speeds_kmh: tuple
 
 FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_duration_s=120.0,
                 amplitude_duration_s=120.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
@@ -44,7 +46,7 @@ FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_durati
                 monte_carlo_duration_s=120.0,
                 optimise_speeds_kmh=tuple(float(v) for v in range(200, 401, 25)),
                 optimise_evaluations=300, speed_step_kmh=10.0, hslds_tolerance_duration_s=60.0,
-                wheel_rail_duration_s=3.0)
+                wheel_rail_duration_s=3.0, p2_speeds_kmh=P2_SPEEDS_KMH)
 
 QUICK = Settings("quick", fig15_duration_s=60.0, fig15_seed=1, fig16_check_duration_s=40.0,
                  amplitude_duration_s=40.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
@@ -52,7 +54,7 @@ QUICK = Settings("quick", fig15_duration_s=60.0, fig15_seed=1, fig16_check_durat
                  monte_carlo_seeds=(1, 2, 3, 4), monte_carlo_duration_s=40.0,
                  optimise_speeds_kmh=(200.0, 300.0, 400.0), optimise_evaluations=60,
                  speed_step_kmh=25.0, hslds_tolerance_duration_s=20.0,
-                 wheel_rail_duration_s=2.0)
+                 wheel_rail_duration_s=2.0, p2_speeds_kmh=(200.0,))
 
 #: Resolution of the report's figures (PNG, dots per inch).
 REPORT_DPI = 100

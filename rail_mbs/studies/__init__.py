@@ -14,6 +14,7 @@ module                   study
 ``equipment_frequency``  equipment suspension frequency on the rigid and flexible body
 ``hslds_tolerance``      the HSLDS mount under manufacturing and load tolerances
 ``wheel_rail``           wheel-rail forces over a dipped joint
+``p2_force``             P2 forces on a track structure against the P2 formula
 ``amplitude``            HSLDS against linear isolators at irregularity ×0.5 … ×4
 ``model_check``          a vehicle checked before a run
 ``common``               what the sweep-based studies share
@@ -98,6 +99,16 @@ _HOME = {
     "wheel_rail_sweep": "wheel_rail",
     "WheelRailStudy": "wheel_rail",
     "wheel_rail_study": "wheel_rail",
+    # p2_force
+    "P2_TRACKS": "p2_force",
+    "P2_SPEEDS_KMH": "p2_force",
+    "P2_DIP_ANGLES_RAD": "p2_force",
+    "P2_JOINT_AT_M": "p2_force",
+    "P2_RAMP_TIME_S": "p2_force",
+    "p2_half_length_m": "p2_force",
+    "p2_sweep": "p2_force",
+    "P2Study": "p2_force",
+    "p2_study": "p2_force",
     # amplitude
     "amplitude_case": "amplitude",
     "amplitude_study": "amplitude",

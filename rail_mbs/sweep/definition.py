@@ -51,7 +51,7 @@ _INPUT_FILE_KEYS = {"spectrum": "german-high", "profile": None}
 # Sweep keys -> Scenario fields (the time-domain engines build their Scenario from these).
 _SCENARIO_FIELDS = {"speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
                     "duration": "duration_s", "dt": "dt_s", "scale": "scale",
-                    "wheelsets": "wheelsets"}
+                    "wheelsets": "wheelsets", "track_structure": "track_structure"}
 
 #: Known case keys (besides the vehicle's dotted keys) and what they mean; which an engine
 #: takes is its own business (see :func:`engine_keys`). The scenario's keys and meanings are
@@ -345,7 +345,9 @@ def _check_case_inputs(sweep: Sweep) -> list:
                     load_spectrum(value)  # (level track, "none", is the time-domain engines')
                 elif key in _SCENARIO_FIELDS and key not in ignored and \
                         (takes is None or key in takes):
-                    Scenario(**{"speed_kmh": 1.0, _SCENARIO_FIELDS[key]: value})
+                    # (a track structure alone: its file; wheelsets are checked per case)
+                    Scenario(**{"speed_kmh": 1.0, _SCENARIO_FIELDS[key]: value,
+                                **({"wheelsets": True} if key == "track_structure" else {})})
             except (InputError, TypeError, ValueError) as exc:
                 errors.append(f"{where}: {_one_line_text(exc)}")
     if errors:

@@ -14,6 +14,7 @@ import math
 
 from ..isolator.design import design_hslds_mounts, mount_tolerance_metrics, with_seat_adjusted
 from ..mbs.simulation import WHEEL_RAIL_METRICS, simulate
+from ..mbs.track_forces import TRACK_FORCE_METRICS
 from ..ride.psd import band_rms
 from ..scenario import key_names, scenario_from_mapping
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
@@ -32,7 +33,7 @@ METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sp
     "isolator.amplitude_m", "isolator.working_range_used") + tuple(
     f"isolator.{key}" for key in ("travel_max_m", "stop_contact_fraction", "stop_force_max_n",
                                   *_MOUNT_STATIC_KEYS)) + tuple(
-    f"peak_acceleration.{point}" for point in POINTS) + WHEEL_RAIL_METRICS
+    f"peak_acceleration.{point}" for point in POINTS) + WHEEL_RAIL_METRICS + TRACK_FORCE_METRICS
 #: Case keys: the scenario table's, the frequency-line window, the re-tuned absorber ratios and
 #: the HSLDS seat adjustment.
 CASE_KEYS = set(key_names(include_aliases=False)) | {"window_s", "mass_ratio", "inertia_ratio",
@@ -91,4 +92,7 @@ def evaluate_case(params: dict) -> dict:
     wheel_rail = result.wheel_rail() or {}   # NaN when the wheelsets followed the rail
     for key in WHEEL_RAIL_METRICS:
         out[key] = float(wheel_rail.get(key, math.nan))
+    forces = result.track_forces()   # low-passed peaks and the P2 formula (NaN: not modelled)
+    for key in TRACK_FORCE_METRICS:
+        out[key] = math.nan if forces[key] is None else float(forces[key])
     return out

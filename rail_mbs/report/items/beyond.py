@@ -14,13 +14,14 @@ from ...studies.bending_frequency import BENDING_FREQUENCIES_HZ, bending_frequen
 from ...studies.equipment_frequency import EQUIPMENT_FREQUENCIES_HZ, equipment_frequency_study
 from ...studies.hslds_tolerance import hslds_tolerance_study
 from ...studies.monte_carlo import monte_carlo_study
+from ...studies.p2_force import p2_study
 from ...studies.wheel_rail import wheel_rail_study
 from ...vehicle.definition import Vehicle
 from ..labels import readable_range
 
 __all__ = ["optimisation", "flexible_models", "bending", "equipment_frequency", "monte_carlo",
            "PAPER_VEHICLE_FROZEN_MOUNT", "tolerance_model", "wheel_rail", "hslds_tolerance",
-           "tolerance_findings"]
+           "tolerance_findings", "p2_forces"]
 
 
 def optimisation(ctx, out):
@@ -133,9 +134,11 @@ def wheel_rail(ctx, out):
     st = ctx.settings
     study = wheel_rail_study(ctx.model, duration_s=st.wheel_rail_duration_s,
                              **ctx.sweep_options())
-    out.table(study.table_markdown(), "One wheel's force on the rail over a dipped joint "
-              f"(two straight ramps of {study.half_length_m:g} m) on level track at "
-              f"{study.speed_kmh:g} km/h, the wheelsets as bodies on their Hertzian contacts")
+    p2_forces(ctx, out)
+    out.table(study.table_markdown(), "The limit of a rigid track (K_t → ∞): one wheel's force "
+              f"on the rail over a dipped joint (two straight ramps of {study.half_length_m:g} m)"
+              f" on level track at {study.speed_kmh:g} km/h, the wheelsets as bodies on their "
+              "Hertzian contacts on a rail fixed to ground")
     out.figure(study.plot(), "wheel_rail_forces.png",
                "Wheel-rail forces and time off the rail against the dipped-joint depth")
     out.numbers.update(study.to_json())
@@ -157,9 +160,37 @@ def wheel_rail(ctx, out):
             f"{1e3 * r.cases[0].params.get('dt', WHEELSET_TIME_STEP_S):g} ms step their "
             f"~180 Hz mode needs, through the sweep machinery on "
             f"{r.executor or 'cached results'}. " + findings +
-            "The rail is rigid (no pad, sleeper or ballast): past lift-off the wheelset lands "
-            "and rings on its contacts with little damping, so the larger depths give a "
-            "rigid-track upper bound of the forces, not a prediction of track loading.")
+            "In this table the rail is rigid (no pad, sleeper or ballast): past lift-off the "
+            "wheelset lands and rings on its contacts with little damping, so the larger depths "
+            "give a rigid-track upper bound of the forces, not a prediction of track loading; "
+            "the first table puts the track under the wheels.")
+
+
+def p2_forces(ctx, out):
+    """The wheel-rail item on a real track: P2 forces on the lumped p2-reference and
+    ballasted tracks beside the P2 formula, the rigid track as the limit."""
+    study = p2_study(ctx.model, speeds_kmh=ctx.settings.p2_speeds_kmh, **ctx.sweep_options())
+    out.table(study.table_markdown(), "P2 forces of one wheel over a dipped joint of total "
+              "angle 2α on a lumped track (a track mass on a spring and damper under each "
+              "wheel), low-passed at 150 Hz, beside the P2 formula for the same M_u, M_t, K_t, "
+              "C_t, V and 2α; the rigid track kept as the limit")
+    out.figure(study.plot(), "p2_forces.png",
+               "Low-passed track and contact forces against speed beside the P2 formula")
+    out.numbers.update(study.to_json())
+    ref = [r for r in study.rows_of("p2-reference") if r["p2_formula_n"]]
+    worst = max((abs(r["track_force_max_n"] - r["p2_formula_n"])
+                 / (r["p2_formula_n"] - r["static_wheel_load_n"]) for r in ref), default=None)
+    out.how("`rail_mbs.studies.p2_study`: per speed one sweep of Exudyn runs (wheelsets, "
+            "0.25 ms, level track, linear isolators) over the track structures "
+            f"({', '.join(dict.fromkeys(r['track'] for r in study.rows))}) and the dip angles; "
+            "each joint's ramps last at least 5 periods of the slowest track's P2 mode, as the "
+            "formula assumes (docs/theory.md §11). Track force: the force into the track "
+            "beyond the track mass's weight; both forces low-passed by a zero-phase "
+            "Butterworth filter (order 4, 150 Hz) and taken at the full step rate. "
+            + (f"On p2-reference the track force's dynamic part is within "
+               f"{100 * worst:.0f} % of the formula's. " if worst is not None else "")
+            + "The contact force's low-frequency part is the track force times "
+            "M_u/(M_u+M_t): the track mass's own inertia takes the rest.")
 
 
 def hslds_tolerance(ctx, out):

@@ -13,7 +13,7 @@ import numpy as np
 from ..io import write_csv, write_text
 from ..plotting import new_figure
 from ..vehicle.outputs import OUTPUTS, output_unit
-from .indices import band_rms_from_psd
+from .spectral import band_rms_from_psd
 
 __all__ = ["PSDResult", "HarmonicLine", "CSV_HEADER", "LINES_CSV_HEADER", "read_psd_csv",
            "band_rms", "energy_band_limits"]
@@ -174,7 +174,8 @@ def energy_band_limits(f_hz, psd, share: float = 0.99, decades: float = 5.0):
 
 
 def band_rms(f_hz, psd, f_lo: float, f_hi: float) -> float:
-    """RMS in [f_lo, f_hi] Hz of a one-sided PSD: :func:`rail_mbs.ride.indices.band_rms_from_psd`."""
+    """RMS in [f_lo, f_hi] Hz of a one-sided PSD
+    (:func:`rail_mbs.ride.spectral.band_rms_from_psd`)."""
 
     return band_rms_from_psd(f_hz, psd, f_lo, f_hi)
 

@@ -32,5 +32,4 @@ for (column, status), rs in sorted(groups.items(), key=lambda kv: (kv[0][0],
                  f"{lo:+.2f} … {hi:+.2f}{unit}", rs[0]["tolerance"], status])
 print(markdown_table(["quantity", "modes", "deviation", "tolerance", "status"], body))
 print()
-print(comparison_table_markdown([r for r in rows if r["item"] != "table3"], markdown_table,
-                                with_item=True))
+print(comparison_table_markdown([r for r in rows if r["item"] != "table3"], with_item=True))

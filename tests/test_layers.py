@@ -197,3 +197,74 @@ def test_the_readme_python_example_runs_with_one_import():
     assert out.returncode == 0, out.stderr[-2000:]
     lines = out.stdout.strip().splitlines()
     assert 1.0 < float(lines[0]) < 4.0 and "centre" in lines[1]
+
+
+# ------------------------------------------------------------------------------ one vocabulary
+VOCABULARY = PACKAGE / "vehicle" / "outputs.py"
+
+
+def _literal(node):
+    try:
+        return ast.literal_eval(node)
+    except (ValueError, TypeError, SyntaxError, MemoryError, RecursionError):
+        return None
+
+
+def _vocabulary_redefinitions(path: Path) -> list:
+    """Literals in ``path`` that spell out the point tuple, the bands or the output titles
+    instead of importing them from rail_mbs.vehicle.outputs."""
+    from rail_mbs.vehicle.outputs import BANDS_HZ, OUTPUT_TITLES, POINTS
+
+    points, bands = list(POINTS), [list(b) for b in BANDS_HZ]
+    titles = set(OUTPUT_TITLES.values())
+    where = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path.name
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, (ast.Tuple, ast.List)):
+            value = _literal(node)
+            if value is None:
+                continue
+            value = [list(v) if isinstance(v, (tuple, list)) else v for v in value]
+            if value == points:
+                found.append(f"{where}:{node.lineno}: the point tuple")
+            elif value == bands:
+                found.append(f"{where}:{node.lineno}: the bands")
+        elif isinstance(node, ast.Dict):
+            value = _literal(node)
+            if isinstance(value, dict) and len(titles & set(map(str, value.values()))) >= 3:
+                found.append(f"{where}:{node.lineno}: the output titles")
+    return found
+
+
+def test_points_bands_and_titles_are_defined_once():
+    found = [f for p in MODULES if p != VOCABULARY for f in _vocabulary_redefinitions(p)]
+    assert not found, "import these from rail_mbs.vehicle.outputs:\n" + "\n".join(found)
+
+
+def test_the_vocabulary_rule_finds_a_redefinition(tmp_path):
+    probe = tmp_path / "probe.py"
+    probe.write_text('POINTS = ("centre", "leading", "trailing")\nB = [(0.3, 3.0), (3.0, 20.0)]\n'
+                     'T = {"centre": "car body centre", "leading": "above leading bogie",\n'
+                     '     "trailing": "above trailing bogie"}\n', encoding="utf-8")
+    found = _vocabulary_redefinitions(probe)
+    assert [f.split(": ", 1)[1] for f in found] == ["the point tuple", "the bands",
+                                                    "the output titles"]
+
+
+# ------------------------------------------------------------------------------ module size
+#: Longest module, lines: a module past it holds more than one concern.
+MAX_MODULE_LINES = 700
+#: Modules over the limit that are yet to be split, with the length they must not pass; an
+#: entry must go once its module is split (the test below fails on a stale entry).
+TO_SPLIT = {"rail_mbs/isolator/design.py": 800, "rail_mbs/isolator/model.py": 760,
+            "rail_mbs/track/profile.py": 890, "rail_mbs/vehicle/definition.py": 760,
+            "rail_mbs/mbs/result.py": 730}
+
+
+def test_no_module_is_over_the_size_limit():
+    lengths = {str(p.relative_to(ROOT)): len(p.read_text(encoding="utf-8").splitlines())
+               for p in MODULES}
+    long = {m: n for m, n in lengths.items() if n > TO_SPLIT.get(m, MAX_MODULE_LINES)}
+    assert not long, f"modules over {MAX_MODULE_LINES} lines (split them): {long}"
+    stale = [m for m in TO_SPLIT if lengths.get(m, 0) <= MAX_MODULE_LINES]
+    assert not stale, f"split already, remove from TO_SPLIT: {stale}"

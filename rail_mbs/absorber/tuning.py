@@ -19,11 +19,20 @@ import numpy as np
 from ..errors import InputError
 from ..linear.modal import modal_analysis
 from ..linear.model import LinearModel
+from ..tables import markdown_table
 from ..vehicle.definition import Vehicle
 from . import theory as absorber_theory
 
 __all__ = ["PhysicalTuning", "tune_vehicle_absorber", "main_system_frequencies",
-           "retune_absorber"]
+           "retune_absorber", "zeta_own"]
+
+
+def zeta_own(absorber) -> float:
+    """The equipment's damping ratio against its own suspension frequency, ζ_own = c/(2√(k m_e))
+    with k = 2 k_e and c = 2 c_e (both supports). Not the absorber theory's ζ, which refers the
+    damping to the main system's frequency (c = 2 ζ m_e ω_b)."""
+    return absorber.damping_per_side / math.sqrt(absorber.stiffness_per_side * absorber.mass
+                                                 / 2.0) / 2.0
 
 
 def main_system_frequencies(vehicle: Vehicle) -> tuple[float, float]:
@@ -137,9 +146,9 @@ class PhysicalTuning:
                  self.file["damping_per_side_n_s_per_m"]),
                 ("l_e half support span (m)", self.half_support_span_m,
                  self.file["half_support_span_m"])]
-        lines = ["| quantity | tuned | vehicle file |", "|---|---|---|"]
-        lines += [f"| {name} | {tuned:.5g} | {now:.5g} |" for name, tuned, now in rows]
-        return "\n".join(lines) + "\n"
+        return markdown_table(["quantity", "tuned", "vehicle file"],
+                              [[name, f"{tuned:.5g}", f"{now:.5g}"]
+                               for name, tuned, now in rows]) + "\n"
 
 
 def tune_vehicle_absorber(vehicle: Vehicle) -> PhysicalTuning:

@@ -13,8 +13,9 @@ import sys
 
 from ..errors import InputError
 from ..io import save_figure, write_text
-from ..mbs.plots import _distinct_labels, plot_runs
+from ..mbs.plots import distinct_labels, plot_runs
 from ..mbs.simulation import load_simulation
+from ..vehicle.outputs import POINTS
 from ._common import positive_float, print_json
 
 RIDE_CSV_HEADER = ("run", "point", "sperling", "sperling_cubic", "wb_rms_m_s2", "nmv_z")
@@ -46,7 +47,7 @@ def run(args) -> int:
         raise InputError(f"--label given {len(args.label)} times for {len(args.runs)} run "
                          "folders: give one per DIR, in order")
     results = [load_simulation(d) for d in args.runs]
-    labels = args.label or _distinct_labels(results)
+    labels = args.label or distinct_labels(results)
     out = Path(args.out)
     rows = []
     for run_dir, result, label in zip(args.runs, results, labels):
@@ -58,7 +59,7 @@ def run(args) -> int:
         if missing:
             print(f"{run_dir}: not computed: {', '.join(missing)} "
                   f"({next(iter(missing.values()))})", file=sys.stderr)
-        for point in ("centre", "leading", "trailing"):
+        for point in POINTS:
             r = ride[point]
             rows.append({"run": label, "folder": str(run_dir), "point": point,
                          "sperling": r.sperling, "sperling_cubic": r.sperling_cubic,

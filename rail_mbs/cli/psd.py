@@ -8,12 +8,13 @@ from ..io import save_figure, write_text
 from ..linear.model import LinearModel, OUTPUTS
 from ..linear.pem import pem_psd
 from ..track.spectra import load_spectrum
+from ..vehicle.outputs import BANDS_HZ
 from ._common import (
     MAX_SPEED_KMH, add_model_args, add_points_arg, add_spectrum_arg, speed_kmh, vehicle_variants,
 )
 
 #: Bands of the side-by-side table of several vehicles, Hz.
-COMPARISON_BANDS_HZ = ((0.3, 3.0), (3.0, 20.0))
+COMPARISON_BANDS_HZ = BANDS_HZ
 
 
 def register(sub) -> None:

@@ -6,12 +6,11 @@ from ..io import save_figure, write_text
 from ..plotting import new_figure
 from ..studies.linear import ride_report
 from ..track.spectra import load_spectrum
+from ..vehicle.outputs import POINT_TITLES, POINTS
 from ._common import (
     add_model_args, add_points_arg, add_spectrum_arg, bounded_float, print_json, speed_list,
     vehicle_variants,
 )
-
-_POINTS = ("centre", "leading", "trailing")
 
 #: Window of the frequency-line Sperling methods, s: lines at most 1 Hz apart, at most 600 s
 #: (24 000 lines up to 40 Hz; the standard window is 5 s).
@@ -86,7 +85,7 @@ def _print_side_by_side(args, docs) -> None:
     print(f"Sperling W_z (RMS route), {args.spectrum}; vehicles side by side")
     for n, (label, _) in enumerate(docs, start=1):
         print(f"  [{n}] {label}")
-    for p in _POINTS:
+    for p in POINTS:
         print(f"{p}:")
         print(f"{'km/h':>6}  " + "  ".join(f"{f'[{n}]':>7}" for n in range(1, len(docs) + 1)))
         for i, v in enumerate(docs[0][1]["speeds_kmh"]):
@@ -101,13 +100,12 @@ def _write_outputs(args, docs) -> None:
     fig, axes = new_figure(1, 3, width=15.0, height=4.6)
     axes = axes.ravel()
     for label, doc in docs:
-        for ax, p in zip(axes, _POINTS):
+        for ax, p in zip(axes, POINTS):
             ax.plot(doc["speeds_kmh"], doc["sperling"][p], "o-", label=label)
-    for ax, p in zip(axes, _POINTS):
+    for ax, p in zip(axes, POINTS):
         ax.set_xlabel("speed (km/h)")
         ax.set_ylabel("Sperling W_z (RMS route)")
-        ax.set_title({"centre": "car body centre", "leading": "above leading bogie",
-                      "trailing": "above trailing bogie"}[p])
+        ax.set_title(POINT_TITLES[p])
     axes[0].legend(fontsize=8, loc="upper left")
     fig.suptitle(f"ride index vs speed, {args.spectrum}")
     fig.tight_layout(rect=(0, 0, 1, 0.94))
@@ -115,7 +113,7 @@ def _write_outputs(args, docs) -> None:
     lines = ["variant,speed_kmh,point,sperling,sperling_cubic,wb_rms_m_s2,nmv_z_stationary"]
     for label, doc in docs:
         for i, v in enumerate(doc["speeds_kmh"]):
-            for p in _POINTS:
+            for p in POINTS:
                 lines.append(",".join(['"' + label.replace('"', '""') + '"', f"{v:g}", p] + [
                     f"{doc[key][p][i]:.10g}" for key in ("sperling", "sperling_cubic",
                                                          "wb_rms_m_s2", "nmv_z_stationary")]))

@@ -40,6 +40,7 @@ from scipy import linalg
 
 from ..errors import InputError
 from ..ride.indices import sperling_from_sigma, weighting_sections
+from ..vehicle.outputs import POINTS
 from .model import LinearModel
 from .pem import wheel_time_lags
 
@@ -148,7 +149,7 @@ def _weighting_ss(weighting: str):
 
 def weighted_variance(model: LinearModel, spectrum, speed_m_s: float, weighting: str = "sperling",
                       pade_order: int = 4, section_delay_s: float = 0.04,
-                      outputs=("centre", "leading", "trailing")) -> CovarianceResult:
+                      outputs=POINTS) -> CovarianceResult:
     """Variance of the weighted acceleration at each output by the Lyapunov equation.
 
     Parameters

@@ -10,23 +10,21 @@ import numpy as np
 
 from ..errors import InputError
 from ..plotting import new_figure
-from ..vehicle.outputs import OUTPUT_UNITS, OUTPUTS
+from ..vehicle.outputs import OUTPUT_TITLES, OUTPUT_UNITS, OUTPUTS, POINTS
 from .signals import SIGNAL_UNITS
 from .track_forces import LOWPASS_CUTOFF_HZ, lowpass
 
-__all__ = ["plot_pem_comparison",
-           "plot_time_history", "plot_simulation", "plot_runs"]
+__all__ = ["plot_pem_comparison", "plot_time_history", "plot_simulation", "plot_runs",
+           "distinct_labels"]
 
 _ISOLATOR_LABELS = {"hslds": "HSLDS isolators", "linear": "linear isolators",
                     "none": "no absorber"}
-_TITLES = {"bounce": "car body bounce", "pitch": "car body pitch", "centre": "car body centre",
-           "leading": "above leading bogie", "trailing": "above trailing bogie"}
 
 
 def _psd_axis(ax, output):
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(f"PSD (({OUTPUT_UNITS[output]})$^2$/Hz)")
-    ax.set_title(_TITLES[output])
+    ax.set_title(OUTPUT_TITLES[output])
     ax.set_xlim(0.2, 40.0)
 
 
@@ -335,7 +333,7 @@ def plot_runs(results, labels=None, t_max: float | None = 10.0):
         ``"psd"`` (grid of the five car-body outputs), ``"time_history"`` (car-body centre
         acceleration, isolator travel), ``"ride"`` (Sperling W_z and N_MV,z per point).
     """
-    labels = list(labels) if labels is not None else _distinct_labels(results)
+    labels = list(labels) if labels is not None else distinct_labels(results)
     figures = {}
     # PSD grid
     fig, axes = new_figure(2, 3, width=15.0, height=8.5)
@@ -385,7 +383,7 @@ def plot_runs(results, labels=None, t_max: float | None = 10.0):
     # ride indices
     fig, axes = new_figure(1, 2, width=12.0, height=4.5)
     axes = axes.ravel()
-    points = ("centre", "leading", "trailing")
+    points = POINTS
     x = np.arange(len(points))
     width = 0.8 / max(len(results), 1)
     for j, (result, label) in enumerate(zip(results, labels)):
@@ -407,7 +405,7 @@ def plot_runs(results, labels=None, t_max: float | None = 10.0):
     return figures
 
 
-def _distinct_labels(results):
+def distinct_labels(results):
     """Each run's label; a repeated label gets its index so every curve can be told apart."""
     labels = [r.label for r in results]
     return [f"{label} (#{i + 1})" if labels.count(label) > 1 else label

@@ -22,6 +22,7 @@ from ..isolator.model import MountStops
 from ..ride.indices import ride_indices, welch_psd
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms
 from ..scenario import Scenario
+from ..tables import markdown_table
 from ..track.structure import TrackStructure
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
@@ -628,12 +629,8 @@ class SimulationResult:
         """The ride indices per point as a Markdown table."""
         rows = self.ride_table(discard_s)
         keys = [k for k in rows[0] if k != "point"]
-        lines = ["| point | " + " | ".join(keys) + " |",
-                 "|---|" + "---|" * len(keys)]
-        for row in rows:
-            lines.append(f"| {row['point']} | " + " | ".join(f"{row[k]:.4g}" for k in keys)
-                         + " |")
-        return "\n".join(lines) + "\n"
+        return markdown_table(["point", *keys], [[row["point"]] + [f"{row[k]:.4g}" for k in keys]
+                                                 for row in rows]) + "\n"
 
     def band_rms(self, output: str, f_lo: float, f_hi: float, discard_s=None,
                  segment_s: float = 20.0) -> float:

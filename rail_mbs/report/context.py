@@ -13,7 +13,6 @@ from pathlib import Path
 from ..errors import InputError
 from ..io import save_figure
 from ..sweep.run import open_executor
-from ..tables import markdown_table
 from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
 from . import paper
@@ -128,7 +127,7 @@ def paper_rows(ctx, out, item: str, **computed) -> None:
         return
     rows = paper.compare(ctx.shared["paper_inputs"], ctx.reference, items=[item])
     if rows:
-        out.table(paper.comparison_table_markdown(rows, markdown_table),
+        out.table(paper.comparison_table_markdown(rows),
                   "The paper beside the reproduction (deviation = reproduced − paper; status "
                   "from the stated tolerance)")
         out.numbers["paper_comparison"] = rows

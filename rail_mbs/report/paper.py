@@ -42,10 +42,12 @@ from ..linear.covariance import sperling_covariance
 from ..linear.modal import linear_modes
 from ..linear.model import LinearModel
 from ..linear.pem import default_frequency_grid, pem_psd
+from ..tables import markdown_table
 from ..units import kmh
 from ..ride.indices import sperling_cubic_from_psd, sperling_from_psd, sperling_gbt5599_from_psd
 from ..studies.linear import peak_reduction
 from ..vehicle.definition import Vehicle
+from ..vehicle.outputs import POINTS
 
 __all__ = ["AGREES", "EXPLAINED", "OPEN", "STATUSES", "Tolerance", "TOLERANCES",
            "load_reference", "vehicle_digest", "is_paper_vehicle", "sperling_routes",
@@ -58,7 +60,6 @@ OPEN = "differs, open"
 STATUSES = (AGREES, EXPLAINED, OPEN)
 #: The shipped vehicle file that is the paper's Table 1.
 PAPER_VEHICLE = "crh-trailer"
-POINTS = ("centre", "leading", "trailing")
 #: Window lengths (s) of the frequency-line Sperling route tried against the paper's numbers.
 LINE_WINDOWS_S = (1.0, 2.0, 5.0, 10.0, 20.0)
 
@@ -464,8 +465,8 @@ def _num(x, unit) -> str:
     return f"{x:.5g}" if abs(x) >= 1e-3 or x == 0 else f"{x:.2e}"
 
 
-def comparison_table_markdown(rows, md_table, with_item: bool = False) -> str:
-    """The rows as a Markdown table (``md_table(header, rows)`` renders it)."""
+def comparison_table_markdown(rows, with_item: bool = False) -> str:
+    """The rows as a Markdown table."""
     header = (["item"] if with_item else []) + ["quantity", "unit", "paper", "reproduced",
                                                 "deviation", "tolerance", "status", "note"]
     body = []
@@ -477,10 +478,10 @@ def comparison_table_markdown(rows, md_table, with_item: bool = False) -> str:
         body.append(([r["item"]] if with_item else []) + [
             r["quantity"], r["unit"], paper, _num(r["reproduced"], r["unit"]), dev,
             r["tolerance"], r["status"], r["note"] or "–"])
-    return md_table(header, body)
+    return markdown_table(header, body)
 
 
-def table3_markdown(computed: dict, reference: dict, md_table) -> str:
+def table3_markdown(computed: dict, reference: dict) -> str:
     """The paper's Table 3 as printed (six modes without absorber) with our linear and Exudyn
     columns beside its linear and SIMPACK columns."""
     lin = _by_name(computed.get("linear_modes_without_absorber"))
@@ -497,6 +498,6 @@ def table3_markdown(computed: dict, reference: dict, md_table) -> str:
              f"{m['simpack_damping_percent']:.2f}", cell(exu, m["mode"], "damping_ratio", 100,
                                                          ".2f")]
             for m in reference["table3"]["mode"]]
-    return md_table(["mode", "f_d paper linear (Hz)", "f_d our linear (Hz)",
-                     "f_d paper SIMPACK (Hz)", "f_d our Exudyn (Hz)", "ζ paper linear (%)",
-                     "ζ our linear (%)", "ζ paper SIMPACK (%)", "ζ our Exudyn (%)"], body)
+    return markdown_table(["mode", "f_d paper linear (Hz)", "f_d our linear (Hz)",
+                           "f_d paper SIMPACK (Hz)", "f_d our Exudyn (Hz)", "ζ paper linear (%)",
+                           "ζ our linear (%)", "ζ paper SIMPACK (%)", "ζ our Exudyn (%)"], body)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from ..io import write_json, write_text
 from ..tables import markdown_table
+from ..vehicle.outputs import POINTS
 from . import paper
 from .labels import readable_pair
 from .page import render_html
@@ -141,8 +142,7 @@ def report_blocks(report: Report) -> list:
                          "lies between the paper's own two models); *open* means no reason "
                          "tried reproduces it. Details and the routes tried: each item below; "
                          "the same rows in `results.json` under `paper_comparison`."),
-              ("table", paper.comparison_table_markdown(comparison, markdown_table,
-                                                        with_item=True))]
+              ("table", paper.comparison_table_markdown(comparison, with_item=True))]
     b += [("h2", "Summary"),
          ("table", markdown_table(["item", "paper item", "status", "wall time (s)", "figures"],
                                   [[o.title, o.spec or "beyond the paper", status_cell(o),
@@ -180,7 +180,7 @@ def key_number_rows(results: dict) -> list:
                                    for o, v in ratio.items())])
     sp = results["sperling"]
     if sp:
-        for p in ("centre", "leading", "trailing"):
+        for p in POINTS:
             key_rows.append([f"worst W_z {p}, 200–400 km/h, without → with absorber",
                              f"{max(sp['without_absorber'][p]):.3f} → "
                              f"{max(sp['with_absorber'][p]):.3f}"])

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..io import write_csv, write_text
 from ..plotting import new_figure
-from ..vehicle.outputs import OUTPUTS, output_unit
+from ..vehicle.outputs import OUTPUT_TITLES, OUTPUTS, output_unit
 from .spectral import band_rms_from_psd
 
 __all__ = ["PSDResult", "HarmonicLine", "CSV_HEADER", "LINES_CSV_HEADER", "read_psd_csv",
@@ -131,7 +131,7 @@ class PSDResult:
                         label=f"{line.source} {line.frequency_hz:g} Hz line (A²/2)")
             ax.set_xlabel("frequency (Hz)")
             ax.set_ylabel(f"PSD (({output_unit(name)})$^2$/Hz)")
-            ax.set_title(_TITLES.get(name, name))
+            ax.set_title(OUTPUT_TITLES.get(name, name))
             curves = [(np.asarray(line.get_xdata(), dtype=float),
                        np.asarray(line.get_ydata(), dtype=float)) for line in ax.get_lines()]
             limits = [energy_band_limits(f, np.nan_to_num(p)) for f, p in curves]
@@ -143,9 +143,6 @@ class PSDResult:
         return fig
 
 
-#: Panel titles of the car-body outputs.
-_TITLES = {"bounce": "car body bounce", "pitch": "car body pitch", "centre": "car body centre",
-           "leading": "above leading bogie", "trailing": "above trailing bogie"}
 
 
 def energy_band_limits(f_hz, psd, share: float = 0.99, decades: float = 5.0):

@@ -16,8 +16,9 @@ from .spectral import linear_integral, rms_after_run_in
 from .weighting import (SPERLING_LINE_PREFACTOR_SI, SPERLING_PREFACTOR, gbt5599_correction,
                         sperling_weighting, weighted_signal, weighting_squared)
 
-__all__ = ["GBT5599_PREFACTOR", "sperling_from_sigma", "sperling_grade",
-           "weighted_variance_from_psd", "line_weighted_variance", "sperling_from_psd", "line_frequencies", "cubic_line_sum",
+__all__ = ["GBT5599_PREFACTOR", "SPERLING_GRADE_LIMITS", "sperling_from_sigma", "sperling_grade",
+           "weighted_variance_from_psd", "line_weighted_variance", "sperling_from_psd",
+           "line_frequencies", "cubic_line_sum",
            "gbt5599_line_sum", "psd_line_amplitudes", "window_line_amplitudes",
            "sperling_gbt5599_from_lines", "sperling_gbt5599_from_psd",
            "sperling_gbt5599_from_time_history", "sperling_cubic_from_psd",
@@ -25,6 +26,9 @@ __all__ = ["GBT5599_PREFACTOR", "sperling_from_sigma", "sperling_grade",
 
 #: GB/T 5599-2019 Annex E: W = 3.57 (Σ A_i³ F(f_i)/f_i)^0.1 (3.57 = 0.896 · 100^0.3).
 GBT5599_PREFACTOR = 3.57
+#: Upper limits of the passenger-car grades of the Sperling index (GB/T 5599-2019); above the
+#: last, "not acceptable". A grade holds below its limit ("acceptable": up to and including).
+SPERLING_GRADE_LIMITS = ((2.5, "excellent"), (2.75, "good"), (3.0, "acceptable"))
 
 
 def sperling_from_sigma(sigma_w):
@@ -55,12 +59,9 @@ def sperling_grade(w_z):
     w = float(w_z)
     if not math.isfinite(w) or w < 0:
         raise InputError(f"a Sperling index is finite and non-negative, got {w_z!r}")
-    if w < 2.5:
-        return "excellent"
-    if w < 2.75:
-        return "good"
-    if w <= 3.0:
-        return "acceptable"
+    for limit, grade in SPERLING_GRADE_LIMITS:
+        if w < limit or (grade == "acceptable" and w == limit):
+            return grade
     return "not acceptable"
 
 

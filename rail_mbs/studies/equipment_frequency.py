@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..absorber.tuning import zeta_own
 from ..plotting import new_figure
 from ..sweep.definition import sweep_from_dict
 from ..tables import markdown_table
@@ -29,7 +30,7 @@ def _equipment_cases(vehicle: Vehicle, frequencies_hz) -> list:
     """Absorber stiffness and damping per support for each suspension frequency (Hz) at the
     vehicle's own absorber damping ratio: two supports, k = m_e ω²/2, c = ζ m_e ω."""
     ab = vehicle.absorber
-    zeta = ab.damping_per_side / math.sqrt(ab.stiffness_per_side * ab.mass / 2.0) / 2.0
+    zeta = zeta_own(ab)
     cases = []
     for f in frequencies_hz:
         omega = 2 * math.pi * float(f)
@@ -146,6 +147,6 @@ def equipment_frequency_study(rigid_model: str = "crh-trailer",
                         / (2 * math.pi),
                         "sperling": {p: float(own.sperling[p][0]) for p in POINTS}}
     ab = Vehicle.load(rigid_model).absorber
-    zeta = ab.damping_per_side / math.sqrt(ab.stiffness_per_side * ab.mass / 2.0) / 2.0
+    zeta = zeta_own(ab)
     return EquipmentFrequencyStudy(freqs, float(speed_kmh), zeta, sperling, best, design,
                                    results)

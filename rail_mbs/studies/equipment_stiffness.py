@@ -278,6 +278,38 @@ def equipment_stiffness_study(engine: str = "linear", model: str = "crh-trailer"
         case = first | {"absorber.stiffness_per_side": k / per_mount}
         return flatten_metrics(evaluate_case(case))[metric]
 
+    grid_opt, k_opt, c_opt = _optimum(engine, ks, values, linear_case)
+    if engine == "linear":
+        file_case = first | {"absorber.stiffness_per_side": vehicle.absorber.stiffness_per_side,
+                             "absorber.mounts": vehicle.absorber.mounts}
+        file_value = flatten_metrics(evaluate_case(file_case))[metric]
+    else:   # one more Exudyn run is not worth it: the grid brackets the file's value
+        file_value = math.nan
+    bare_value = _no_absorber_criterion(vehicle, criterion, spec, speed_kmh)
+    fixed = retune_absorber(vehicle).absorber.stiffness_per_side * per_mount
+    f_hz, curves = (_pem_bounce_curves(vehicle, ks, mounts, spec, speed_kmh)
+                    if engine == "linear" else _welch_bounce_curves(result))
+    label = ("linear model, PEM" if engine == "linear"
+             else f"Exudyn, {isolator} isolators, Welch, {duration_s:g} s")
+    check = None
+    if exudyn_check and math.isfinite(k_opt):
+        check = _exudyn_check(vehicle, k_opt, mounts, speed_kmh, spectrum, check_duration_s,
+                              seed)
+    return EquipmentStiffnessStudy(
+        engine=engine, stiffness_per_mount=ks, mounts=int(mounts),
+        bounce_rms=result.values(BOUNCE_BAND), sperling_centre=result.values("sperling.centre"),
+        criterion_name=criterion, criterion=values.tolist(), optimum_per_mount=float(k_opt),
+        optimum_criterion=float(c_opt), grid_optimum_per_mount=grid_opt,
+        design_per_mount=float(file_per_mount), file_criterion=float(file_value),
+        fixed_point_per_mount=float(fixed), no_absorber_criterion=float(bare_value),
+        exudyn_check=check, psd_f_hz=f_hz, psd_bounce=curves, psd_label=label,
+        speed_kmh=float(speed_kmh), spectrum=spectrum, result=result)
+
+
+def _optimum(engine, ks, values, linear_case) -> tuple[float, float, float]:
+    """(grid optimum, optimum, criterion there), N/m per mount: for the linear engine a bounded
+    scalar search in log k around the grid minimum (each evaluation ``linear_case(k)``); for
+    the Exudyn engine a parabola in log k through the grid minimum."""
     finite = np.isfinite(values)
     grid_opt = float(ks[int(np.nanargmin(np.where(finite, values, np.nan)))]) \
         if finite.any() else math.nan
@@ -294,46 +326,37 @@ def equipment_stiffness_study(engine: str = "linear", model: str = "crh-trailer"
         k_opt, _ = parabolic_minimum(ks, values)
         c_opt = float(np.interp(math.log(k_opt), np.log(ks), values)) \
             if math.isfinite(k_opt) else math.nan
-    if engine == "linear":
-        file_case = first | {"absorber.stiffness_per_side": vehicle.absorber.stiffness_per_side,
-                             "absorber.mounts": vehicle.absorber.mounts}
-        file_value = flatten_metrics(evaluate_case(file_case))[metric]
-    else:   # one more Exudyn run is not worth it: the grid brackets the file's value
-        file_value = math.nan
-    bare = pem_psd(LinearModel.from_vehicle(vehicle.without_absorber()), spec, speed_kmh)
-    bare_value = (bare.band_rms("bounce", 0.3, 3.0) if criterion == "bounce_rms"
-                  else float(sperling_from_psd(bare.f_hz, bare["centre"])))
-    fixed = retune_absorber(vehicle).absorber.stiffness_per_side * per_mount
-    if engine == "linear":
-        f_hz = default_frequency_grid(f_max=20.0)
-        curves = [pem_psd(LinearModel.from_vehicle(vehicle.with_overrides(
-            {"absorber.mounts": int(mounts), "absorber.stiffness_per_side": k / per_mount})),
-            spec, speed_kmh, f_hz)["bounce"] for k in ks]
-        label = "linear model, PEM"
-    else:
-        f_hz, curves = None, []
-        for record in result.records:
-            metrics = record["metrics"] if record and record["status"] == "ok" else {}
-            if "welch.bounce" in metrics:
-                f_hz = np.asarray(metrics["welch.f_hz"])
-                curves.append(np.asarray(metrics["welch.bounce"]))
-            else:
-                curves.append(None)
-        label = f"Exudyn, {isolator} isolators, Welch, {duration_s:g} s"
-    check = None
-    if exudyn_check and math.isfinite(k_opt):
-        check = _exudyn_check(vehicle, k_opt, mounts, speed_kmh, spectrum, check_duration_s,
-                              seed)
-    return EquipmentStiffnessStudy(
-        engine=engine, stiffness_per_mount=ks, mounts=int(mounts),
-        bounce_rms=result.values(BOUNCE_BAND), sperling_centre=result.values("sperling.centre"),
-        criterion_name=criterion, criterion=values.tolist(), optimum_per_mount=float(k_opt),
-        optimum_criterion=float(c_opt), grid_optimum_per_mount=grid_opt,
-        design_per_mount=float(file_per_mount), file_criterion=float(file_value),
-        fixed_point_per_mount=float(fixed), no_absorber_criterion=float(bare_value),
-        exudyn_check=check, psd_f_hz=f_hz, psd_bounce=curves, psd_label=label,
-        speed_kmh=float(speed_kmh), spectrum=spectrum, result=result)
+    return grid_opt, k_opt, c_opt
 
+
+def _no_absorber_criterion(vehicle, criterion, spectrum, speed_kmh) -> float:
+    """The criterion of the vehicle without the absorber (PEM)."""
+    bare = pem_psd(LinearModel.from_vehicle(vehicle.without_absorber()), spectrum, speed_kmh)
+    return (bare.band_rms("bounce", 0.3, 3.0) if criterion == "bounce_rms"
+            else float(sperling_from_psd(bare.f_hz, bare["centre"])))
+
+
+def _pem_bounce_curves(vehicle, ks, mounts, spectrum, speed_kmh) -> tuple:
+    """(f, [car-body bounce PEM PSD per stiffness per mount ``ks``]) up to 20 Hz."""
+    per_mount = 2.0 / mounts
+    f_hz = default_frequency_grid(f_max=20.0)
+    return f_hz, [pem_psd(LinearModel.from_vehicle(vehicle.with_overrides(
+        {"absorber.mounts": int(mounts), "absorber.stiffness_per_side": k / per_mount})),
+        spectrum, speed_kmh, f_hz)["bounce"] for k in ks]
+
+
+def _welch_bounce_curves(result) -> tuple:
+    """(f, [car-body bounce Welch PSD per case, None for a failed one]) of an exudyn-pem
+    sweep's records."""
+    f_hz, curves = None, []
+    for record in result.records:
+        metrics = record["metrics"] if record and record["status"] == "ok" else {}
+        if "welch.bounce" in metrics:
+            f_hz = np.asarray(metrics["welch.f_hz"])
+            curves.append(np.asarray(metrics["welch.bounce"]))
+        else:
+            curves.append(None)
+    return f_hz, curves
 
 
 def _exudyn_check(vehicle, k_opt, mounts, speed_kmh, spectrum, duration_s, seed) -> dict:

@@ -17,10 +17,12 @@ from ..linear.model import LinearModel
 from ..linear.pem import default_frequency_grid, pem_psd, pem_psd_speeds
 from ..plotting import new_figure
 from ..ride.indices import RIDE_KINDS, point_ride_indices
+from ..ride.sperling import SPERLING_GRADE_LIMITS
+from ..tables import markdown_table
 from ..track.spectra import load_spectrum
 from ..units import kmh
 from ..vehicle.definition import Vehicle
-from ..vehicle.outputs import OUTPUTS, POINTS
+from ..vehicle.outputs import OUTPUTS, POINT_TITLES, POINTS
 
 __all__ = ["RideTable", "ride_vs_speed", "ride_report", "peak_reduction", "plot_fig5",
            "plot_fig6", "plot_fig7", "plot_fig8", "modal_table_markdown", "DEFAULT_SPEEDS_KMH"]
@@ -128,12 +130,11 @@ def plot_fig7(with_table: RideTable, without_table: RideTable, key: str = "sperl
                 color="tab:red", label="without absorber")
         ax.plot(with_table.speeds_kmh, getattr(with_table, key)[point], "s-",
                 color="tab:blue", label="with absorber")
-        for level, text in ((2.5, "excellent"), (2.75, "good"), (3.0, "acceptable")):
+        for level, text in SPERLING_GRADE_LIMITS:
             ax.axhline(level, color="grey", lw=0.6, ls="--")
             ax.text(with_table.speeds_kmh[0], level, f" {text} <", fontsize=7, va="bottom",
                     color="grey")
-        ax.set_title({"centre": "car body centre", "leading": "above leading bogie",
-                      "trailing": "above trailing bogie"}[point])
+        ax.set_title(POINT_TITLES[point])
         ax.set_xlabel("speed (km/h)")
     axes.ravel()[0].set_ylabel("Sperling index W_z" + (" (frequency-line)" if key != "sperling"
                                                         else ""))
@@ -179,11 +180,10 @@ def modal_table_markdown(vehicle=None) -> str:
     vehicle = vehicle or Vehicle.load()
     lines = []
     for title, v in (("without absorber", vehicle.without_absorber()), ("with absorber", vehicle)):
-        lines += [f"**Linear model, {title}**", "",
-                  "| mode | f_d (Hz) | f_n (Hz) | ζ (%) |", "|---|---|---|---|"]
-        lines += [f"| {m.name} | {m.frequency_hz:.3f} | {m.natural_frequency_hz:.3f} | "
-                  f"{100 * m.damping_ratio:.2f} |" for m in linear_modes(v)]
-        lines.append("")
+        lines += [f"**Linear model, {title}**", "", markdown_table(
+            ["mode", "f_d (Hz)", "f_n (Hz)", "ζ (%)"],
+            [[m.name, f"{m.frequency_hz:.3f}", f"{m.natural_frequency_hz:.3f}",
+              f"{100 * m.damping_ratio:.2f}"] for m in linear_modes(v)]), ""]
     return "\n".join(lines)
 
 

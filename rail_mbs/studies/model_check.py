@@ -26,6 +26,7 @@ from ..isolator.design import design_hslds_mounts
 from ..linear.modal import modal_analysis
 from ..linear.model import LinearModel
 from ..mbs.build import build_exudyn_vehicle
+from ..tables import markdown_table
 from ..vehicle.definition import GRAVITY, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 
@@ -100,14 +101,12 @@ class ModelCheck:
 
     def table_markdown(self) -> str:
         """The static loads and deflections per level as a Markdown table."""
-        lines = ["| level | per | units | k per unit (N/m) | static load (N) | "
-                 "static deflection (mm) |", "|---|---|---|---|---|---|"]
-        for row in self.levels:
-            lines.append(f"| {row['level']} | {row['unit']} | {row['units']} | "
-                         f"{row['stiffness_per_unit_n_per_m']:.4g} | "
-                         f"{row['static_load_per_unit_n']:.5g} | "
-                         f"{1e3 * row['static_deflection_m']:.4g} |")
-        return "\n".join(lines) + "\n"
+        return markdown_table(
+            ["level", "per", "units", "k per unit (N/m)", "static load (N)",
+             "static deflection (mm)"],
+            [[row["level"], row["unit"], row["units"], f"{row['stiffness_per_unit_n_per_m']:.4g}",
+              f"{row['static_load_per_unit_n']:.5g}", f"{1e3 * row['static_deflection_m']:.4g}"]
+             for row in self.levels]) + "\n"
 
     def format_text(self) -> str:
         """The plain-text report of ``rail-mbs model check``."""

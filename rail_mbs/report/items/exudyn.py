@@ -59,7 +59,7 @@ def table3(ctx, out):
                     exudyn_modes(v.without_absorber()))}
     if ctx.is_paper:
         computed["primary_damping_fit"] = paper.fit_primary_damping(v, ctx.reference)
-        out.table(paper.table3_markdown(computed, ctx.reference, markdown_table),
+        out.table(paper.table3_markdown(computed, ctx.reference),
                   "Table 3 as the paper prints it (vehicle without absorber, six modes): the "
                   "paper's linear and SIMPACK columns beside our linear and Exudyn columns")
         fit = computed["primary_damping_fit"]

@@ -18,6 +18,7 @@ from ...studies.ratio import ratio_study
 from ...studies.speed import speed_study
 from ...tables import markdown_table
 from ...track.check import plot_fig4
+from ...vehicle.outputs import POINTS
 from .. import paper
 from ..context import fmt, paper_rows
 
@@ -143,7 +144,7 @@ def fig07(ctx, out):
     check = ride_vs_speed(ctx.vehicle, ctx.spectrum, DEFAULT_SPEEDS_KMH)
     common = [(j, speeds.index(v)) for j, v in enumerate(DEFAULT_SPEEDS_KMH) if v in speeds]
     diffs = [abs(check.sperling[p][j] - study.with_absorber.sperling[p][i])
-             for j, i in common for p in ("centre", "leading", "trailing")]
+             for j, i in common for p in POINTS]
     max_diff = max(diffs) if diffs else None
     doc = study.to_json()
     ctx.shared["sperling"] = {"speeds_kmh": doc["speeds_kmh"],

@@ -164,6 +164,16 @@ def test_result_objects_plot_and_tabulate(hslds_run, tmp_path):
     assert hslds_run.to_json()["sperling"] == {p: ride[p].sperling for p in ride}
 
 
+def test_a_short_record_has_band_rms_and_a_json_document(hslds_run):
+    """A 12 s record: band_rms and to_json take the default segment rule (the record after the
+    run-in) as summary() does, instead of a fixed 20 s segment that does not fit."""
+    assert hslds_run.simulated_time_s < 20.0
+    welch = hslds_run.welch()
+    assert welch.meta["segment_s"] == hslds_run.default_segment_s() < 20.0
+    assert hslds_run.band_rms("centre", 0.3, 3.0) == welch.band_rms("centre", 0.3, 3.0) > 0
+    assert hslds_run.to_json() == hslds_run.summary()
+
+
 # ------------------------------------------------------------------------------ CLI
 @pytest.mark.slow
 def test_cli_simulate_json_png_and_plot_overlay(run_cli, tmp_path):

@@ -608,8 +608,9 @@ class SimulationResult:
 
         return plot_simulation(self, t_max=t_max)
 
-    def to_json(self, discard_s: float | None = None, segment_s: float = 20.0) -> dict:
-        """The summary document (:meth:`summary`, as in ``summary.json``)."""
+    def to_json(self, discard_s: float | None = None, segment_s: float | None = None) -> dict:
+        """The summary document (:meth:`summary`, as in ``summary.json``; the Welch segment
+        by default :meth:`default_segment_s`)."""
         return self.summary(discard_s, segment_s)
 
     def ride_table(self, discard_s: float | None = None) -> list[dict]:
@@ -633,8 +634,9 @@ class SimulationResult:
                                                  for row in rows]) + "\n"
 
     def band_rms(self, output: str, f_lo: float, f_hi: float, discard_s=None,
-                 segment_s: float = 20.0) -> float:
-        """Band RMS of one output from its Welch PSD (units of the signal)."""
+                 segment_s: float | None = None) -> float:
+        """Band RMS of one output from its Welch PSD (units of the signal; the segment by
+        default :meth:`default_segment_s`, so a record shorter than 20 s has one)."""
         psd = self.welch(discard_s, segment_s)
         return band_rms(psd.f_hz, psd.psd[output], f_lo, f_hi)
 

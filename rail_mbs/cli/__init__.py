@@ -26,7 +26,7 @@ from ..errors import InputError, RunError, RunInterrupted, Terminated
 # Command modules, in the order they appear in --help. Each is rail_mbs/cli/<name>.py.
 COMMAND_MODULES = [
     "modes", "psd", "frf", "ride", "absorber", "track", "isolator",
-    "model", "simulate", "plot", "reproduce", "sweep",
+    "model", "equipment", "simulate", "plot", "reproduce", "sweep",
 ]
 # Commands registered by a module of another name (``compare`` lives with ``simulate``).
 _COMMAND_MODULE_OF = {"compare": "simulate"}

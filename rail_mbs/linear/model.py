@@ -229,6 +229,14 @@ class LinearModel:
         raise InputError(f"no equipment unit '{unit}' (units: "
                          f"{', '.join(u.name for u in self.vehicle.equipment) or 'none'})")
 
+    def support_vectors(self, unit: str) -> list:
+        """``(element, v)`` of each support of unit ``unit`` (front, rear): its elongation
+        (car body point minus unit point) is ``v . Z``."""
+        body_list = self.body_list or bodies(self.vehicle)
+        return [(element, point_gradient(body_list, "car_body", element.upper.x_m)
+                 - point_gradient(body_list, unit, element.lower.x_m))
+                for element in force_elements(self.vehicle) if element.unit == unit]
+
     def dynamic_stiffness(self, f_hz) -> np.ndarray:
         """``K + i w C - w^2 M`` plus each series branch's complex stiffness ``kappa(w) v v^T``,
         shape (len(f), n, n), complex (N/m)."""
@@ -313,18 +321,13 @@ class LinearModel:
         points = self.outputs[2:]
         dynamic = self.dynamic_stiffness(f)
         wheel = rows @ np.linalg.solve(dynamic, self.wheel_stiffness(f))      # (f, p, 4)
-        body_list = self.body_list or bodies(self.vehicle)
         accelerance, transmitted = {}, {}
         for unit in self.vehicle.equipment:
             g = np.broadcast_to(self.force_vector(unit.name), (f.size, self.n_dof))
             Z = np.linalg.solve(dynamic, g[..., None])[..., 0]                # (f, n)
             accelerance[unit.name] = -(omega ** 2)[:, None] * (Z @ rows.T)
             force = np.zeros(f.size, dtype=complex)
-            for element in force_elements(self.vehicle):
-                if element.unit != unit.name:
-                    continue
-                v = point_gradient(body_list, "car_body", element.upper.x_m) - point_gradient(
-                    body_list, unit.name, element.lower.x_m)
+            for element, v in self.support_vectors(unit.name):
                 stiffness = element.stiffness + 1j * omega * element.damping
                 if element.has_series_branch:
                     jwc = 1j * omega * element.series_damping

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..io import save_figure, write_text
+from ..linear.equipment import unit_psd, unit_summary
 from ..linear.model import LinearModel, OUTPUTS
 from ..linear.pem import pem_psd
 from ..track.spectra import load_spectrum
@@ -27,7 +28,12 @@ def register(sub) -> None:
                                    "and psd_comparison.csv their band RMS side by side. A "
                                    "unit's own harmonic force is a line beside the PSD: "
                                    "DIR/psd_lines.csv (amplitude per output) and a marker "
-                                   "at A^2/2 in psd.png; the band RMS includes it.")
+                                   "at A^2/2 in psd.png; the band RMS includes it. "
+                                   "A vehicle with equipment units also gets DIR/psd_units.csv "
+                                   "(psd_units_variant_N.csv): per unit its bounce and pitch "
+                                   "accelerations, each support's relative travel (m^2/Hz) and "
+                                   "force (N^2/Hz) and the force into the car body, with their "
+                                   "RMS printed.")
     p.add_argument("--speed", type=speed_kmh, required=True, metavar="KMH",
                    help=f"vehicle speed in km/h (0 < v <= {MAX_SPEED_KMH:g})")
     add_model_args(p, multiple=True)
@@ -56,6 +62,7 @@ def run(args) -> int:
                   "amplitude " + ", ".join(f"{o} {line.amplitude[o]:.4g}" for o in outputs
                                            if o != "pitch") + " m/s^2 (in psd_lines.csv)")
     several = len(results) > 1
+    _write_unit_outputs(args, variants, spectrum, out, several)
     fig = None
     for label, _, result in results:
         fig = result.plot(outputs, axes=None if fig is None else fig.axes[:len(outputs)],
@@ -97,3 +104,21 @@ def run(args) -> int:
     print(f"wrote psd.png, psd.csv, psd_variant_1..{len(results)}.csv and psd_comparison.csv "
           f"in {out}")
     return 0
+
+
+def _write_unit_outputs(args, variants, spectrum, out: Path, several: bool) -> None:
+    """psd_units.csv (and per variant) for vehicles with equipment; the RMS per unit."""
+    for n, (label, vehicle) in enumerate(variants, start=1):
+        if not vehicle.equipment:
+            continue
+        result = unit_psd(LinearModel.from_vehicle(vehicle), spectrum, args.speed)
+        name = f"psd_units_variant_{n}.csv" if several else "psd_units.csv"
+        result.to_csv(out / name)
+        print(f"{label}: equipment at {args.speed:g} km/h ({name}): RMS over 0.1-40 Hz")
+        print(f"  {'unit':<20} {'acc (m/s^2)':>11} {'travel front/rear (mm)':>23} "
+              f"{'force front/rear (N)':>21} {'into body (N)':>13}")
+        for unit, r in unit_summary(vehicle, result).items():
+            travel = "/".join(f"{1e3 * r['travel_rms_m'][s]:.3f}" for s in ("front", "rear"))
+            force = "/".join(f"{r['support_force_rms_n'][s]:.0f}" for s in ("front", "rear"))
+            print(f"  {unit:<20} {r['acceleration_rms_m_s2']:>11.4f} {travel:>23} "
+                  f"{force:>21} {r['body_force_rms_n']:>13.0f}")

@@ -79,6 +79,17 @@ def _print_one(args, doc) -> None:
             cells.append(f"{doc['sperling'][p][i]:.3f} / {doc['sperling_cubic'][p][i]:.3f} / "
                          f"{doc['sperling_gbt5599'][p][i]:.3f} / {cov_text}")
         print(f"{v:6.0f}  " + "  ".join(f"{c:>32}" for c in cells))
+    if doc.get("equipment"):
+        print("equipment (linear model, RMS over the PSD grid): unit acceleration m/s^2, "
+              "largest support travel mm, force into the car body N")
+        print(f"{'km/h':>6}  " + "  ".join(f"{name:>32}" for name in doc["equipment"]))
+        for i, v in enumerate(doc["speeds_kmh"]):
+            cells = []
+            for r in doc["equipment"].values():
+                travel = max(r["travel_rms_m"][side][i] for side in r["travel_rms_m"])
+                cells.append(f"{r['acceleration_rms_m_s2'][i]:.4f} / {1e3 * travel:.3f} / "
+                             f"{r['body_force_rms_n'][i]:.0f}")
+            print(f"{v:6.0f}  " + "  ".join(f"{c:>32}" for c in cells))
 
 
 def _print_side_by_side(args, docs) -> None:

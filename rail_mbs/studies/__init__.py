@@ -35,6 +35,7 @@ _HOME = {
     "RideTable": "linear",
     "ride_vs_speed": "linear",
     "ride_report": "linear",
+    "equipment_vs_speed": "linear",
     "peak_reduction": "linear",
     "plot_fig5": "linear",
     "plot_fig6": "linear",

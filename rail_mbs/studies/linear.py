@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 from ..absorber.tuning import retune_absorber
 from ..linear.covariance import sperling_covariance
+from ..linear.equipment import unit_psd, unit_summary
 from ..linear.modal import linear_modes
 from ..linear.model import LinearModel
 from ..linear.pem import default_frequency_grid, pem_psd, pem_psd_speeds
@@ -24,7 +25,8 @@ from ..units import kmh
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import OUTPUTS, POINT_TITLES, POINTS
 
-__all__ = ["RideTable", "ride_vs_speed", "ride_report", "peak_reduction", "plot_fig5",
+__all__ = ["RideTable", "ride_vs_speed", "ride_report", "equipment_vs_speed", "peak_reduction",
+           "plot_fig5",
            "plot_fig6", "plot_fig7", "plot_fig8", "modal_table_markdown", "DEFAULT_SPEEDS_KMH"]
 
 DEFAULT_SPEEDS_KMH = (200.0, 250.0, 300.0, 350.0, 400.0)
@@ -212,4 +214,22 @@ def ride_report(vehicle: Vehicle, spectrum, speeds_kmh=DEFAULT_SPEEDS_KMH,
     if sources:   # the indices include these units' own harmonic lines
         doc["excitation"] = {u.name: {"amplitude_n": u.excitation_amplitude,
                                       "frequency_hz": u.excitation_frequency} for u in sources}
+    if vehicle.equipment:
+        doc["equipment"] = equipment_vs_speed(vehicle, spectrum, speeds_kmh)
     return doc
+
+
+def equipment_vs_speed(vehicle: Vehicle, spectrum, speeds_kmh) -> dict:
+    """Per unit and speed, the RMS of its linear responses (:func:`unit_summary`): unit name
+    -> ``acceleration_rms_m_s2``, ``pitch_acceleration_rms_rad_s2``, ``body_force_rms_n`` (one
+    value per speed), ``travel_rms_m`` and ``support_force_rms_n`` (``front``/``rear`` -> one
+    value per speed)."""
+    model = LinearModel.from_vehicle(vehicle)
+    per_speed = [unit_summary(vehicle, unit_psd(model, spectrum, v)) for v in speeds_kmh]
+    out = {}
+    for unit in vehicle.equipment:
+        rows = [s[unit.name] for s in per_speed]
+        out[unit.name] = {key: ({side: [r[key][side] for r in rows] for side in rows[0][key]}
+                                if isinstance(rows[0][key], dict) else [r[key] for r in rows])
+                          for key in rows[0]}
+    return out

@@ -111,16 +111,18 @@ class ModelCheck:
     def format_text(self) -> str:
         """The plain-text report of ``rail-mbs model check``."""
         out = [f"model check: {self.vehicle}", "", "masses and inertias"]
+        wide = max([12] + [len(body) for body in self.masses])      # unit names may be long
         for body, m in self.masses.items():
             if isinstance(m, dict):
-                out.append(f"  {body:<12} {m['mass_kg']:>10.1f} kg   "
+                out.append(f"  {body:<{wide}} {m['mass_kg']:>10.1f} kg   "
                            f"{m['pitch_inertia_kg_m2']:>12.4g} kg m^2")
-        out.append(f"  {'total':<12} {self.masses['total_mass_kg']:>10.1f} kg")
+        out.append(f"  {'total':<{wide}} {self.masses['total_mass_kg']:>10.1f} kg")
         out += ["", "static load and deflection per suspension level (under gravity)"]
-        out.append(f"  {'level':<10} {'per':<9} {'k (N/m)':>11} {'load (N)':>11} "
+        wide = max([10] + [len(row["level"]) for row in self.levels])
+        out.append(f"  {'level':<{wide}} {'per':<9} {'k (N/m)':>11} {'load (N)':>11} "
                    f"{'deflection (mm)':>16} {'by hand m g/k':>14}")
         for row in self.levels:
-            out.append(f"  {row['level']:<10} {row['unit']:<9} "
+            out.append(f"  {row['level']:<{wide}} {row['unit']:<9} "
                        f"{row['stiffness_per_unit_n_per_m']:>11.4g} "
                        f"{row['static_load_per_unit_n']:>11.5g} "
                        f"{1e3 * row['static_deflection_m']:>16.2f} "
@@ -226,16 +228,18 @@ def static_equilibrium(vehicle: Vehicle) -> tuple[np.ndarray, list]:
     return Z, loads
 
 
-def _hand_static_deflection(vehicle: Vehicle, stage: str) -> tuple[float, float]:
-    """(load per unit N, deflection m) of a level by hand: weight carried / units / k."""
+def _hand_static_deflection(vehicle: Vehicle, level: str) -> tuple[float, float]:
+    """(load per unit N, deflection m) of a level by hand: weight carried / units / k (the
+    mean over the level's elements; an equipment unit's two supports carry m_i g / 2 each)."""
     m_b, m_t = vehicle.car_body.mass, vehicle.bogie.mass
-    m_e = vehicle.absorber.mass if vehicle.absorber is not None else 0.0
-    if stage == "primary":
+    m_e = sum(unit.mass for unit in vehicle.equipment)
+    if level == "primary":
         load, k = (m_b + m_e + 2 * m_t) * GRAVITY / 8, vehicle.primary.stiffness
-    elif stage == "secondary":
+    elif level == "secondary":
         load, k = (m_b + m_e) * GRAVITY / 4, vehicle.secondary.stiffness
     else:
-        load, k = m_e * GRAVITY / 2, vehicle.absorber.stiffness_per_side
+        unit = vehicle.unit(level)
+        load, k = unit.mass * GRAVITY / 2, unit.stiffness_per_support
     return load, load / k
 
 
@@ -270,16 +274,18 @@ def check_model(vehicle: Vehicle, *, exudyn: bool = True, n_modes: int = 8) -> M
     slices = dof_slices(body_list)
     for body in body_list:
         check.sag[body.name] = float(-Z[slices[body.name][0]])
-    by_stage: dict[str, list] = {}
+    by_level: dict[str, list] = {}   # primary, secondary, then each equipment unit
     for element, e, load in loads:
-        by_stage.setdefault(element.stage, []).append((element, e, load))
-    for stage, items in by_stage.items():
+        by_level.setdefault(element.unit or element.stage, []).append((element, e, load))
+    check.warnings += vehicle.warnings
+    for level, items in by_level.items():
+        stage = items[0][0].stage
         per = _UNITS_PER_ELEMENT[stage]
         k_unit = items[0][0].stiffness / per
         load_unit = float(np.mean([load for _, _, load in items])) / per
-        hand_load, hand_deflection = _hand_static_deflection(vehicle, stage)
+        hand_load, hand_deflection = _hand_static_deflection(vehicle, level)
         check.levels.append({
-            "level": stage, "unit": LEVEL_NAMES[stage], "units": per * len(items),
+            "level": level, "unit": LEVEL_NAMES[stage], "units": per * len(items),
             "stiffness_per_unit_n_per_m": k_unit,
             "static_load_per_unit_n": load_unit,
             "static_deflection_m": float(np.mean([abs(e) for _, e, _ in items])),
@@ -304,7 +310,7 @@ def check_model(vehicle: Vehicle, *, exudyn: bool = True, n_modes: int = 8) -> M
                                   f"{100 * m.damping_ratio:.1f} % damping: it rings long after "
                                   "a bump")
     if exudyn and not check.errors:
-        _check_exudyn(vehicle, Z, check)
+        _check_exudyn(vehicle, Z, loads, check)
     return check
 
 
@@ -376,8 +382,10 @@ def _check_tuning(vehicle: Vehicle, check: ModelCheck) -> None:
     check.tuning = tuning
 
 
-def _check_exudyn(vehicle: Vehicle, Z: np.ndarray, check: ModelCheck) -> None:
+def _check_exudyn(vehicle: Vehicle, Z: np.ndarray, loads, check: ModelCheck) -> None:
     isolator = vehicle.absorber.isolator if vehicle.absorber is not None else "linear"
+    # a linear support's deflection is the linear model's; an HSLDS mount's its design point
+    linear_deflection = {element.name: abs(e) for element, e, _ in loads}
     try:
         model = build_exudyn_vehicle(vehicle, isolator, with_sensors=False)
     except IsolatorDesignError:
@@ -387,7 +395,9 @@ def _check_exudyn(vehicle: Vehicle, Z: np.ndarray, check: ModelCheck) -> None:
         # the project's DOFs from Exudyn's coordinates: q = T Z (exact for these constraints)
         z_exudyn = np.linalg.lstsq(model.dof_transform(), q, rcond=None)[0]
         supports = [{"name": s.name, "static_deflection_m": float(s.static_deflection_m),
-                     "expected_deflection_m": float(s.design_deflection_m)}
+                     "expected_deflection_m": float(
+                         s.design_deflection_m if isolator == "hslds"
+                         else linear_deflection[s.name])}
                     for s in model.supports]
     except (SnapThroughError, RunError) as exc:
         check.errors.append(f"the Exudyn model finds no static equilibrium: {exc}")
@@ -397,7 +407,8 @@ def _check_exudyn(vehicle: Vehicle, Z: np.ndarray, check: ModelCheck) -> None:
     # the absorber supports carry m_e g / 2 each whatever the mount law, so every other DOF
     # agrees for HSLDS mounts too; the absorber itself sits on its own mount law
     dofs = list(LinearModel.from_vehicle(vehicle).dofs)
-    skip = {"z_e", "theta_e"} if isolator == "hslds" else set()
+    skip = {d for unit in vehicle.equipment for d in unit.dof_names} if isolator == "hslds" \
+        else set()
     compare = [i for i, name in enumerate(dofs) if name not in skip]
     difference = float(np.max(np.abs(z_exudyn[compare] - Z[compare])))
     check.exudyn = {"isolator": isolator, "max_difference": difference, "dofs": dofs,

@@ -27,7 +27,8 @@ from ..scenario import Scenario
 from .cases import case_vehicle
 from ..track.events import events_from_list
 from ..track.spectra import load_spectrum
-from ..vehicle.definition import SCHEMA, resolve_model_path
+from ..vehicle.definition import SCHEMA, Vehicle, resolve_model_path
+from ..vehicle.equipment import EQUIPMENT_SCHEMA
 from .engines import ENGINES, engine_module, engine_names, ignored_keys
 
 __all__ = [
@@ -177,7 +178,7 @@ def sweep_from_dict(data: dict, origin: str = "<dict>", base_dir=None) -> Sweep:
     elif len(set(metrics)) != len(metrics):
         errors.append(f"{origin}: metrics lists a name twice")
     if engine is not None and metrics:
-        errors += _check_metrics(engine, metrics, origin)
+        errors += _check_metrics(engine, metrics, origin, model)
 
     base = _table(data, "base", origin, errors)
     grid = _table(data, "grid", origin, errors)
@@ -459,6 +460,13 @@ def _allowed_keys(engine) -> dict:
 def _check_key(where: str, key: str, allowed: dict, engine) -> list:
     if key == "model":
         return [f"{where}: the model is set once, at the top of the file (model = ...)"]
+    if key.startswith("equipment."):   # equipment.<unit>.<key>: the unit is the model's
+        parts = key.split(".")
+        if len(parts) == 3 and parts[2] in EQUIPMENT_SCHEMA and parts[2] != "name":
+            return []
+        return [f"{where}: an equipment key is equipment.<unit>.<key>, <key> one of "
+                f"{', '.join(k for k in EQUIPMENT_SCHEMA if k != 'name')}"
+                f"{closest(parts[-1], EQUIPMENT_SCHEMA) if len(parts) == 3 else ''}"]
     if key not in allowed:
         taken = sorted(k for k, refused in allowed.items() if not refused and "." not in k)
         return [f"{where}: unknown key{closest(key, allowed)}; case keys of engine "
@@ -497,13 +505,18 @@ def engine_metrics(engine: str) -> tuple:
     return tuple(getattr(module, "METRICS", ())) if module is not None else ()
 
 
-def _check_metrics(engine: str, metrics, origin: str) -> list:
+def _check_metrics(engine: str, metrics, origin: str, model: str | None = None) -> list:
+    """Every metric a name the engine returns; ``equipment.<unit>.<quantity>`` for an engine
+    with per-unit metrics (its module's ``UNIT_METRICS``), the unit one of the model's."""
     available = engine_metrics(engine)
     if not available:
         return []  # checked against the first result instead
     errors = []
     for i, name in enumerate(metrics):
-        if name not in available:
+        if name.startswith("equipment."):
+            errors += _check_unit_metric(engine, name, f"{origin}: metrics[{i}] = '{name}'",
+                                         model)
+        elif name not in available:
             errors.append(f"{origin}: metrics[{i}] = '{name}': unknown metric for engine "
                           f"'{engine}'{closest(name, available)}; available: "
                           f"{', '.join(available)}")
@@ -550,3 +563,29 @@ def format_value(value) -> str:
     if isinstance(value, float):
         return repr(value)
     return str(value)
+
+
+def engine_unit_metrics(engine: str) -> tuple:
+    """The per-unit metric quantities an engine returns (``equipment.<unit>.<quantity>``)."""
+    module = engine_module(engine, required=False)
+    return tuple(getattr(module, "UNIT_METRICS", ())) if module is not None else ()
+
+
+def _check_unit_metric(engine: str, name: str, where: str, model: str | None) -> list:
+    quantities = engine_unit_metrics(engine)
+    parts = name.split(".")
+    if not quantities:
+        return [f"{where}: engine '{engine}' has no per-unit metrics"]
+    if len(parts) != 3 or parts[2] not in quantities:
+        return [f"{where}: a unit metric is equipment.<unit>.<quantity>, <quantity> one of "
+                f"{', '.join(quantities)}{closest(parts[-1], quantities)}"]
+    if model is None:
+        return []
+    try:
+        names = [u.name for u in Vehicle.load(model).equipment]
+    except InputError:
+        return []   # the model's own error is reported where the model is checked
+    if parts[1] not in names:
+        return [f"{where}: the model has no equipment unit '{parts[1]}'"
+                f"{closest(parts[1], names)} (units: {', '.join(names) or 'none'})"]
+    return []

@@ -1,0 +1,134 @@
+"""Equipment units' responses from the linear model, by the pseudo excitation method.
+
+Per unit of ``vehicle.equipment`` (the one element list gives its supports):
+
+* ``<name>_acc_z``, ``<name>_acc_theta``: acceleration of the unit's bounce (m/s^2) and pitch
+  (rad/s^2) coordinates;
+* ``<name>_front_travel``, ``<name>_rear_travel``: relative travel of each support, the
+  elongation car body point minus unit point (m; positive = the support extends) — the RMS
+  of this is what a mount's working range must hold (three sigma for 99.7 % of the time);
+* ``<name>_front_force``, ``<name>_rear_force``: the dynamic force of each support,
+  ``k e + c de/dt`` (N), with a three-element mount's series branch ``k2 i w c2/(k2 + i w c2)``
+  in parallel;
+* ``<name>_body_force``: the vertical force the unit puts into the car body, the sum of its
+  two support forces (N) — equal to ``m_i`` times the unit's bounce acceleration (Newton on
+  the unit; a test holds the two apart).
+
+Each is one row c of the model's DOFs (travel: the support's element vector v; force:
+``(k + i w c) v``), so ``S(f) = |c H(w) e(w)|^2 S_z(f)`` with the wheel lag phasors e, as
+:func:`rail_mbs.linear.pem.pem_psd` does for the car body outputs. Displacements and forces
+are dynamic (about the static equilibrium). These are the track's random part; a unit's own
+harmonic force is a deterministic line (:func:`rail_mbs.linear.pem.harmonic_lines`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..ride.psd import PSDResult
+from ..units import kmh
+from ..vehicle.elements import force_elements, point_gradient
+from .model import LinearModel
+from .pem import default_frequency_grid, wheel_time_lags
+
+__all__ = ["UNIT_QUANTITIES", "unit_output_names", "unit_psd", "unit_summary",
+           "support_element_vector", "support_stiffness"]
+
+#: Quantities per unit, in column order (``<name>_<quantity>``), with their units.
+UNIT_QUANTITIES = {"acc_z": "m/s^2", "acc_theta": "rad/s^2", "front_travel": "m",
+                   "rear_travel": "m", "front_force": "N", "rear_force": "N",
+                   "body_force": "N"}
+
+
+def unit_output_names(vehicle) -> tuple:
+    """Column names of :func:`unit_psd`, unit after unit in file order."""
+    return tuple(f"{unit.name}_{q}" for unit in vehicle.equipment for q in UNIT_QUANTITIES)
+
+
+def support_element_vector(model: LinearModel, element) -> np.ndarray:
+    """Row v with ``v . Z`` the elongation of a support element (upper point minus lower)."""
+    v = np.zeros(model.n_dof)
+    for attachment, sign in ((element.upper, +1.0), (element.lower, -1.0)):
+        v += sign * point_gradient(model.body_list, attachment.body, attachment.x_m)
+    return v
+
+
+def support_stiffness(element, omega) -> np.ndarray:
+    """Complex stiffness of a support at ``omega`` (rad/s): ``k + i w c`` plus a three-element
+    mount's series branch ``k2 i w c2 / (k2 + i w c2)``, N/m."""
+    jw = 1j * np.asarray(omega, dtype=float)
+    out = element.stiffness + jw * element.damping
+    if element.has_series_branch:
+        jwc = jw * element.series_damping
+        out = out + element.series_stiffness * jwc / (element.series_stiffness + jwc)
+    return out
+
+
+def _unit_rows(model: LinearModel, omega: np.ndarray):
+    """Displacement rows (r, n) and the factor per row and frequency (f, r) that makes each
+    row's displacement response the quantity of :data:`UNIT_QUANTITIES`."""
+    supports = {e.name: e for e in force_elements(model.vehicle) if e.unit}
+    rows, factors = [], []
+    jw = 1j * omega
+    for unit in model.vehicle.equipment:
+        iz, ith = (model.dofs.index(d) for d in unit.dof_names)
+        for index in (iz, ith):          # accelerations: -w^2 times the displacement
+            row = np.zeros(model.n_dof)
+            row[index] = 1.0
+            rows.append(row)
+            factors.append(jw ** 2)
+        vectors = [support_element_vector(model, supports[n]) for n in unit.support_names]
+        elements = [supports[n] for n in unit.support_names]
+        for v in vectors:                # travel
+            rows.append(v)
+            factors.append(np.ones_like(jw))
+        for v, e in zip(vectors, elements):   # support force k e + c e' (+ series branch)
+            rows.append(v)
+            factors.append(support_stiffness(e, omega))
+        # into the car body: both supports (the same mounts on a unit's two supports)
+        rows.append(vectors[0] + vectors[1])
+        factors.append(support_stiffness(elements[0], omega))
+    return np.array(rows).reshape(-1, model.n_dof), np.array(factors).T.reshape(len(omega), -1)
+
+
+def unit_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None,
+             label: str = "") -> PSDResult:
+    """One-sided PSDs of every unit's quantities (:func:`unit_output_names`) at a speed.
+
+    Units: (m/s^2)^2/Hz, (rad/s^2)^2/Hz, m^2/Hz for travel, N^2/Hz for forces. A vehicle
+    without equipment gives an empty result.
+    """
+    f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
+    names = unit_output_names(model.vehicle)
+    meta = {"vehicle": model.vehicle.name, "vehicle_digest": model.vehicle.digest}
+    if not names:
+        return PSDResult(f_hz, {}, speed_kmh=float(speed_kmh), spectrum=spectrum.name,
+                         label=label, meta=meta)
+    omega = 2 * np.pi * f_hz
+    speed = kmh(speed_kmh)
+    rows, factors = _unit_rows(model, omega)
+    H = model.receptance(f_hz, method="modal", rows=rows)           # (f, r, 4)
+    phasors = np.exp(-1j * omega[:, None] * wheel_time_lags(model, speed)[None, :])
+    response = factors * np.einsum("frw,fw->fr", H, phasors)
+    psd = np.abs(response) ** 2 * spectrum.temporal_psd(f_hz, speed)[:, None]
+    return PSDResult(f_hz, {name: psd[:, i] for i, name in enumerate(names)},
+                     speed_kmh=float(speed_kmh), spectrum=spectrum.name,
+                     label=label or f"PEM {speed_kmh:g} km/h, equipment", meta=meta)
+
+
+def unit_summary(vehicle, psd: PSDResult) -> dict:
+    """RMS of each unit's quantities over the PSD's grid, keyed by unit name:
+    ``acceleration_rms_m_s2``, ``pitch_acceleration_rms_rad_s2``, ``travel_rms_m`` and
+    ``support_force_rms_n`` (``{"front", "rear"}``), ``body_force_rms_n``."""
+    def rms(name):
+        return float(np.sqrt(np.trapezoid(psd[name], psd.f_hz)))
+
+    out = {}
+    for unit in vehicle.equipment:
+        n = unit.name
+        out[n] = {"acceleration_rms_m_s2": rms(f"{n}_acc_z"),
+                  "pitch_acceleration_rms_rad_s2": rms(f"{n}_acc_theta"),
+                  "travel_rms_m": {s: rms(f"{n}_{s}_travel") for s in ("front", "rear")},
+                  "support_force_rms_n": {s: rms(f"{n}_{s}_force") for s in ("front", "rear")},
+                  "body_force_rms_n": rms(f"{n}_body_force")}
+    return out

@@ -24,6 +24,7 @@ from rail_mbs.linear.pem import harmonic_lines, pem_psd
 from rail_mbs.ride.indices import (
     line_weighted_variance, ride_indices, sperling_from_sigma, sperling_weighting,
 )
+from rail_mbs.studies.isolation import isolation_study, three_element_damping
 from rail_mbs.studies.linear import ride_report
 from rail_mbs.track.spectra import load_spectrum
 from rail_mbs.units import kmh
@@ -311,3 +312,33 @@ def test_frf_command_writes_csv_png_and_json(tmp_path):
                    "track_transmissibility_trailing"):
         assert column in header
     assert (tmp_path / "frf.png").stat().st_size > 0
+
+
+# ------------------------------------------------------------------ the isolation study
+def test_isolation_study_compares_three_mounts_at_one_load():
+
+    study = isolation_study()
+    d = study.designs
+    assert set(d) == {"spring-damper", "HSLDS (linearised)", "three-element"}
+    assert d["three-element"]["static_sag_m"] == d["spring-damper"]["static_sag_m"]
+    # a fixed-base unit: T(25 Hz) of the 8 Hz, 10 % mount is sqrt(1 + (2 zeta r)^2)/|1 - r^2 +
+    # 2 i zeta r| ~ 0.134; the car body's own motion changes it by a few per cent at most
+    r, zeta = 25.0 / 8.0, 0.1
+    fixed = abs((1 + 2j * zeta * r) / (1 - r ** 2 + 2j * zeta * r))
+    assert d["spring-damper"]["force_transmissibility_at_excitation"] == pytest.approx(
+        fixed, rel=0.05)
+    assert d["HSLDS (linearised)"]["transmitted_force_amplitude_n"] < \
+        d["spring-damper"]["transmitted_force_amplitude_n"]
+    for entry in d.values():
+        assert entry["transmitted_force_amplitude_n"] == pytest.approx(
+            150.0 * entry["force_transmissibility_at_excitation"], rel=1e-12)
+    # the chosen c2 is the least peak: a factor 2 either way peaks higher
+    m, k = 2400.0, 3.0319e6
+    c2 = three_element_damping(m, k, 2 * k)
+    f = np.geomspace(0.5, 80.0, 3000)
+    w = 2 * np.pi * f
+
+    def peak(c):
+        dyn = 2 * (k + 2 * k * 1j * w * c / (2 * k + 1j * w * c))
+        return np.abs(dyn / (dyn - w ** 2 * m)).max()
+    assert peak(c2) < min(peak(c2 / 2), peak(2 * c2))

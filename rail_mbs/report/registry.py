@@ -4,7 +4,7 @@ reproduces (None: beyond the paper), what it shows, and the function that makes 
 from __future__ import annotations
 
 from .context import Item
-from .items import beyond, exudyn, isolator, paper_linear
+from .items import beyond, exudyn, isolator, paper_linear, sources
 
 __all__ = ["ITEMS"]
 
@@ -72,4 +72,12 @@ ITEMS = (
          "tolerances, as built and with the seat re-set: equilibrium offset, tangent "
          "stiffness, working-range margin, and on the Exudyn model W_z and peak travel",
          beyond.hslds_tolerance),
+    Item("isolation", "Beyond: isolating an equipment unit's own vibration", None,
+         "the force converter_front's own 150 N at 25 Hz puts into the car body against "
+         "frequency: spring-damper, HSLDS (linearised tangent) and three-element mount at the "
+         "same static load, with the W_z cost of each at 350 km/h", sources.isolation),
+    Item("mount_joint", "Beyond: the two converters' mounts tuned together", None,
+         "stiffness and damping of converter_front and converter_rear against the worst "
+         "point's W_z over speed, within static sag and support travel limits, before and "
+         "after", sources.mount_joint),
 )

@@ -21,11 +21,14 @@ from rail_mbs.linear.covariance import harmonic_line_variances, weighted_varianc
 from rail_mbs.linear.modal import linear_modes, linear_relaxations
 from rail_mbs.linear.model import LinearModel
 from rail_mbs.linear.pem import harmonic_lines, pem_psd
+from rail_mbs.mbs.simulation import simulate
+from rail_mbs.mbs.sources import harmonic_amplitude
 from rail_mbs.ride.indices import (
     line_weighted_variance, ride_indices, sperling_from_sigma, sperling_weighting,
 )
 from rail_mbs.studies.isolation import isolation_study, three_element_damping
 from rail_mbs.studies.linear import ride_report
+from rail_mbs.scenario import Scenario
 from rail_mbs.track.spectra import load_spectrum
 from rail_mbs.units import kmh
 from rail_mbs.vehicle.definition import Vehicle
@@ -342,3 +345,32 @@ def test_isolation_study_compares_three_mounts_at_one_load():
         dyn = 2 * (k + 2 * k * 1j * w * c / (2 * k + 1j * w * c))
         return np.abs(dyn / (dyn - w ** 2 * m)).max()
     assert peak(c2) < min(peak(c2 / 2), peak(2 * c2))
+
+
+# ------------------------------------------------------------------ the Exudyn model
+@pytest.mark.parametrize("amplitude, frequency", [(2000.0, 9.0), (150.0, 25.0)])
+def test_exudyn_steady_state_is_the_linear_harmonic_response(amplitude, frequency):
+    vehicle = with_source(amplitude=amplitude, frequency=frequency)
+    # a level track: the unit's force alone; the car body's own modes (< 1.5 Hz, 15-30 %
+    # damping) have died out after 4 s
+    result = simulate(vehicle, Scenario(spectrum="none", duration_s=8.0, dt_s=0.0005),
+                      quiet=True)
+    keep = result.time_s >= 4.0
+    frf = LinearModel.from_vehicle(vehicle).frf([frequency])
+    for i, point in enumerate(POINTS):
+        got = harmonic_amplitude(result.time_s[keep],
+                                 result.signals[f"car_body_acc_{point}"][keep], frequency)
+        assert got == pytest.approx(abs(frf.accelerance["converter_front"][0, i]) * amplitude,
+                                    rel=0.02)
+    summary = result.summary(discard_s=4.0)
+    assert summary["excitation"] == {"converter_front": {"amplitude_n": amplitude,
+                                                         "frequency_hz": frequency}}
+    assert summary["transmitted_force_amplitude_n"]["converter_front"] == pytest.approx(
+        abs(frf.force_transmissibility["converter_front"][0]) * amplitude, rel=0.02)
+
+
+def test_a_run_without_a_source_has_no_excitation_keys():
+    result = simulate(Vehicle.load("crh-trailer"), Scenario(spectrum="none", duration_s=0.5),
+                      quiet=True)
+    summary = result.summary()
+    assert "excitation" not in summary and "transmitted_force_amplitude_n" not in summary

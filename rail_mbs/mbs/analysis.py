@@ -312,7 +312,8 @@ def compare_with_pem(vehicle: Vehicle | None = None, scenario: Scenario | None =
     pem = pem_psd(LinearModel.from_vehicle(vehicle), spectrum, scenario.speed_kmh)
     if scenario.scale != 1.0:
         pem = PSDResult(pem.f_hz, {o: p * scenario.scale ** 2 for o, p in pem.psd.items()},
-                        pem.speed_kmh, pem.spectrum, pem.label + f" x{scenario.scale:g}")
+                        pem.speed_kmh, pem.spectrum, pem.label + f" x{scenario.scale:g}",
+                        lines=pem.lines)   # the units' own forces do not scale with the track
     return PemComparison(welch, pem, band_ratios(welch, pem), result.summary(discard_s,
                                                                               segment_s))
 

@@ -92,6 +92,7 @@ from .model import (NEWTON_ABSOLUTE_TOLERANCE, RAIL_HEIGHT_VARIABLES,
                     IsolatorSupport, WheelsetContact, exudyn_module, quiet_console,
                     solver_settings, zero_wheel_forces)
 from .sensors import add_sensors
+from .sources import add_source_sensors, add_unit_sources
 from ..track.structure import RIGID, load_track_structure
 from .statics import (small_angle_equilibrium, static_contact_deflections, static_track_deflections,
                       static_wheel_loads)
@@ -249,11 +250,13 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool,
     ground_x = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
     initial, wheel_heights = _initial_state(model, mount, wheelsets)
     reference = _add_bodies(model, ii, ground_x, initial)
+    add_unit_sources(model, ii)
     wheel_loads = _add_force_elements(model, ii, ground, mount, reference, initial,
                                       wheel_heights)
     _order_wheels(model, wheel_loads)
     if with_sensors:
         add_sensors(model, ii, exu)
+        add_source_sensors(model, ii, exu)
     mbs.Assemble()
 
 

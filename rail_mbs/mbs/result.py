@@ -28,6 +28,7 @@ from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
 from .plots import plot_simulation
 from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS, current_channel_name
+from .sources import transmitted_force_amplitudes
 from .track_forces import TRACK_FORCE_METRICS, track_force_metrics
 
 __all__ = [
@@ -531,6 +532,13 @@ class SimulationResult:
             out["settling"] = settling
         if self.design is not None:
             out["isolator_design"] = self.design
+        sources = [u for u in self.vehicle.equipment if u.is_source] if self.vehicle else []
+        if sources:   # units shaking the car body with their own harmonic force
+            out["excitation"] = {u.name: {"amplitude_n": u.excitation_amplitude,
+                                          "frequency_hz": u.excitation_frequency}
+                                 for u in sources}
+            out["transmitted_force_amplitude_n"] = transmitted_force_amplitudes(
+                self.vehicle, self.time_s, self.signals, discard)
         out["units"] = dict(SIGNAL_UNITS)
         return out
 

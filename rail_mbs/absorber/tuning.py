@@ -16,15 +16,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, closest
 from ..linear.modal import modal_analysis
 from ..linear.model import LinearModel
 from ..tables import markdown_table
 from ..vehicle.definition import Vehicle
+from ..vehicle.elements import point_gradient
 from . import theory as absorber_theory
 
 __all__ = ["PhysicalTuning", "tune_vehicle_absorber", "main_system_frequencies",
-           "retune_absorber", "zeta_own"]
+           "retune_absorber", "zeta_own", "UnitTuning", "tune_unit", "car_body_modes"]
 
 
 def zeta_own(absorber) -> float:
@@ -181,3 +182,110 @@ def tune_vehicle_absorber(vehicle: Vehicle) -> PhysicalTuning:
               "damping_per_side_n_s_per_m": ab.damping_per_side,
               "half_support_span_m": ab.half_support_span},
         mounts=ab.mounts)
+
+
+# ------------------------------------------------------------------------ one unit of several
+@dataclass(frozen=True)
+class UnitTuning:
+    """The fixed-point tuning of one equipment unit's bounce against the car-body mode it
+    targets (SI).
+
+    The main system is the vehicle without this unit (the other units stay). The mass ratio is
+    ``mu = m_u / M_eff`` with ``M_eff = phi^T M phi / (u . phi)^2`` the target mode's effective
+    mass at the unit: its modal mass over the squared mode displacement at the unit's supports
+    (``u``: the mean of the two support points' gradients, bending included) — the centre's
+    value only for a unit at the centre. Then ``beta = 1/sqrt(1+mu)``, ``f = beta f_mode``, each
+    support ``k = m_u (2 pi f)^2 / 2`` and ``c = zeta m_u omega_mode``.
+    """
+
+    vehicle: str
+    unit: str
+    target_mode: str
+    target_frequency_hz: float
+    effective_mass_kg: float
+    tuning: object                     # AbsorberTuning for mu
+    unit_frequency_hz: float           # the unit's bounce on a fixed body, as in the file
+    stiffness_per_support_n_per_m: float
+    damping_per_support_n_s_per_m: float
+    mounts: int
+    file: dict
+    override_prefix: str
+
+    @property
+    def tuned_frequency_hz(self) -> float:
+        """The unit's tuned bounce frequency on a fixed body, beta f_mode (Hz)."""
+        return self.tuning.frequency_ratio * self.target_frequency_hz
+
+    @property
+    def overrides(self) -> dict:
+        """The tuned values as vehicle overrides (``Vehicle.with_overrides``)."""
+        return {f"{self.override_prefix}.stiffness_per_support": self.stiffness_per_support_n_per_m,
+                f"{self.override_prefix}.damping_per_support": self.damping_per_support_n_s_per_m}
+
+    def to_json(self) -> dict:
+        return {"vehicle": self.vehicle, "unit": self.unit,
+                "target_mode": {"name": self.target_mode,
+                                "frequency_hz": self.target_frequency_hz,
+                                "effective_mass_kg": self.effective_mass_kg},
+                **self.tuning.to_json(),
+                "unit_frequency_hz": self.unit_frequency_hz,
+                "tuned_frequency_hz": self.tuned_frequency_hz,
+                "stiffness_per_support_n_per_m": self.stiffness_per_support_n_per_m,
+                "damping_per_support_n_s_per_m": self.damping_per_support_n_s_per_m,
+                "stiffness_per_mount_n_per_m":
+                    self.stiffness_per_support_n_per_m / (self.mounts // 2),
+                "mounts": self.mounts, "vehicle_file": dict(self.file),
+                "overrides": self.overrides}
+
+
+def car_body_modes(vehicle: Vehicle) -> list:
+    """The undamped modes of a vehicle named for the car body (bounce, pitch, bending)."""
+    model = LinearModel.from_vehicle(vehicle)
+    modes = modal_analysis(model.M, np.zeros_like(model.C), model.K, model.dofs)
+    return [m for m in modes if m.name.startswith("car body")], model
+
+
+def tune_unit(vehicle: Vehicle, name: str, mode: str | None = None) -> UnitTuning:
+    """Tune unit ``name`` of ``vehicle`` against car-body mode ``mode`` (default: the car-body
+    mode of the main system nearest to the unit's own bounce frequency, on a log scale).
+
+    Raises
+    ------
+    InputError
+        No such unit or mode; a mode the unit's supports do not move (a node).
+    """
+    unit = vehicle.unit(name)
+    candidates, model = car_body_modes(vehicle.without_unit(name))
+    if not candidates:
+        raise InputError(f"{vehicle.name}: the main system has no car-body mode to target")
+    own_hz = math.sqrt(2 * unit.stiffness_per_support / unit.mass) / (2 * math.pi)
+    if mode is None:
+        target = min(candidates, key=lambda m: abs(math.log(max(own_hz, 1e-6)
+                                                            / m.natural_frequency_hz)))
+    else:
+        names = [m.name for m in candidates]
+        if mode not in names:
+            raise InputError(f"mode '{mode}': not a car-body mode of {vehicle.name} without "
+                             f"'{name}'{closest(mode, names)} (modes: {', '.join(names)})")
+        target = candidates[names.index(mode)]
+    phi = target.shape
+    u = 0.5 * sum(point_gradient(model.body_list, "car_body", x)
+                  for x in unit.support_positions_m)
+    modal_mass = float(np.real(np.conj(phi) @ model.M @ phi))
+    at_unit = abs(u @ phi) ** 2
+    if not at_unit > 1e-12 * modal_mass / vehicle.car_body.mass:   # M_eff beyond 1e12 m_b
+        raise InputError(f"unit '{name}' at x = {unit.position:+g} m sits on a node of the "
+                         f"{target.name} mode: it cannot act on that mode")
+    effective = modal_mass / at_unit
+    tuning = absorber_theory.tune(unit.mass / effective)
+    omega = 2 * math.pi * target.natural_frequency_hz
+    tuned = tuning.frequency_ratio * omega
+    return UnitTuning(
+        vehicle=vehicle.name, unit=name, target_mode=target.name,
+        target_frequency_hz=target.natural_frequency_hz, effective_mass_kg=effective, tuning=tuning, unit_frequency_hz=own_hz,
+        stiffness_per_support_n_per_m=unit.mass * tuned ** 2 / 2,
+        damping_per_support_n_s_per_m=tuning.damping_ratio * unit.mass * omega,
+        mounts=unit.mounts,
+        file={"stiffness_per_support_n_per_m": unit.stiffness_per_support,
+              "damping_per_support_n_s_per_m": unit.damping_per_support},
+        override_prefix="absorber" if unit.short_form else f"equipment.{name}")

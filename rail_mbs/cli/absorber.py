@@ -6,7 +6,8 @@ from __future__ import annotations
 import argparse
 
 from ..absorber import theory as absorber
-from ..absorber.tuning import tune_vehicle_absorber
+from ..absorber.tuning import tune_unit, tune_vehicle_absorber
+from ..errors import InputError
 from ..vehicle.definition import Vehicle
 from ._common import positive_float, print_json
 
@@ -38,6 +39,14 @@ def register(subparsers) -> None:
                        help="a vehicle (name in models/ or TOML path): tune its absorber for its "
                             "own mass and inertia ratios and answer k_e, c_e per support (N/m, "
                             "N s/m) and the support half-span l_e (m) for pitch")
+    tune.add_argument("--unit", metavar="NAME",
+                      help="with --model: tune this equipment unit's bounce against the car-body "
+                           "mode it targets (the one nearest its own frequency, or --mode), the "
+                           "mass ratio taken against that mode's effective mass at the unit's "
+                           "supports; answers k and c per support")
+    tune.add_argument("--mode", metavar="NAME",
+                      help="with --unit: the car-body mode to target, e.g. 'car body pitch' or "
+                           "'car body first bending'")
     tune.add_argument("--json", action="store_true",
                       help='print {"mass_ratio", "frequency_ratio", "damping_ratio", '
                            '"peak_amplification"} as JSON')
@@ -46,6 +55,8 @@ def register(subparsers) -> None:
 
 def _tune(args) -> int:
 
+    if args.unit is not None or args.mode is not None:
+        return _tune_unit(args)
     if args.model is not None:
         return _tune_vehicle(args)
     tuning = absorber.tune(args.mass_ratio)
@@ -93,4 +104,33 @@ def _tune_vehicle(args) -> int:
     print(f"{'':<26} {'tuned':>12} {'vehicle file':>13}")
     for name, tuned, now, unit in rows:
         print(f"{name:<26} {tuned:>12.6g} {now:>13.6g}  {unit}")
+    return 0
+
+
+def _tune_unit(args) -> int:
+
+    if args.model is None or args.unit is None:
+        raise InputError("--unit needs --model (the vehicle) and --mode needs --unit")
+    t = tune_unit(Vehicle.load(args.model), args.unit, args.mode)
+    if args.json:
+        print_json(t.to_json())
+        return 0
+    b = t.tuning
+    print(f"{t.vehicle}: unit '{t.unit}' tuned against the {t.target_mode} "
+          f"({t.target_frequency_hz:.4f} Hz without the unit)")
+    print(f"mu = m / M_eff = {b.mass_ratio:.5g} (effective mass of the mode at the unit's "
+          f"supports {t.effective_mass_kg:.6g} kg), beta {b.frequency_ratio:.5f} -> unit "
+          f"{t.tuned_frequency_hz:.4f} Hz (now {t.unit_frequency_hz:.4f} Hz), zeta "
+          f"{b.damping_ratio:.5f}")
+    f = t.file
+    print(f"{'':<26} {'tuned':>12} {'vehicle file':>13}")
+    for name, tuned, now, unit in (
+            ("k per support", t.stiffness_per_support_n_per_m,
+             f["stiffness_per_support_n_per_m"], "N/m"),
+            (f"  per mount ({t.mounts} mounts)", t.stiffness_per_support_n_per_m / (t.mounts // 2),
+             f["stiffness_per_support_n_per_m"] / (t.mounts // 2), "N/m"),
+            ("c per support", t.damping_per_support_n_s_per_m,
+             f["damping_per_support_n_s_per_m"], "N s/m")):
+        print(f"{name:<26} {tuned:>12.6g} {now:>13.6g}  {unit}")
+    print("overrides: " + ", ".join(f"{k} = {v:.6g}" for k, v in t.overrides.items()))
     return 0

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
+from ..errors import InputError
 from ..io import save_figure, write_text
 from ..isolator.design import design_hslds_mounts, design_isolator
+from ..linear.equipment import DEFAULT_CHECK_SPEED_KMH, predicted_travel
+from ..track.spectra import load_spectrum
 from ..vehicle.definition import Vehicle
-from ._common import add_model_args, integer, number, print_json
+from ._common import add_model_args, add_spectrum_arg, integer, number, print_json, speed_kmh
 
 __all__ = ["register"]
 
@@ -30,18 +35,35 @@ def register(subparsers) -> None:
                     "tangent within +-20 % of it over the working range, does not snap "
                     "through and keeps disc stresses within spring-steel limits. "
                     "Prints a table, or JSON (SI units) with --json.")
-    design.add_argument("--mass", type=number, required=True, metavar="KG",
-                        help="absorber (equipment) mass in kg, > 0")
-    design.add_argument("--mounts", type=integer, required=True, metavar="N",
-                        help="number of isolators sharing the absorber, >= 1")
-    target = design.add_mutually_exclusive_group(required=True)
+    design.add_argument("--mass", type=number, metavar="KG",
+                        help="absorber (equipment) mass in kg, > 0 (default with --unit: the "
+                             "unit's)")
+    design.add_argument("--mounts", type=integer, metavar="N",
+                        help="number of isolators sharing the absorber, >= 1 (default with "
+                             "--unit: the unit's)")
+    design.add_argument("--model", default="crh-trailer", metavar="NAME|PATH",
+                        help="with --unit: the vehicle the unit belongs to (default "
+                             "crh-trailer)")
+    design.add_argument("--unit", metavar="NAME",
+                        help="design for this equipment unit of --model: its mass, mounts and "
+                             "stiffness per mount (k per support / (mounts/2)) unless given; "
+                             "--toml then writes its [hslds_mounts.NAME] table ([hslds_mount] "
+                             "for the [absorber] short form)")
+    design.add_argument("--speed", type=speed_kmh, default=DEFAULT_CHECK_SPEED_KMH,
+                        metavar="KMH", help="with --working-range auto: the speed of the travel "
+                                            "prediction (default 350 km/h)")
+    add_spectrum_arg(design)
+    target = design.add_mutually_exclusive_group()
     target.add_argument("--frequency", type=number, metavar="HZ",
                         help="suspension (bounce) frequency in Hz, > 0")
     target.add_argument("--stiffness", type=number, metavar="N_PER_M",
                         help="target tangent stiffness per mount in N/m (instead of --frequency)")
-    design.add_argument("--working-range", type=number, default=0.015, metavar="M",
+    design.add_argument("--working-range", type=_working_range, default=None, metavar="M|auto",
                         help="required amplitude about equilibrium in m over which the tangent "
-                             "stays within +-20 %% of the target (default 0.015)")
+                             "stays within +-20 %% of the target (default 0.015, with --unit "
+                             "the unit's working_range); auto (with --unit): 3 sigma of the "
+                             "unit's larger support travel predicted by the linear model at "
+                             "--speed on --spectrum")
     output = design.add_mutually_exclusive_group()
     output.add_argument("--json", action="store_true",
                         help="print the design as JSON (SI units) instead of a table")
@@ -66,18 +88,59 @@ def register(subparsers) -> None:
     curve.set_defaults(func=_curve)
 
 
+def _working_range(text: str):
+    """argparse type: a working range in m, or ``auto`` (from the predicted travel)."""
+    return "auto" if text.strip() == "auto" else number(text)
+
+
+def _design_request(args) -> dict:
+    """The design request: from the options, the unit of --model filling what is not given."""
+    request = {"mass_kg": args.mass, "mounts": args.mounts, "frequency_hz": args.frequency,
+               "target_stiffness_n_per_m": args.stiffness, "working_range_m": args.working_range}
+    if args.unit is None:
+        if args.working_range == "auto":
+            raise InputError("--working-range auto needs --unit (the unit whose travel is "
+                             "predicted)")
+        missing = [o for o, v in (("--mass", args.mass), ("--mounts", args.mounts)) if v is None]
+        if args.frequency is None and args.stiffness is None:
+            missing.append("--frequency or --stiffness")
+        if missing:
+            raise InputError(f"give {', '.join(missing)} (or --unit NAME with --model)")
+        if args.working_range is None:
+            request["working_range_m"] = 0.015
+        return request
+    vehicle = Vehicle.load(args.model)
+    unit = vehicle.unit(args.unit)
+    request["mass_kg"] = unit.mass if args.mass is None else args.mass
+    request["mounts"] = unit.mounts if args.mounts is None else args.mounts
+    if args.frequency is None and args.stiffness is None:
+        request["target_stiffness_n_per_m"] = unit.stiffness_per_support / (unit.mounts // 2)
+    if args.working_range == "auto":
+        travel = predicted_travel(vehicle, load_spectrum(args.spectrum), args.speed)[unit.name]
+        request["working_range_m"] = travel["predicted_m"]
+        print(f"working range from the predicted travel of '{unit.name}': 3 x "
+              f"{1e3 * max(travel['rms_m'].values()):.4g} mm RMS = "
+              f"{1e3 * travel['predicted_m']:.4g} mm ({args.speed:g} km/h, {args.spectrum})",
+              file=sys.stderr)
+    elif args.working_range is None:
+        request["working_range_m"] = unit.working_range
+    request["section_unit"] = None if unit.short_form else unit.name
+    return request
+
+
 def _design(args) -> int:
 
-    result = design_isolator(args.mass, args.mounts, frequency_hz=args.frequency,
-                             target_stiffness_n_per_m=args.stiffness,
-                             working_range_m=args.working_range)
+    request = _design_request(args)
+    unit = request.pop("section_unit", None)
+    result = design_isolator(request.pop("mass_kg"), request.pop("mounts"), **request)
     if args.json:
         print_json(result.to_json())
     elif args.toml == "-":
-        print(result.to_toml(), end="")
+        print(result.to_toml(unit), end="")
     elif args.toml:
-        path = write_text(args.toml, result.to_toml())
-        print(f"wrote {path}: [hslds_mount] section ({result.stack.number_of_discs} discs, "
+        path = write_text(args.toml, result.to_toml(unit))
+        section = "hslds_mount" if unit is None else f"hslds_mounts.{unit}"
+        print(f"wrote {path}: [{section}] section ({result.stack.number_of_discs} discs, "
               f"u_eq = {result.static_deflection_m * 1e3:.4g} mm)")
     else:
         print(result.format_table())

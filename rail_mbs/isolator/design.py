@@ -268,13 +268,15 @@ class IsolatorDesign:
                         "stop_smoothing": stops.smoothing_m})
         return out
 
-    def to_toml(self) -> str:
-        """:meth:`hardware` as TOML text: a ``[hslds_mount]`` section to paste into (or append
-        to) a vehicle file, so the design can be frozen, edited and simulated."""
+    def to_toml(self, unit: str | None = None) -> str:
+        """:meth:`hardware` as TOML text: a ``[hslds_mount]`` section (``[hslds_mounts.<unit>]``
+        for a unit of a vehicle's equipment list) to paste into (or append to) a vehicle file,
+        so the design can be frozen, edited and simulated."""
+        section = "hslds_mount" if unit is None else f"hslds_mounts.{unit}"
         lines = [f"# HSLDS mount: {self.mass_kg:.6g} kg on {self.mounts} mounts, tangent "
                  f"{self.tangent_stiffness_n_per_m:.6g} N/m at u_eq = "
                  f"{self.static_deflection_m:.6g} m under {self.static_load_n:.6g} N",
-                 f"# stack construction: {STACK_CONSTRUCTION}", "[hslds_mount]"]
+                 f"# stack construction: {STACK_CONSTRUCTION}", f"[{section}]"]
         for key, value in self.hardware().items():
             lines.append(f"{key} = {value!r}" if isinstance(value, int) else
                          f"{key} = {float(value)!r}")
@@ -615,13 +617,13 @@ def _cached_design(mass_kg: float, mounts: int, target_n_per_m: float, working_r
                            working_range_m=working_range_m)
 
 
-def design_hslds_mounts(vehicle: Vehicle):
-    """The HSLDS mount design for a vehicle's absorber (cached on its numbers).
-
-    With a ``[hslds_mount]`` section the mount is that hardware (:func:`mount_from_hardware`);
-    otherwise ``design_isolator(m_e, mounts, target_stiffness_n_per_m = k_e/(mounts/2),
-    working_range_m = absorber.working_range)``: each of the ``mounts/2`` mounts of a support
-    gets an equal share of the support stiffness k_e.
+def design_hslds_mounts(vehicle: Vehicle, unit: str | None = None):
+    """The HSLDS mount design of equipment unit ``unit`` (default: :attr:`Vehicle.absorber`),
+    cached on its numbers. With hardware (:meth:`Vehicle.mount_hardware`: ``[hslds_mount]``,
+    ``[hslds_mounts.<name>]``) the mount is that hardware (:func:`mount_from_hardware`);
+    otherwise ``design_isolator(m, mounts, target_stiffness_n_per_m = k/(mounts/2),
+    working_range_m = working_range)`` from the unit's own numbers: each of the ``mounts/2``
+    mounts of a support gets an equal share of the support stiffness.
 
     Returns
     -------
@@ -630,22 +632,23 @@ def design_hslds_mounts(vehicle: Vehicle):
     Raises
     ------
     InputError
-        The vehicle has no absorber.
+        The vehicle has no equipment (or no unit of that name).
     rail_mbs.errors.IsolatorDesignError
         No disc stack meets the request.
     rail_mbs.errors.VehicleFileError
-        The ``[hslds_mount]`` hardware is not a working mount (message names file and key).
+        The hardware is not a working mount (message names file and key).
     """
-    ab = vehicle.absorber
+    ab = vehicle.absorber if unit is None else vehicle.unit(unit)
     if ab is None:
         raise InputError("an HSLDS design needs a vehicle with an absorber")
     per_support = ab.mounts // 2
-    if vehicle.hslds_mount is not None:
-        return _cached_hardware(vehicle.hslds_mount, float(ab.mass), int(ab.mounts),
-                                float(ab.stiffness_per_side) / per_support,
+    hardware = vehicle.mount_hardware(ab.name)
+    if hardware is not None:
+        return _cached_hardware(hardware, float(ab.mass), int(ab.mounts),
+                                float(ab.stiffness_per_support) / per_support,
                                 float(ab.working_range), vehicle.path or vehicle.name)
-    return _cached_design(float(ab.mass), int(ab.mounts), float(ab.stiffness_per_side) / per_support,
-                          float(ab.working_range))
+    return _cached_design(float(ab.mass), int(ab.mounts),
+                          float(ab.stiffness_per_support) / per_support, float(ab.working_range))
 
 
 @functools.lru_cache(maxsize=64)

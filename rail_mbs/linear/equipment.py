@@ -32,7 +32,11 @@ from .model import LinearModel
 from .pem import default_frequency_grid, wheel_time_lags
 
 __all__ = ["UNIT_QUANTITIES", "unit_output_names", "unit_psd", "unit_summary",
-           "support_element_vector", "support_stiffness"]
+           "support_element_vector", "support_stiffness", "predicted_travel",
+           "DEFAULT_CHECK_SPEED_KMH"]
+
+#: Speed (km/h) at which a mount's travel is predicted by default: the paper's design speed.
+DEFAULT_CHECK_SPEED_KMH = 350.0
 
 #: Quantities per unit, in column order (``<name>_<quantity>``), with their units.
 UNIT_QUANTITIES = {"acc_z": "m/s^2", "acc_theta": "rad/s^2", "front_travel": "m",
@@ -132,3 +136,15 @@ def unit_summary(vehicle, psd: PSDResult) -> dict:
                   "support_force_rms_n": {s: rms(f"{n}_{s}_force") for s in ("front", "rear")},
                   "body_force_rms_n": rms(f"{n}_body_force")}
     return out
+
+
+def predicted_travel(vehicle, spectrum, speed_kmh: float, sigmas: float = 3.0) -> dict:
+    """Each unit's predicted support travel at a speed: ``{unit: {"rms_m": {front, rear},
+    "predicted_m": sigmas x the larger RMS}}`` (m) from :func:`unit_psd` — the amplitude a
+    mount's working range and stops must hold (3 sigma: 99.7 % of the time for a Gaussian
+    response)."""
+    summary = unit_summary(vehicle, unit_psd(LinearModel.from_vehicle(vehicle), spectrum,
+                                             speed_kmh))
+    return {name: {"rms_m": dict(r["travel_rms_m"]),
+                   "predicted_m": sigmas * max(r["travel_rms_m"].values())}
+            for name, r in summary.items()}

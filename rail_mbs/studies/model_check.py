@@ -23,10 +23,12 @@ from ..absorber import theory as absorber_theory
 from ..absorber.tuning import main_system_frequencies
 from ..errors import InputError, IsolatorDesignError, RunError, SnapThroughError
 from ..isolator.design import design_hslds_mounts
+from ..linear.equipment import DEFAULT_CHECK_SPEED_KMH, predicted_travel
 from ..linear.modal import modal_analysis
 from ..linear.model import LinearModel
 from ..mbs.build import build_exudyn_vehicle
 from ..tables import markdown_table
+from ..track.spectra import load_spectrum
 from ..vehicle.definition import GRAVITY, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 
@@ -73,6 +75,13 @@ class ModelCheck:
         The lowest modes (name, damped and natural frequency in Hz, damping ratio).
     tuning : dict or None
         Absorber frequencies against the fixed-point optimum for its mass ratios.
+    units : list of dict
+        Per equipment unit (file order): ``name``, ``position_m``, ``mass_kg``, ``isolator``,
+        ``static_sag_m`` (its centre), ``supports`` (name, x, static load N and deflection m),
+        ``mount`` (linear: stiffness and sag per mount; HSLDS: the design's u_eq, tangent,
+        working range and stop clearances) and ``travel`` (the linear model's RMS travel per
+        support and its 3 sigma ``predicted_m`` at ``speed_kmh`` on ``spectrum`` against the
+        ``working_range_m`` and the stops).
     warnings, errors : list of str
         In plain words.
     """
@@ -85,6 +94,7 @@ class ModelCheck:
     exudyn: dict | None = None
     modes: list = field(default_factory=list)
     tuning: dict | None = None
+    units: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
     errors: list = field(default_factory=list)
 
@@ -97,6 +107,7 @@ class ModelCheck:
         return {"vehicle": self.vehicle, "ok": self.ok, "masses": self.masses,
                 "levels": self.levels, "sag_m": self.sag, "mounts": self.mounts,
                 "exudyn_static": self.exudyn, "modes": self.modes, "tuning": self.tuning,
+                "units": self.units,
                 "warnings": list(self.warnings), "errors": list(self.errors)}
 
     def table_markdown(self) -> str:
@@ -178,6 +189,21 @@ class ModelCheck:
         out.append("")
         if self.errors:
             out += [f"error: {e}" for e in self.errors]
+        if self.units:
+            out += ["equipment units (static; predicted support travel 3 sigma, linear "
+                        "model)"]
+            wide = max(len(u["name"]) for u in self.units)
+            for u in self.units:
+                t = u["travel"]
+                out.append(f"  {u['name']:<{wide}} x {u['position_m']:+6.2f} m  "
+                           f"{u['mass_kg']:8.1f} kg  {u['isolator']:<6} sag "
+                           f"{1e3 * u['mount']['static_deflection_m']:8.2f} mm  load "
+                           f"{u['supports'][0]['static_load_n']:9.5g} N/support  travel "
+                           f"{1e3 * t['predicted_m']:7.3f} mm (range "
+                           f"{1e3 * t['working_range_m']:.3g} mm"
+                           + (f", stops -{1e3 * t['stops']['rebound_clearance_m']:.3g}/+"
+                              f"{1e3 * t['stops']['bump_clearance_m']:.3g} mm" if t["stops"]
+                              else "") + f"; {t['speed_kmh']:g} km/h {t['spectrum']})")
         if self.warnings:
             out += [f"warning: {w}" for w in self.warnings]
         if not self.errors and not self.warnings:
@@ -243,7 +269,8 @@ def _hand_static_deflection(vehicle: Vehicle, level: str) -> tuple[float, float]
     return load, load / k
 
 
-def check_model(vehicle: Vehicle, *, exudyn: bool = True, n_modes: int = 8) -> ModelCheck:
+def check_model(vehicle: Vehicle, *, exudyn: bool = True, n_modes: int = 8,
+                speed_kmh: float = DEFAULT_CHECK_SPEED_KMH, spectrum=None) -> ModelCheck:
     """Check a vehicle before a run.
 
     Parameters
@@ -254,6 +281,9 @@ def check_model(vehicle: Vehicle, *, exudyn: bool = True, n_modes: int = 8) -> M
         isolators) and compare it with the linear one.
     n_modes : int
         Lowest modes reported.
+    speed_kmh, spectrum : float, Spectrum
+        Where each support's travel is predicted (linear model, 3 sigma; default 350 km/h on
+        german-high).
 
     Returns
     -------
@@ -298,6 +328,8 @@ def check_model(vehicle: Vehicle, *, exudyn: bool = True, n_modes: int = 8) -> M
     if ab is not None:
         _check_mounts(vehicle, check)
         _check_tuning(vehicle, check)
+    _check_units(vehicle, Z, loads, check, speed_kmh,
+                 load_spectrum("german-high") if spectrum is None else spectrum)
     model = LinearModel.from_vehicle(vehicle)
     modes = modal_analysis(model.M, model.C, model.K, model.dofs)
     check.modes = [m.to_json() for m in modes[:n_modes]]
@@ -357,6 +389,63 @@ def _check_mounts(vehicle: Vehicle, check: ModelCheck) -> None:
     if per_mount < iso.preload_force_n:
         check.errors.append(f"the load per mount {per_mount:.5g} N is below the preload "
                             f"{iso.preload_force_n:.5g} N: the mounts stay on their stops")
+
+
+def _check_units(vehicle: Vehicle, Z, loads, check: ModelCheck, speed_kmh: float,
+                 spectrum) -> None:
+    """Per unit: static sag, support loads, mount, and the predicted travel against the
+    working range and the stops."""
+    if not vehicle.equipment:
+        return
+    dofs = LinearModel.from_vehicle(vehicle).dofs
+    travel = predicted_travel(vehicle, spectrum, speed_kmh)
+    for unit in vehicle.equipment:
+        supports = [{"name": el.name, "x_m": el.upper.x_m, "static_load_n": load,
+                     "static_deflection_m": abs(e)}
+                    for el, e, load in loads if el.unit == unit.name]
+        per_mount = unit.mass * GRAVITY / unit.mounts
+        row = {"name": unit.name, "position_m": unit.position, "mass_kg": unit.mass,
+               "isolator": unit.isolator,
+               "static_sag_m": float(-Z[dofs.index(unit.dof_names[0])]),
+               "supports": supports, "load_per_mount_n": per_mount}
+        predicted = travel[unit.name]["predicted_m"]
+        row["travel"] = {"speed_kmh": float(speed_kmh), "spectrum": spectrum.name,
+                         "rms_m": travel[unit.name]["rms_m"], "predicted_m": predicted,
+                         "sigmas": 3}
+        working_range, stops = unit.working_range, None
+        if unit.isolator == "hslds":
+            try:
+                design = design_hslds_mounts(vehicle, unit.name)
+            except IsolatorDesignError as exc:
+                check.errors.append(f"no HSLDS mount carries unit '{unit.name}': {exc}")
+                design = None
+            if design is not None:
+                working_range = design.working_range_m
+                stops = {"rebound_clearance_m": design.rebound_stop_clearance_m,
+                         "bump_clearance_m": design.bump_stop_clearance_m}
+                row["mount"] = {"kind": "hslds",
+                                "static_deflection_m": float(design.static_deflection_m),
+                                "tangent_stiffness_n_per_m":
+                                    float(design.tangent_stiffness_n_per_m),
+                                "target_stiffness_n_per_m": float(design.target_stiffness_n_per_m),
+                                "working_range_m": float(design.working_range_m), **stops}
+        else:
+            k_mount = unit.stiffness_per_support / (unit.mounts // 2)
+            row["mount"] = {"kind": unit.isolator, "stiffness_per_mount_n_per_m": k_mount,
+                            "static_deflection_m": per_mount / k_mount if k_mount > 0
+                            else math.inf}
+        row["travel"].update(working_range_m=working_range, stops=stops)
+        where = f"unit '{unit.name}': 3 sigma support travel {1e3 * predicted:.3g} mm at " \
+                f"{speed_kmh:g} km/h on {spectrum.name}"
+        if predicted > working_range:
+            check.warnings.append(f"{where} exceeds its working range "
+                                  f"{1e3 * working_range:.3g} mm: the mount leaves its design "
+                                  "stiffness for part of the time")
+        if stops is not None and predicted > min(stops.values()):
+            check.warnings.append(f"{where} reaches a stop (rebound "
+                                  f"{1e3 * stops['rebound_clearance_m']:.3g} mm, bump "
+                                  f"{1e3 * stops['bump_clearance_m']:.3g} mm from equilibrium)")
+        check.units.append(row)
 
 
 def _check_tuning(vehicle: Vehicle, check: ModelCheck) -> None:

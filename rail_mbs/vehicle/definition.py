@@ -486,6 +486,16 @@ class Vehicle:
         elsewhere (6 DOF, + bending)."""
         return dataclasses.replace(self, equipment=(), hslds_mount=None, hslds_mounts=())
 
+    def without_unit(self, name: str) -> "Vehicle":
+        """The vehicle without equipment unit ``name`` and its mounts (the others kept): the
+        main system that unit acts on."""
+        self.unit(name)   # a clear error for a name the vehicle has not
+        short = self.is_short_form
+        return dataclasses.replace(
+            self, equipment=tuple(u for u in self.equipment if u.name != name),
+            hslds_mount=None if short else self.hslds_mount,
+            hslds_mounts=tuple((n, hw) for n, hw in self.hslds_mounts if n != name))
+
     def with_isolator(self, kind: str) -> "Vehicle":
         """A copy with every unit's isolator kind (``"linear"`` or ``"hslds"``) replaced."""
         check_choice("isolator", kind, ISOLATOR_KINDS, VehicleFileError)

@@ -31,7 +31,8 @@ from ..vehicle.elements import force_elements, point_gradient
 from .model import LinearModel
 from .pem import default_frequency_grid, wheel_time_lags
 
-__all__ = ["UNIT_QUANTITIES", "unit_output_names", "unit_psd", "unit_summary",
+__all__ = ["UNIT_QUANTITIES", "unit_output_names", "unit_psd", "unit_psd_speeds",
+           "unit_receptance", "unit_summary",
            "support_element_vector", "support_stiffness", "predicted_travel",
            "DEFAULT_CHECK_SPEED_KMH"]
 
@@ -95,12 +96,21 @@ def _unit_rows(model: LinearModel, omega: np.ndarray):
     return np.array(rows).reshape(-1, model.n_dof), np.array(factors).T.reshape(len(omega), -1)
 
 
+def unit_receptance(model: LinearModel, f_hz) -> np.ndarray:
+    """Every unit quantity per unit displacement of each wheel, (len(f), r, 4) complex, in
+    :func:`unit_output_names` order; independent of speed (a speed sweep computes it once)."""
+    f_hz = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    rows, factors = _unit_rows(model, 2 * np.pi * f_hz)
+    return factors[:, :, None] * model.receptance(f_hz, method="modal", rows=rows)
+
+
 def unit_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None,
-             label: str = "") -> PSDResult:
+             label: str = "", receptance=None) -> PSDResult:
     """One-sided PSDs of every unit's quantities (:func:`unit_output_names`) at a speed.
 
     Units: (m/s^2)^2/Hz, (rad/s^2)^2/Hz, m^2/Hz for travel, N^2/Hz for forces. A vehicle
-    without equipment gives an empty result.
+    without equipment gives an empty result. ``receptance``: a precomputed
+    :func:`unit_receptance` on ``f_hz``.
     """
     f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
     names = unit_output_names(model.vehicle)
@@ -110,14 +120,20 @@ def unit_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None,
                          label=label, meta=meta)
     omega = 2 * np.pi * f_hz
     speed = kmh(speed_kmh)
-    rows, factors = _unit_rows(model, omega)
-    H = model.receptance(f_hz, method="modal", rows=rows)           # (f, r, 4)
+    H = unit_receptance(model, f_hz) if receptance is None else receptance
     phasors = np.exp(-1j * omega[:, None] * wheel_time_lags(model, speed)[None, :])
-    response = factors * np.einsum("frw,fw->fr", H, phasors)
+    response = np.einsum("frw,fw->fr", H, phasors)
     psd = np.abs(response) ** 2 * spectrum.temporal_psd(f_hz, speed)[:, None]
     return PSDResult(f_hz, {name: psd[:, i] for i, name in enumerate(names)},
                      speed_kmh=float(speed_kmh), spectrum=spectrum.name,
                      label=label or f"PEM {speed_kmh:g} km/h, equipment", meta=meta)
+
+
+def unit_psd_speeds(model: LinearModel, spectrum, speeds_kmh, f_hz=None) -> list:
+    """:func:`unit_psd` at several speeds, sharing one :func:`unit_receptance`."""
+    f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
+    H = unit_receptance(model, f_hz) if model.vehicle.equipment else None
+    return [unit_psd(model, spectrum, v, f_hz, receptance=H) for v in speeds_kmh]
 
 
 def unit_summary(vehicle, psd: PSDResult) -> dict:

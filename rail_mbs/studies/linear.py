@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from ..absorber.tuning import retune_absorber
 from ..linear.covariance import sperling_covariance
-from ..linear.equipment import unit_psd, unit_summary
+from ..linear.equipment import unit_psd_speeds, unit_summary
 from ..linear.modal import linear_modes
 from ..linear.model import LinearModel
 from ..linear.pem import default_frequency_grid, pem_psd, pem_psd_speeds
@@ -225,7 +225,8 @@ def equipment_vs_speed(vehicle: Vehicle, spectrum, speeds_kmh) -> dict:
     value per speed), ``travel_rms_m`` and ``support_force_rms_n`` (``front``/``rear`` -> one
     value per speed)."""
     model = LinearModel.from_vehicle(vehicle)
-    per_speed = [unit_summary(vehicle, unit_psd(model, spectrum, v)) for v in speeds_kmh]
+    per_speed = [unit_summary(vehicle, psd) for psd in unit_psd_speeds(model, spectrum,
+                                                                        speeds_kmh)]
     out = {}
     for unit in vehicle.equipment:
         rows = [s[unit.name] for s in per_speed]

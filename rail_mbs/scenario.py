@@ -170,6 +170,11 @@ SCENARIO_KEYS = (
     ScenarioKey("dt", "dt_s", "number", "positive", "s", None,
                 "integration (and sampling) time step (default 0.001 s; 0.00025 s with "
                 "wheelsets, at most 0.001 s with them)", flag="--dt"),
+    ScenarioKey("output_rate", "output_rate_hz", "number", "positive", "Hz", 1000.0,
+                "rate at which the sensor channels are stored: every step up to this rate, "
+                "else every n-th step (the highest rate of at least this); the force metrics "
+                "(wheel-rail forces, stop forces) are computed from every step all the same",
+                flag="--output-rate"),
     ScenarioKey("scale", "scale", "number", "non_negative", "", 1.0,
                 "factor on the irregularity amplitude", flag="--scale"),
     ScenarioKey("fade_in", "fade_in_m", "number", "non_negative", "m", 50.0,
@@ -227,7 +232,8 @@ class Scenario:
 
     Fields, units, rules and defaults are those of :data:`SCENARIO_KEYS`: ``speed_kmh``
     (km/h, > 0), ``spectrum`` (name or TOML path), ``seed`` (≥ 0), ``duration_s`` (s, > 0),
-    ``dt_s`` (s, > 0, ≤ :data:`MAX_TIME_STEP_S`), ``scale`` (factor on the irregularity
+    ``dt_s`` (s, > 0, ≤ :data:`MAX_TIME_STEP_S`), ``output_rate_hz`` (Hz, > 0: the sensor
+    channels are stored every :attr:`output_stride` steps), ``scale`` (factor on the irregularity
     amplitude), ``fade_in_m`` (m, ≥ 0), a measured ``profile`` (CSV path, read with
     ``profile_columns``, ``profile_z_unit``, ``profile_x_unit``) instead of a synthesised
     track, and discrete ``events`` (:mod:`rail_mbs.track.events`; mappings and
@@ -243,6 +249,7 @@ class Scenario:
     seed: int = 0
     duration_s: float = 120.0
     dt_s: float | None = None
+    output_rate_hz: float = 1000.0
     scale: float = 1.0
     fade_in_m: float = 50.0
     profile: str | None = None
@@ -319,6 +326,17 @@ class Scenario:
         """Number of integration steps."""
         return max(1, int(round(self.duration_s / self.dt_s)))
 
+    @property
+    def output_stride(self) -> int:
+        """Steps per stored sample: 1 while the step rate is at most ``output_rate_hz``, else
+        the most whole steps whose rate is still at least ``output_rate_hz``."""
+        return max(1, int(math.floor(1.0 / (self.output_rate_hz * self.dt_s) + 1e-9)))
+
+    @property
+    def output_interval_s(self) -> float:
+        """Time between stored samples, s (``output_stride`` steps)."""
+        return self.output_stride * self.dt_s
+
     def to_dict(self) -> dict:
         """The fields (Python names), as recorded in ``summary.json``."""
         out = asdict(self)
@@ -335,6 +353,8 @@ class Scenario:
             if name in ("profile", "profile_columns", "events") and not value:
                 continue
             if name == "dt_s" and self.time_step_defaulted:   # stays the model's default
+                continue
+            if name == "output_rate_hz" and value == key.default:
                 continue
             out[key.name] = value
         return out

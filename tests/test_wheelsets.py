@@ -73,8 +73,10 @@ def test_static_contact_deflection_stiffness_and_wheelset_mode(vehicle):
 
 
 def _cosine_run(vehicle, length_m):
+    # stored at every step (4 kHz), as the reference: compared sample by sample
     scenario = Scenario(speed_kmh=300.0, duration_s=0.8, spectrum="none", fade_in_m=0.0,
-                        wheelsets=True, events=(f"cosine:depth=0.002,length={length_m},at=10",))
+                        wheelsets=True, events=(f"cosine:depth=0.002,length={length_m},at=10",),
+                        output_rate_hz=4000.0)
     exudyn = simulate(vehicle, scenario, isolator="linear")
     reference = solve_ivp_reference(vehicle, scenario, isolator="linear", rtol=1e-8, atol=1e-11)
     return exudyn, reference
@@ -183,8 +185,14 @@ def test_cli_simulate_with_wheelsets_reports_the_wheel_rail_forces(run_cli, tmp_
     assert summary["contact_loss_fraction"] == 0.0 and summary["warnings"]
     history = np.load(out / "history.npz")
     assert "wheel_rail_force_w1" in history.files and "wheelset_z_w4" in history.files
-    window = history["time_s"] >= summary["transient_start_s"] - 1e-12
-    forces = np.array([history[f"wheel_rail_force_w{i}"][window] for i in range(1, 5)])
+    # stored at the 1 kHz output rate; the force metrics come from the channels at every step
+    assert summary["output_rate_hz"] == 1000.0 and np.diff(history["time_s"])[0] == 1e-3
+    steps = history["step_rate:wheel_rail_force_w1"].size
+    window = np.arange(steps) * 5e-4 >= summary["transient_start_s"] - 1e-12
+    forces = np.array([history[f"step_rate:wheel_rail_force_w{i}"][window]
+                       for i in range(1, 5)])
+    assert np.array_equal(history["wheel_rail_force_w1"],
+                          history["step_rate:wheel_rail_force_w1"][::2])
     assert summary["wheel_rail_force_max_n"] == forces.max()
     assert summary["wheel_rail_force_min_n"] == forces.min() > 0.0
     static = summary["wheelset_contacts"][0]["static_wheel_load_n"]

@@ -4,7 +4,11 @@ One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehi
 
 * **Bodies**: every :class:`rail_mbs.vehicle.elements.Body` becomes a ``NodeRigidBody2D`` +
   ``ObjectRigidBody2D`` with reference coordinates ``[x_m, height_m, 0]``; its longitudinal
-  coordinate is fixed to ground by a ``CoordinateConstraint``. Exudyn's planar rotation φ is
+  coordinate is held at 0 by a stiff ``CoordinateSpringDamper`` to ground (tuned to
+  :data:`~rail_mbs.mbs.model.LONGITUDINAL_FREQUENCY_HZ`). No force of the model acts along x
+  (every element, load and gravity is vertical), so x stays 0 exactly and the vertical motion
+  is that of a constrained x, bit for bit; a ``CoordinateConstraint`` cost ~10 % of a step
+  (its Lagrange multiplier and reaction forces). Exudyn's planar rotation φ is
   counter-clockwise (x forward, y up), so the project's nose-down pitch is θ = −φ; a point at
   body-local x moves vertically by y + x sin φ ≈ z − x θ.
 * **Flexible car body** (a :class:`rail_mbs.vehicle.elements.Body` with ``bending``): modal
@@ -86,7 +90,7 @@ from ..errors import InputError
 from ..isolator.design import design_hslds_mounts
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
-from .model import (NEWTON_ABSOLUTE_TOLERANCE, RAIL_HEIGHT_VARIABLES,
+from .model import (NEWTON_ABSOLUTE_TOLERANCE, longitudinal_stiffness, RAIL_HEIGHT_VARIABLES,
                     STATIC_POSITION_TOLERANCE_M, USER_FUNCTION_KINDS,
                     WHEEL_FORCE_VARIABLES, WHEELSET_NEWTON_ABSOLUTE_TOLERANCE, ExudynVehicle,
                     IsolatorSupport, WheelsetContact, exudyn_module, quiet_console,
@@ -298,7 +302,8 @@ def _add_bodies(model: ExudynVehicle, ii, ground_x: int, initial) -> dict:
         obj = mbs.AddObject(ii.ObjectRigidBody2D(nodeNumber=node, mass=body.mass,
                                                  inertia=body.pitch_inertia))
         body_x = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
-        mbs.AddObject(ii.CoordinateConstraint(markerNumbers=[ground_x, body_x]))
+        mbs.AddObject(ii.CoordinateSpringDamper(markerNumbers=[ground_x, body_x],
+                                                stiffness=longitudinal_stiffness(body.mass)))
         mass_marker = mbs.AddMarker(ii.MarkerBodyMass(bodyNumber=obj))
         mbs.AddLoad(ii.LoadMassProportional(markerNumber=mass_marker,
                                             loadVector=[0.0, -GRAVITY, 0.0]))

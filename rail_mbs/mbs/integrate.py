@@ -12,6 +12,13 @@ the state is finite and not absurd (:class:`RunMonitor`); Ctrl-C stops the solve
 step (:class:`InterruptWatch`). After the run the sensors are read and the derived channels
 (element forces, mount forces, wheel inputs, wheel-rail forces) computed; the record is cut at
 the first bad sample (:class:`RunRecord`).
+
+Output rate: the sensors may store every n-th step only (``output_stride``; Exudyn's sensor
+write period), which saves their cost on the other steps. The force metrics still need every
+step: the pre-step function then also records what they are computed from — the wheelsets'
+heights (and the track masses'), the force into a lumped track and the deflection of each
+support with stops — at the start of each step (:class:`StepRecorder`), and those channels come
+out at both rates (``RunRecord.step_signals`` at every step).
 """
 
 from __future__ import annotations
@@ -19,7 +26,7 @@ from __future__ import annotations
 import signal
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -33,6 +40,7 @@ __all__ = [
     "tabulate_wheel_inputs",
     "RunRecord",
     "RunMonitor",
+    "StepRecorder",
     "InterruptWatch",
     "wheel_input_pre_step_function",
     "INPUT_ROWS_PER_CHUNK",
@@ -40,6 +48,7 @@ __all__ = [
     "derived_channels",
     "first_bad_sample",
     "held_rows",
+    "wheel_rail_force",
     "stop_force_signals",
     "ABSURD_ACCELERATION_M_S2",
     "ABSURD_WHEELSET_ACCELERATION_M_S2",
@@ -101,6 +110,13 @@ class RunRecord:
         "" or why the run failed (solver failure, non-finite or absurd state).
     failure_time_s : float or None
         Simulated time of the failure, s.
+    output_stride : int
+        Steps per stored sample (1: every step).
+    step_signals : dict of name -> ndarray
+        With ``output_stride`` > 1: the channels the force metrics need at every step
+        (``wheel_rail_force_w<i>``, ``track_force_w<i>`` on a lumped track,
+        ``isolator_<side>_deflection`` of supports with stops),
+        from t = 0; empty otherwise (``signals`` hold every step).
     """
 
     time_s: np.ndarray
@@ -111,10 +127,12 @@ class RunRecord:
     jacobian_updates: int = 0
     failure: str = ""
     failure_time_s: float | None = None
+    output_stride: int = 1
+    step_signals: dict = field(default_factory=dict)
 
 
 def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
-                    quiet: bool = True, label: str = "") -> RunRecord:
+                    quiet: bool = True, label: str = "", output_stride: int = 1) -> RunRecord:
     """Integrate an assembled model in static equilibrium, driven by wheel inputs.
 
     Parameters
@@ -131,6 +149,9 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
         No progress bar.
     label : str
         Progress-bar label.
+    output_stride : int
+        Store the sensor channels every ``output_stride`` steps (1: every step); the force
+        metrics' channels are kept at every step as well (``RunRecord.step_signals``).
 
     Returns
     -------
@@ -144,30 +165,38 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
         Ctrl-C during the integration: the solver is stopped at the next step and the record
         so far is attached as ``exc.record`` (its ``failure`` says "interrupted at t = ...").
     """
-    n_steps = _checked_steps(model, duration_s, dt_s)
+    stride = max(1, int(output_stride))
+    n_steps = _checked_steps(model, duration_s, dt_s, stride)
     dt = float(dt_s)
     _, k, c = model.wheel_input_channels()
     z, forces = tabulate_wheel_inputs(model, inputs, n_steps, dt)
     monitor = RunMonitor(model, model.static_coordinates, dt, n_steps, quiet, label)
     interrupt = InterruptWatch()
+    recorder = StepRecorder(model, n_steps) if stride > 1 else None
     model.mbs.SetPreStepUserFunction(wheel_input_pre_step_function(
-        inputs, forces, dt, n_steps, k, c, monitor, interrupt))
-    settings = solver_settings(dt, n_steps * dt, newton_tolerance_n=model.newton_tolerance_n)
+        inputs, forces, dt, n_steps, k, c, monitor, interrupt, recorder=recorder))
+    settings = solver_settings(dt, n_steps * dt, newton_tolerance_n=model.newton_tolerance_n,
+                               sensor_period_s=stride * dt)
     solve_start = time.perf_counter()
     failure = _solve(model, settings, monitor, interrupt)
     wall = time.perf_counter() - solve_start
     failure, failure_time, it = _solver_outcome(model, failure, monitor)
+    if recorder is not None and it is not None:   # the state after the last step done
+        recorder.record(min(int(round(float(it.currentTime) / dt)), n_steps))
     time_s, signals = read_sensors(model)
-    signals.update(derived_channels(model, time_s.size, z, forces))
+    rows = np.rint(time_s / dt).astype(int) if stride > 1 else None   # the samples' steps
+    signals.update(derived_channels(model, time_s.size, z, forces, rows))
     statistics = {"wall_time_s": wall,
                   "newton_iterations": int(it.newtonStepsCount) if it is not None else 0,
-                  "jacobian_updates": int(it.newtonJacobiCount) if it is not None else 0}
+                  "jacobian_updates": int(it.newtonJacobiCount) if it is not None else 0,
+                  "output_stride": stride,
+                  "step_signals": {} if recorder is None else recorder.signals(model, z)}
     if interrupt.requested:   # an interrupt, not a divergence: keep the steps done
-        raise _interrupted(time_s, signals, statistics)
-    return _cut_record(time_s, signals, n_steps, failure, failure_time, statistics)
+        raise _interrupted(time_s, signals, statistics, dt)
+    return _cut_record(time_s, signals, n_steps, failure, failure_time, statistics, dt)
 
 
-def _checked_steps(model, duration_s: float, dt_s: float) -> int:
+def _checked_steps(model, duration_s: float, dt_s: float, stride: int = 1) -> int:
     """The run's step count, after checking the model is in equilibrium and the run within
     :data:`MAX_STEPS` and :data:`MAX_STORED_SAMPLES` (``InputError`` otherwise)."""
     if model.static_coordinates is None:
@@ -176,10 +205,16 @@ def _checked_steps(model, duration_s: float, dt_s: float) -> int:
     n_steps = max(1, int(round(float(duration_s) / dt)))
     if n_steps > MAX_STEPS:
         raise InputError(f"integrate_model: {n_steps} steps; at most {MAX_STEPS} are allowed")
-    if (n_steps + 1) * len(model.sensors) > MAX_STORED_SAMPLES:
+    # (a stride stores fewer sensor samples, and what the force metrics need at every step)
+    stored = (n_steps // stride + 1) * len(model.sensors) + (
+        StepRecorder.stored_values(model, n_steps) if stride > 1 else 0)
+    if stored > MAX_STORED_SAMPLES:
+        what = (f"{len(model.sensors)} channels x {n_steps + 1} samples" if stride == 1 else
+                f"{stored} samples (channels every {stride} steps, the force metrics' state "
+                "every step)")
         raise InputError(f"integrate_model: duration {float(duration_s):g} s at a step of "
-                         f"{dt:g} s stores {len(model.sensors)} channels x {n_steps + 1} "
-                         f"samples; at most {MAX_STORED_SAMPLES} stored samples are allowed")
+                         f"{dt:g} s stores {what}; at most {MAX_STORED_SAMPLES} stored "
+                         "samples are allowed")
     return n_steps
 
 
@@ -246,7 +281,21 @@ def _solver_outcome(model, failure: str, monitor):
     return failure, failure_time, it
 
 
-def _interrupted(time_s, signals: dict, statistics: dict) -> RunInterrupted:
+def _steps_of(time_s, dt: float, stride: int) -> int:
+    """Steps covered by a record of samples ``time_s`` stored every ``stride`` steps."""
+    if stride == 1 or time_s.size == 0:
+        return max(time_s.size - 1, 0)
+    return int(round(float(time_s[-1]) / dt))
+
+
+def _cut_step_signals(statistics: dict, time_s, dt: float) -> dict:
+    """``statistics`` with its step signals cut to the steps the (cut) record covers."""
+    n = _steps_of(time_s, dt, statistics["output_stride"]) + 1 if time_s.size else 0
+    return statistics | {"step_signals": {name: values[:n] for name, values
+                                          in statistics["step_signals"].items()}}
+
+
+def _interrupted(time_s, signals: dict, statistics: dict, dt: float) -> RunInterrupted:
     """The ``RunInterrupted`` of a run stopped by Ctrl-C, the record of the good steps done
     attached as ``exc.record``."""
     bad_index, _ = first_bad_sample(signals)
@@ -255,28 +304,32 @@ def _interrupted(time_s, signals: dict, statistics: dict) -> RunInterrupted:
     signals = {name: values[:n_good] for name, values in signals.items()}
     reached = round(float(time_s[-1]), 9) if time_s.size else 0.0
     exc = RunInterrupted(reached)
-    exc.record = RunRecord(time_s=time_s, signals=signals, steps=max(time_s.size - 1, 0),
-                           failure=str(exc), failure_time_s=reached, **statistics)
+    steps = _steps_of(time_s, dt, statistics["output_stride"])
+    exc.record = RunRecord(time_s=time_s, signals=signals, steps=steps,
+                           failure=str(exc), failure_time_s=reached,
+                           **_cut_step_signals(statistics, time_s, dt))
     return exc
 
 
 def _cut_record(time_s, signals: dict, n_steps: int, failure: str, failure_time,
-                statistics: dict) -> RunRecord:
+                statistics: dict, dt: float) -> RunRecord:
     """The run's record; a failed run (solver, check, bad sample, missing steps) cut before
     its first bad sample, with the failure and its time."""
     bad_index, bad_reason = first_bad_sample(signals)
     if bad_index is not None and not failure:
         failure = bad_reason
-    if not failure and time_s.size - 1 < n_steps:
-        failure = f"the run stopped after {time_s.size - 1} of {n_steps} steps"
+    steps = _steps_of(time_s, dt, statistics["output_stride"])
+    if not failure and steps < n_steps:
+        failure = f"the run stopped after {steps} of {n_steps} steps"
     if failure:
         n_good = bad_index if bad_index is not None else time_s.size
         if failure_time is None:
             failure_time = float(time_s[min(n_good, time_s.size - 1)]) if time_s.size else 0.0
         time_s = time_s[:n_good]
         signals = {name: values[:n_good] for name, values in signals.items()}
-    return RunRecord(time_s=time_s, signals=signals, steps=max(time_s.size - 1, 0),
-                     failure=failure, failure_time_s=failure_time, **statistics)
+        steps = _steps_of(time_s, dt, statistics["output_stride"])
+    return RunRecord(time_s=time_s, signals=signals, steps=steps, failure=failure,
+                     failure_time_s=failure_time, **_cut_step_signals(statistics, time_s, dt))
 
 
 class InterruptWatch:
@@ -350,7 +403,8 @@ class RunMonitor:
 INPUT_ROWS_PER_CHUNK = 4096
 
 
-def wheel_input_pre_step_function(inputs, forces, dt, n_steps, k, c, monitor, interrupt):
+def wheel_input_pre_step_function(inputs, forces, dt, n_steps, k, c, monitor, interrupt, *,
+                                  recorder=None):
     """The per-step input: look the wheel inputs up (t = end of step), set the vector.
 
     ``forces`` (n_steps + 1 rows of 4) holds ``k z + c ż`` of each wheel per step (unused
@@ -360,7 +414,8 @@ def wheel_input_pre_step_function(inputs, forces, dt, n_steps, k, c, monitor, in
     row into :func:`~rail_mbs.mbs.model.wheel_input_vector`; the rows are turned into lists
     :data:`INPUT_ROWS_PER_CHUNK` at a time. Installed only for the time integration
     (:func:`integrate_model`), so the static solve never sees it. Returns False (the solver
-    stops) on a failed check or once ``interrupt.requested``.
+    stops) on a failed check or once ``interrupt.requested``. A ``recorder``
+    (:class:`StepRecorder`) records the state the step starts from (that of step n − 1).
     """
 
     set_inputs = wheel_input_vector().SetVector
@@ -372,6 +427,7 @@ def wheel_input_pre_step_function(inputs, forces, dt, n_steps, k, c, monitor, in
     unused = [0.0] * (4 - len(gains))
     next_check = every
     first, rows = 0, forces[:INPUT_ROWS_PER_CHUNK].tolist()
+    record = recorder.record if recorder is not None else None
 
     def wheel_input_pre_step(mbs, t):
         nonlocal next_check, first, rows
@@ -390,6 +446,8 @@ def wheel_input_pre_step_function(inputs, forces, dt, n_steps, k, c, monitor, in
             else:   # the next chunk of the table
                 first, rows = n, forces[n:n + INPUT_ROWS_PER_CHUNK].tolist()
                 set_inputs(rows[0])
+            if record is not None and abs(u - n) < tolerance and 0 < n <= n_steps:
+                record(n - 1)
             if n >= next_check:
                 next_check = n + every
                 return monitor.check(t) and not interrupt.requested
@@ -399,6 +457,87 @@ def wheel_input_pre_step_function(inputs, forces, dt, n_steps, k, c, monitor, in
             return False
 
     return wheel_input_pre_step
+
+
+class StepRecorder:
+    """What the force metrics need at every step while the sensors store every n-th step:
+    the wheelsets' and track masses' heights (ODE2 coordinates), the force into each lumped
+    track and the deflection of each absorber support with stops (their connectors' outputs,
+    as their sensors read them).
+
+    :meth:`record` (row) stores the current state as step ``row``; the pre-step function calls
+    it at the start of each step (the state of the step before), :func:`integrate_model` once
+    more after the last step. Steps never recorded (a reduced step) stay NaN.
+    """
+
+    def __init__(self, model, n_steps: int):
+        exu = exudyn_module()
+        mbs = model.mbs
+        self.wheelsets = list(model.wheelsets)
+        out = exu.OutputVariableType
+        # connector outputs: (channel, connector, output) with the channel's own sensor
+        self.outputs = [(f"track_force_w{ws.wheel + 1}", ws.track_connector, out.Force)
+                        for ws in self.wheelsets if ws.track_node is not None
+                        and f"track_force_w{ws.wheel + 1}" in model.sensors]
+        self.outputs += [(f"isolator_{s.name.split()[-1]}_deflection", s.connector,
+                          out.Displacement) for s in model.supports
+                         if getattr(s.isolator, "stops", None) is not None]
+        # whole coordinate rows: one copy per step is cheaper than picking entries
+        width = mbs.systemData.ODE2Size() if self.wheelsets else 0
+        coordinates = np.full((n_steps + 1, width), np.nan)
+        values = np.full((n_steps + 1, len(self.outputs)), np.nan)
+        self.coordinates, self.values = coordinates, values
+        get_coordinates = mbs.systemData.GetODE2Coordinates
+        get_output = mbs.GetObjectOutput
+        outputs = [(connector, kind) for _, connector, kind in self.outputs]
+        wheelsets = bool(width)
+
+        def record(row: int) -> None:
+            if wheelsets:
+                coordinates[row] = get_coordinates()
+            for j, (connector, kind) in enumerate(outputs):
+                values[row, j] = get_output(connector, kind)[1]
+
+        self.record = record
+
+    @staticmethod
+    def stored_values(model, n_steps: int) -> int:
+        """Values a recorder of ``model`` holds over ``n_steps`` steps."""
+        outputs = sum(1 for ws in model.wheelsets if ws.track_node is not None) + sum(
+            1 for s in model.supports if getattr(s.isolator, "stops", None) is not None)
+        width = (model.mbs.systemData.ODE2Size() if model.wheelsets else 0) + outputs
+        return (n_steps + 1) * width
+
+    def _node_channel(self, model, name: str, node):
+        """Sensor ``name`` of a node coordinate at every step (its sign and static offset)."""
+        sensor = model.sensors[name]
+        column = model.mbs.GetNodeODE2Index(node) + sensor.column - 1
+        return sensor.sign * self.coordinates[:, column] - sensor.subtract
+
+    def signals(self, model, wheel_z) -> dict:
+        """The channels at every step: ``wheel_rail_force_w<i>`` (N), ``track_force_w<i>``
+        (N) on a lumped track and ``isolator_<side>_deflection`` (m) of supports with stops."""
+        out = {}
+        for j, (name, _, _) in enumerate(self.outputs):
+            sensor = model.sensors[name]
+            out[name] = sensor.sign * self.values[:, j] - sensor.subtract
+        for ws in self.wheelsets:
+            name = f"wheelset_z_w{ws.wheel + 1}"
+            if name not in model.sensors:
+                continue
+            rise = self._node_channel(model, name, ws.node)   # from the equilibrium
+            if ws.track_node is not None:   # relative to the track mass under it
+                rise = rise - self._node_channel(model, f"rail_z_w{ws.wheel + 1}",
+                                                 ws.track_node)
+            out[f"wheel_rail_force_w{ws.wheel + 1}"] = wheel_rail_force(
+                ws, held_rows(np.asarray(wheel_z), rise.size)[:, ws.wheel], rise)
+        return out
+
+
+def wheel_rail_force(wheelset, rail_z, rise):
+    """One wheel's Hertz force (N) from the rail height under it and the wheelset's rise from
+    the equilibrium (m), where the rail is at 0 and the wheelset at −δ₀."""
+    return wheelset.wheel_force(rail_z - (rise - wheelset.static_deflection_m))
 
 
 def read_sensors(model):
@@ -423,7 +562,7 @@ def held_rows(table: np.ndarray, n: int) -> np.ndarray:
     return np.concatenate([table, np.repeat(table[-1:], n - table.shape[0], axis=0)])
 
 
-def derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
+def derived_channels(model, n: int, wheel_z, wheel_forces, rows=None) -> dict:
     """Force-element, per-mount and wheel-input channels of :data:`HISTORY_CHANNEL_UNITS`.
 
     A primary element's Exudyn spring-damper runs from the ground under its axle, and the
@@ -432,11 +571,16 @@ def derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
     (with wheelset bodies the connector ends on the wheelset and is the element's force).
     The planar elements lump both sides of the vehicle: one side (secondary) or one axle box
     (primary) carries half; a support's mounts share its force equally (same compression).
+    ``rows``: the step of each sample when the sensors store every n-th step (None: every).
     """
     out = {}
+    wheel_z, wheel_forces = np.asarray(wheel_z), np.asarray(wheel_forces)
+    if rows is not None:   # the tables' rows of the stored samples
+        rows = np.minimum(rows, wheel_z.shape[0] - 1)
+        wheel_z, wheel_forces = wheel_z[rows], wheel_forces[rows]
     # The tables hold one row per step of the nominal grid; the sensors may hold one sample
     # more (Exudyn's time accumulates round-off over long runs): hold the last row there.
-    wheel_z, wheel_forces = (held_rows(np.asarray(a), n) for a in (wheel_z, wheel_forces))
+    wheel_z, wheel_forces = (held_rows(a, n) for a in (wheel_z, wheel_forces))
     for i in range(min(wheel_z.shape[1], 4)):
         out[f"track_input_z_w{i + 1}"] = np.ascontiguousarray(wheel_z[:n, i])
     for ws in model.wheelsets:   # one wheel's Hertz force from the rail and wheelset heights
@@ -447,8 +591,8 @@ def derived_channels(model, n: int, wheel_z, wheel_forces) -> dict:
                 _, rail = model.read_sensor(f"rail_z_w{ws.wheel + 1}")
                 rise = rise - rail if rail.size >= n else rise[:0]
             if rise.size >= n:
-                compression = wheel_z[:n, ws.wheel] - (rise[:n] - ws.static_deflection_m)
-                out[f"wheel_rail_force_w{ws.wheel + 1}"] = ws.wheel_force(compression)
+                out[f"wheel_rail_force_w{ws.wheel + 1}"] = wheel_rail_force(
+                    ws, wheel_z[:n, ws.wheel], rise[:n])
     for element in model.element_list:
         if element.name not in model.element_force_sensors:
             continue

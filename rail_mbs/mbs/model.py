@@ -29,6 +29,8 @@ __all__ = [
     "quiet_console",
     "solver_settings",
     "zero_wheel_forces",
+    "longitudinal_stiffness",
+    "LONGITUDINAL_FREQUENCY_HZ",
     "wheel_input_vector",
     "wheel_input_index",
     "WHEEL_INPUT_VECTOR",
@@ -76,6 +78,11 @@ WHEEL_FORCE_VARIABLES = tuple(f"rail_mbs_wheel_force_{i + 1}" for i in range(4))
 #: What entry i holds with wheelset bodies: the rail height under wheelset i (m), read by its
 #: wheel-rail contact.
 RAIL_HEIGHT_VARIABLES = tuple(f"rail_mbs_rail_height_{i + 1}" for i in range(4))
+#: Frequency of each rigid body on the spring that holds its longitudinal coordinate, Hz
+#: (:func:`longitudinal_stiffness`): far above every mode of the vertical model, so its
+#: eigenvalue pairs are told apart exactly; low enough that it does not spoil the conditioning
+#: of the eigenvalue problem (stiffness ratios ~1e4).
+LONGITUDINAL_FREQUENCY_HZ = 2000.0
 _WHEEL_INPUTS = []   # the one symbolic vector, made on first use (exudyn is imported lazily)
 
 
@@ -138,6 +145,12 @@ def solver_settings(dt_s: float = 1e-3, end_time_s: float = 1.0, spectral_radius
     s.solution.file.write = False
     s.solution.sensors.writePeriod = float(sensor_period_s or dt_s)
     return s
+
+
+def longitudinal_stiffness(mass_kg: float) -> float:
+    """Stiffness (N/m) of the spring holding a rigid body's longitudinal coordinate at 0:
+    m (2π f_x)², f_x = :data:`LONGITUDINAL_FREQUENCY_HZ`."""
+    return float(mass_kg) * (2.0 * math.pi * LONGITUDINAL_FREQUENCY_HZ) ** 2
 
 
 def wheel_input_vector():
@@ -544,9 +557,9 @@ class ExudynVehicle:
     def linearized_matrices(self):
         """M, C, K of the model linearised at its current initial state, in the project's DOFs.
 
-        Uses ``ComputeLinearizedSystem`` (unprojected: the constrained longitudinal coordinates
-        carry mass only and are dropped) and maps φ to θ = −φ; with a flexible body, the
-        massless floor nodes are eliminated by ``Tᵀ A T`` (:meth:`dof_transform`). Call after
+        Uses ``ComputeLinearizedSystem`` (unprojected: the longitudinal coordinates, on their
+        own springs and coupled to nothing, are dropped) and maps φ to θ = −φ; with a flexible
+        body, the massless floor nodes are eliminated by ``Tᵀ A T`` (:meth:`dof_transform`). Call after
         :meth:`solve_static` for the equilibrium. Units: kg, kg m², N s/m, N/m, ...
 
         Returns
@@ -575,14 +588,23 @@ class ExudynVehicle:
 
         ``ComputeODE2Eigenvalues(computeComplexEigenvalues=True, useAbsoluteValues=False)``:
         projected onto the constraint null space, unsorted conjugate pairs (sorted here by
-        imaginary part). Includes the pairs of the longitudinal coordinates only if they were
-        free (they are not).
+        imaginary part). The undamped pairs ±i 2π :data:`LONGITUDINAL_FREQUENCY_HZ` of the
+        rigid bodies' longitudinal springs are dropped: the vertical model's eigenvalues.
         """
         self._check_open()
         values, _ = self.mbs.ComputeODE2Eigenvalues(solver_settings(),
                                                     computeComplexEigenvalues=True,
                                                     useAbsoluteValues=False)
         values = np.asarray(values, dtype=complex)
+        omega_x = 2.0 * math.pi * LONGITUDINAL_FREQUENCY_HZ
+        longitudinal = np.abs(np.abs(values) - omega_x) < 1e-6 * omega_x
+        rigid = sum(1 for b in self.body_list if b.bending is None)
+        if np.count_nonzero(longitudinal) != 2 * rigid:
+            raise RuntimeError(
+                f"eigenvalues: {np.count_nonzero(longitudinal)} at the longitudinal springs' "
+                f"{LONGITUDINAL_FREQUENCY_HZ:g} Hz, expected {2 * rigid} (a mode of the model "
+                "near that frequency)")
+        values = values[~longitudinal]
         return values[np.argsort(values.imag, kind="stable")]
 
     # ------------------------------------------------------------------ output

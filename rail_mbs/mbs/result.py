@@ -40,6 +40,7 @@ __all__ = [
     "WHEEL_RAIL_METRICS",
     "PSD_CSV_MAX_HZ",
     "HISTORY_FORMAT",
+    "STEP_PREFIX",
 ]
 
 #: Run-in discarded before PSDs and ride indices, s (capped at a fifth of the record).
@@ -55,6 +56,8 @@ WHEEL_RAIL_METRICS = ("wheel_rail_force_max_n", "wheel_rail_force_min_n",
                       "dynamic_load_factor_max", "contact_loss_fraction", "contact_loss_time_s")
 #: Highest frequency written to psd.csv, Hz.
 PSD_CSV_MAX_HZ = 100.0
+#: Prefix of the every-step channels in history.npz (:attr:`SimulationResult.step_signals`).
+STEP_PREFIX = "step_rate:"
 #: Version of the history.npz layout written by :meth:`SimulationResult.save`.
 HISTORY_FORMAT = 1
 
@@ -66,11 +69,11 @@ class SimulationResult:
     Attributes
     ----------
     time_s : ndarray
-        Sample times, s (every step, from 0).
+        Sample times, s (from 0; every step, or every ``scenario.output_stride`` steps).
     signals : dict of name -> ndarray
         See :data:`SIGNAL_UNITS` for names and units.
     fs_hz : float
-        Sampling frequency, Hz (1/dt).
+        Sampling frequency of ``signals``, Hz (1/dt, or the output rate).
     scenario : Scenario
     vehicle_name : str
     isolator : str
@@ -116,6 +119,12 @@ class SimulationResult:
     track_structure : dict or None
         The track under the wheelsets (:meth:`rail_mbs.track.structure.TrackStructure.to_json`);
         None for a result that does not record it (the rigid track).
+    step_signals : dict of name -> ndarray
+        With an output rate below the step rate: the force metrics' channels at every step,
+        from t = 0 (``wheel_rail_force_w<i>``, ``track_force_w<i>`` on a lumped track;
+        ``isolator_<side>_deflection`` and ``_stop_force`` of supports with stops), from which
+        :meth:`wheel_rail`, :meth:`track_forces` and the stop metrics are computed; empty when
+        ``signals`` hold every step.
     """
 
     time_s: np.ndarray
@@ -142,6 +151,7 @@ class SimulationResult:
     wheelset_contacts: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
     track_structure: dict | None = None
+    step_signals: dict = field(default_factory=dict, repr=False)
 
     @property
     def vehicle_digest(self) -> str:
@@ -187,6 +197,15 @@ class SimulationResult:
     def _transient(self, name, discard_s):
         start = int(round(self.transient_start_s(discard_s) * self.fs_hz))
         return self.signals[name][start:]
+
+    def _force_transient(self, name, discard_s):
+        """(``name`` after :meth:`transient_start_s`, its sampling rate in Hz): from every
+        step where :attr:`step_signals` hold it (an output rate below the step rate)."""
+        if name not in self.step_signals:
+            return self._transient(name, discard_s), self.fs_hz
+        fs = 1.0 / self.scenario.dt_s
+        start = int(round(self.transient_start_s(discard_s) * fs))
+        return self.step_signals[name][start:], fs
 
     def peak_acceleration(self, discard_s: float | None = None) -> dict:
         """Largest |vertical acceleration| at the car body centre, above the leading and above
@@ -372,7 +391,8 @@ class SimulationResult:
                "stop_contact_fraction": 0.0, "stop_force_max_n": 0.0}
         name = f"isolator_{side}_stop_force"
         if name in self.signals:
-            f = self._transient(name, discard_s)
+            f, _ = self._force_transient(name, discard_s)
+            u, _ = self._force_transient(f"isolator_{side}_deflection", discard_s)
             if f.size:
                 contact = MountStops.from_json(stops).in_contact(u) if stops is not None \
                     else f != 0.0
@@ -400,8 +420,9 @@ class SimulationResult:
         if not self.wheelset_contacts:
             return None
         per, lost_any = [], None
+        fs = self.fs_hz
         for ws in self.wheelset_contacts:
-            f = self._transient(f"wheel_rail_force_{ws['name']}", discard_s)
+            f, fs = self._force_transient(f"wheel_rail_force_{ws['name']}", discard_s)
             if f.size == 0:
                 continue
             lost = f <= 0.0
@@ -415,14 +436,14 @@ class SimulationResult:
                         "dynamic_load_factor_max": float(f.max() / static) if static > 0
                         else math.nan,
                         "contact_loss_fraction": float(np.mean(lost)),
-                        "contact_loss_time_s": float(np.count_nonzero(lost) / self.fs_hz)})
+                        "contact_loss_time_s": float(np.count_nonzero(lost) / fs)})
         if not per:
             return {key: math.nan for key in WHEEL_RAIL_METRICS} | {"wheelsets": []}
         return {"wheel_rail_force_max_n": max(w["wheel_rail_force_max_n"] for w in per),
                 "wheel_rail_force_min_n": min(w["wheel_rail_force_min_n"] for w in per),
                 "dynamic_load_factor_max": max(w["dynamic_load_factor_max"] for w in per),
                 "contact_loss_fraction": float(np.mean(lost_any)),
-                "contact_loss_time_s": float(np.count_nonzero(lost_any) / self.fs_hz),
+                "contact_loss_time_s": float(np.count_nonzero(lost_any) / fs),
                 "wheelsets": per}
 
     def track_forces(self, discard_s: float | None = None) -> dict:
@@ -433,8 +454,11 @@ class SimulationResult:
         track = None if doc.get("kind", "rigid") == "rigid" else TrackStructure(
             name=doc["name"], kind=doc["kind"], mass=doc["mass_kg"],
             stiffness=doc["stiffness_n_per_m"], damping=doc["damping_n_s_per_m"])
-        start = int(round(self.transient_start_s(discard_s) * self.fs_hz))
-        return track_force_metrics(self.signals, self.fs_hz, start, self.wheelset_contacts,
+        # from every step where the record keeps them (an output rate below the step rate)
+        signals, fs = (self.step_signals, 1.0 / self.scenario.dt_s) if self.step_signals \
+            else (self.signals, self.fs_hz)
+        start = int(round(self.transient_start_s(discard_s) * fs))
+        return track_force_metrics(signals, fs, start, self.wheelset_contacts,
                                    track, self.events, self.scenario.speed_kmh)
 
     def _output_welch(self, discard: float, segment_s: float | None) -> PSDResult | None:
@@ -460,6 +484,7 @@ class SimulationResult:
             "integration_wall_time_s": self.integration_wall_time_s,
             "simulated_s_per_wall_s": self.speed_ratio,
             "time_step_s": sc.dt_s,
+            "output_rate_hz": self.fs_hz,
             "steps": self.steps,
             "newton_iterations": self.newton_iterations,
             "jacobian_updates": self.jacobian_updates,
@@ -580,14 +605,18 @@ class SimulationResult:
         exactly)."""
         names = ["time_s"] + list(self.signals)
         units = ["s"] + [SIGNAL_UNITS.get(name, "") for name in self.signals]
-        return {"time_s": self.time_s, **self.signals,
-                "channels": np.array(names), "units": np.array(units),
-                "result_json": np.array(json.dumps(self._metadata()))}
+        out = {"time_s": self.time_s, **self.signals,
+               "channels": np.array(names), "units": np.array(units),
+               "result_json": np.array(json.dumps(self._metadata()))}
+        if self.step_signals:   # the force metrics' channels at every step
+            out["step_channels"] = np.array(list(self.step_signals))
+            out.update({STEP_PREFIX + name: v for name, v in self.step_signals.items()})
+        return out
 
     def _metadata(self) -> dict:
         out = {"format": HISTORY_FORMAT}
         for f in fields(self):
-            if f.name in ("time_s", "signals"):
+            if f.name in ("time_s", "signals", "step_signals"):
                 continue
             value = getattr(self, f.name)
             out[f.name] = value.to_dict() if f.name == "scenario" else (
@@ -700,9 +729,15 @@ def load_simulation(directory) -> SimulationResult:
     if unknown:
         raise InputError(f"{path}: result fields this version does not know: "
                          f"{', '.join(unknown)}")
+    step_names = [str(n) for n in arrays.get("step_channels", ())]
+    missing = [n for n in step_names if STEP_PREFIX + n not in arrays]
+    if missing:
+        raise InputError(f"{path}: step channels listed but absent: {', '.join(missing)}")
     return SimulationResult(time_s=arrays["time_s"],
                             signals={current_channel_name(n): arrays[n] for n in names
                                      if n != "time_s"},
+                            step_signals={current_channel_name(n): arrays[STEP_PREFIX + n]
+                                          for n in step_names},
                             scenario=scenario, **meta)
 
 

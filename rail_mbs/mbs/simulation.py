@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from ..errors import ProfileError, RunInterrupted, SimulationDivergedError
 from ..scenario import MAX_TIME_STEP_S, Scenario
 from ..track.profile import WheelInputs, level_profile, load_profile_csv, synthesize_profile
@@ -154,17 +156,18 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
     try:
         model.solve_static()
         run = integrate_model(model, inputs, scenario.duration_s, scenario.dt_s, quiet=quiet,
-                              label=label or f"simulate {scenario.duration_s:g} s")
+                              label=label or f"simulate {scenario.duration_s:g} s",
+                              output_stride=scenario.output_stride)
     except RunInterrupted as exc:
         if getattr(exc, "record", None) is None:
             raise
         interrupted, run = exc, exc.record
     finally:
         model.close()
+    stop_forces, step_signals = _stop_forces(model, run, scenario.dt_s)
     result = SimulationResult(
-        time_s=run.time_s, signals={**run.signals, **stop_force_signals(model, run.signals,
-                                                                        scenario.dt_s)},
-        fs_hz=1.0 / scenario.dt_s, scenario=scenario,
+        time_s=run.time_s, signals={**run.signals, **stop_forces}, step_signals=step_signals,
+        fs_hz=1.0 / (run.output_stride * scenario.dt_s), scenario=scenario,
         vehicle_name=vehicle.name, isolator=model.isolator,
         vehicle=vehicle if isolator is None else vehicle.with_isolator(isolator),
         user_function=user_function if model.isolator == "hslds" else "built-in",
@@ -188,3 +191,16 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         exc.partial_result = result
         raise exc
     return result
+
+
+def _stop_forces(model, run, dt_s: float):
+    """(the stop-force channels at the record's rate, the record's every-step channels with
+    theirs): with an output rate below the step rate the stop forces come from the every-step
+    deflections and the stored samples are theirs at the samples' steps."""
+    if not run.step_signals:
+        return stop_force_signals(model, run.signals, dt_s), {}
+    step_signals = {**run.step_signals, **stop_force_signals(model, run.step_signals, dt_s)}
+    n = next(iter(step_signals.values())).size
+    rows = np.minimum(np.rint(run.time_s / dt_s).astype(int), max(n - 1, 0))
+    return ({name: values[rows] for name, values in step_signals.items()
+             if name.endswith("_stop_force")}, step_signals)

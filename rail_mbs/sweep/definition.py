@@ -52,7 +52,8 @@ _INPUT_FILE_KEYS = {"spectrum": "german-high", "profile": None}
 # Sweep keys -> Scenario fields (the time-domain engines build their Scenario from these).
 _SCENARIO_FIELDS = {"speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
                     "duration": "duration_s", "dt": "dt_s", "scale": "scale",
-                    "wheelsets": "wheelsets", "track_structure": "track_structure"}
+                    "wheelsets": "wheelsets", "track_structure": "track_structure",
+                    "output_rate": "output_rate_hz"}
 
 #: Known case keys (besides the vehicle's dotted keys) and what they mean; which an engine
 #: takes is its own business (see :func:`engine_keys`). The scenario's keys and meanings are

@@ -18,7 +18,7 @@ import pytest
 from rail_mbs.errors import InputError
 from rail_mbs.mbs import integrate
 from rail_mbs.mbs.build import build_exudyn_vehicle
-from rail_mbs.mbs.result import load_simulation
+from rail_mbs.mbs.run_folder import load_simulation
 from rail_mbs.mbs.simulation import Scenario, simulate, track_inputs
 from rail_mbs.mbs.user_functions import compiled_user_function
 

@@ -16,7 +16,7 @@ from rail_mbs.linear.modal import P1_MODE_NAME, P2_MODE_NAME
 from rail_mbs.mbs.analysis import exudyn_modes
 from rail_mbs.mbs.build import build_exudyn_vehicle
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
-from rail_mbs.mbs.result import load_simulation
+from rail_mbs.mbs.run_folder import load_simulation
 from rail_mbs.mbs.simulation import simulate
 from rail_mbs.mbs.track_forces import lowpass
 from rail_mbs.scenario import Scenario
@@ -33,7 +33,9 @@ ZHAI = dict(rail_youngs_modulus=2.059e11, rail_second_moment=3.217e-5,
 
 def _dip_scenario(speed_kmh, track="p2-reference", depth=0.004, half_length=6.0, at=20.0,
                   extra_s=0.15, **keys):
-    """Level track with one long dipped joint; long enough for wheelset 1 to pass its bottom."""
+    """Level track with one long dipped joint; long enough for wheelset 1 to pass its bottom.
+    Stored at every step (4 kHz), as the solve_ivp reference samples."""
+    keys.setdefault("output_rate_hz", 4000.0)
     duration = (at + 2 * half_length) / (speed_kmh / 3.6) + extra_s
     return Scenario(speed_kmh=speed_kmh, spectrum="none", duration_s=duration, wheelsets=True,
                     track_structure=track, **keys,

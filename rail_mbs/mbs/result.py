@@ -3,7 +3,8 @@
 :class:`SimulationResult` holds the sensor histories of a run (:func:`rail_mbs.mbs.simulation.simulate`)
 and how it was obtained, and derives what a run reports: Welch PSDs, ride indices, RMS and peak
 accelerations, isolator travel, wheel-rail forces, settling after events, the ``summary.json``
-document. :meth:`SimulationResult.save` writes a run folder and :func:`load_simulation` reads it
+document. :meth:`SimulationResult.save` writes a run folder and
+:func:`rail_mbs.mbs.run_folder.load_simulation` reads it
 back, array for array and field for field.
 """
 
@@ -27,13 +28,12 @@ from ..track.structure import TrackStructure
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
 from .plots import plot_simulation
-from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS, current_channel_name
+from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS
 from .sources import transmitted_force_amplitudes
 from .track_forces import TRACK_FORCE_METRICS, track_force_metrics
 
 __all__ = [
     "SimulationResult",
-    "load_simulation",
     "DEFAULT_DISCARD_S",
     "DEFAULT_SEGMENT_S",
     "SETTLING_FRACTION",
@@ -601,7 +601,7 @@ class SimulationResult:
     def history_arrays(self) -> dict:
         """The arrays of ``history.npz``: ``time_s`` and every signal, plus the file's own
         description — ``channels`` (names, ``time_s`` first), ``units`` (one per channel) and
-        ``result_json`` (everything else of the result, so :func:`load_simulation` returns it
+        ``result_json`` (everything else of the result, so :func:`~rail_mbs.mbs.run_folder.load_simulation` returns it
         exactly)."""
         names = ["time_s"] + list(self.signals)
         units = ["s"] + [SIGNAL_UNITS.get(name, "") for name in self.signals]
@@ -679,79 +679,6 @@ class SimulationResult:
 
 
 _ISOLATOR_WORDS = {"hslds": "HSLDS mounts", "linear": "linear mounts", "none": "no absorber"}
-
-
-def load_simulation(directory) -> SimulationResult:
-    """The :class:`SimulationResult` of a run folder written by ``rail-mbs simulate``.
-
-    Reads ``DIR/history.npz`` (channels, units and the result's description in the file)
-    and returns the result :func:`simulate` returned, array for array and field for field.
-
-    Raises
-    ------
-    InputError
-        No such folder, no ``history.npz`` in it, or a file not written by
-        :meth:`SimulationResult.save` (one line naming the file and what is missing).
-    """
-    directory = Path(directory)
-    path = directory / "history.npz"
-    if not directory.is_dir():
-        raise InputError(f"{directory}: no such run folder (give a folder written by "
-                         "rail-mbs simulate)")
-    if not path.is_file():
-        raise InputError(f"{path}: missing; a run folder of rail-mbs simulate holds "
-                         "history.npz, summary.json and psd.csv")
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in data.files}
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: not a readable .npz file ({exc})") from None
-    for key in ("channels", "result_json", "time_s"):
-        if key not in arrays:
-            raise InputError(f"{path}: no '{key}' entry; written by an older rail-mbs "
-                             "(re-run rail-mbs simulate to get a loadable folder)")
-    try:
-        meta = json.loads(str(arrays["result_json"]))
-    except ValueError as exc:
-        raise InputError(f"{path}: result_json is not JSON ({exc})") from None
-    if meta.pop("format", None) != HISTORY_FORMAT:
-        raise InputError(f"{path}: history format is not {HISTORY_FORMAT} (written by another "
-                         "rail-mbs version)")
-    names = [str(n) for n in arrays["channels"]]
-    missing = [n for n in names if n not in arrays]
-    if missing:
-        raise InputError(f"{path}: channels listed but absent: {', '.join(missing)}")
-    scenario = _scenario_from_json(meta.pop("scenario"), path)
-    if meta.get("vehicle") is not None:
-        meta["vehicle"] = Vehicle.from_dict(meta["vehicle"], origin=f"{path} (vehicle)")
-    known = {f.name for f in fields(SimulationResult)}
-    unknown = sorted(set(meta) - known)
-    if unknown:
-        raise InputError(f"{path}: result fields this version does not know: "
-                         f"{', '.join(unknown)}")
-    step_names = [str(n) for n in arrays.get("step_channels", ())]
-    missing = [n for n in step_names if STEP_PREFIX + n not in arrays]
-    if missing:
-        raise InputError(f"{path}: step channels listed but absent: {', '.join(missing)}")
-    return SimulationResult(time_s=arrays["time_s"],
-                            signals={current_channel_name(n): arrays[n] for n in names
-                                     if n != "time_s"},
-                            step_signals={current_channel_name(n): arrays[STEP_PREFIX + n]
-                                          for n in step_names},
-                            scenario=scenario, **meta)
-
-
-def _scenario_from_json(data: dict, origin) -> Scenario:
-    defaults = Scenario()
-    values = {}
-    for key, value in data.items():
-        if isinstance(getattr(defaults, key, None), tuple) and isinstance(value, list):
-            value = tuple(tuple(v) if isinstance(v, list) else v for v in value)
-        values[key] = value
-    try:
-        return Scenario(**values)
-    except TypeError as exc:
-        raise InputError(f"{origin}: scenario does not match this version ({exc})") from None
 
 
 def _finite_or_none(value):

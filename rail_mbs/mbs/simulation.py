@@ -29,7 +29,8 @@ from .build import build_exudyn_vehicle
 from .integrate import (ABSURD_ACCELERATION_M_S2, ABSURD_DISPLACEMENT_M, RunRecord,
                         integrate_model, stop_force_signals)
 from .result import (DEFAULT_DISCARD_S, SETTLING_FRACTION, WHEEL_RAIL_METRICS,
-                     SimulationResult, load_simulation)
+                     SimulationResult)
+from .run_folder import load_simulation
 from .signals import HISTORY_CHANNEL_UNITS, OUTPUT_SIGNALS, SIGNAL_UNITS
 
 # The result, its loader and the integrator live in rail_mbs.mbs.result and

@@ -4,7 +4,7 @@ reproduces (None: beyond the paper), what it shows, and the function that makes 
 from __future__ import annotations
 
 from .context import Item
-from .items import beyond, exudyn, isolator, paper_linear, sources
+from .items import beyond, equipment, exudyn, isolator, paper_linear, sources
 
 __all__ = ["ITEMS"]
 
@@ -80,4 +80,8 @@ ITEMS = (
          "stiffness and damping of converter_front and converter_rear against the worst "
          "point's W_z over speed, within static sag and support travel limits, before and "
          "after", sources.mount_joint),
+    Item("placement", "Beyond: where to hang an equipment unit", None,
+         "W_z at the centre and above both bogies, and their worst, against the position of "
+         "one unit along the car body, flexible and rigid, the first bending mode's nodes "
+         "marked", equipment.placement),
 )

@@ -83,6 +83,9 @@ _HOME = {
     "bending_frequency_sweep": "bending_frequency",
     "BendingFrequencyStudy": "bending_frequency",
     "bending_frequency_study": "bending_frequency",
+    "placement_study": "placement",
+    "PlacementStudy": "placement",
+    "placement_sweep": "placement",
     # equipment_frequency
     "EQUIPMENT_FREQUENCIES_HZ": "equipment_frequency",
     "equipment_frequency_sweeps": "equipment_frequency",

@@ -17,14 +17,17 @@ import numpy as np
 import pytest
 
 from rail_mbs.errors import VehicleFileError
+from rail_mbs.linear.equipment import unit_psd
 from rail_mbs.linear.covariance import harmonic_line_variances, weighted_variance
 from rail_mbs.linear.modal import linear_modes, linear_relaxations
 from rail_mbs.linear.model import LinearModel
 from rail_mbs.linear.pem import harmonic_lines, pem_psd
+from rail_mbs.mbs.analysis import compare_with_pem
 from rail_mbs.mbs.simulation import simulate
 from rail_mbs.mbs.sources import harmonic_amplitude
 from rail_mbs.ride.indices import (
-    line_weighted_variance, ride_indices, sperling_from_sigma, sperling_weighting,
+    band_rms_from_psd, line_weighted_variance, ride_indices, sperling_from_sigma,
+    sperling_weighting, welch_psd,
 )
 from rail_mbs.studies.isolation import isolation_study, three_element_damping
 from rail_mbs.studies.linear import ride_report
@@ -374,3 +377,49 @@ def test_a_run_without_a_source_has_no_excitation_keys():
                       quiet=True)
     summary = result.summary()
     assert "excitation" not in summary and "transmitted_force_amplitude_n" not in summary
+
+
+THREE_ELEMENT = {"equipment.converter_front.isolator": "three-element",
+                 "equipment.converter_front.damping_per_support": 2000.0,
+                 "equipment.converter_front.series_stiffness_per_support": 6.0e6,
+                 "equipment.converter_front.series_damping_per_support": 5.0e4}
+
+
+@pytest.mark.parametrize("frequency", [9.0, 25.0])
+def test_exudyn_three_element_mount_is_its_complex_stiffness(frequency):
+    # the series node of the multibody model against k + i w c + k2 i w c2/(k2 + i w c2)
+    vehicle = with_source(amplitude=2000.0, frequency=frequency).with_overrides(THREE_ELEMENT)
+    result = simulate(vehicle, Scenario(spectrum="none", duration_s=8.0, dt_s=0.0005),
+                      quiet=True)
+    keep = result.time_s >= 4.0
+    frf = LinearModel.from_vehicle(vehicle).frf([frequency])
+    for i, point in enumerate(POINTS):
+        got = harmonic_amplitude(result.time_s[keep],
+                                 result.signals[f"car_body_acc_{point}"][keep], frequency)
+        assert got == pytest.approx(abs(frf.accelerance["converter_front"][0, i]) * 2000.0,
+                                    rel=0.02)
+    assert result.summary(discard_s=4.0)["transmitted_force_amplitude_n"][
+        "converter_front"] == pytest.approx(
+        abs(frf.force_transmissibility["converter_front"][0]) * 2000.0, rel=0.02)
+
+
+@pytest.mark.slow      # two 120 s multibody runs on a random track (about a minute)
+def test_exudyn_band_rms_with_a_three_element_mount_matches_pem():
+    vehicle = Vehicle.load(MODEL).with_overrides(THREE_ELEMENT)
+    scenario = Scenario(speed_kmh=350.0, duration_s=120.0, seed=4)
+    result = simulate(vehicle, scenario, quiet=True)
+    comparison = compare_with_pem(result=result)
+    plain = compare_with_pem(result=simulate(Vehicle.load(MODEL), scenario, quiet=True))
+    for output in POINTS:
+        for band, ratio in comparison.ratios[output].items():
+            assert 0.75 <= ratio <= 1.25, (output, band, ratio)
+            # the same track under both cars: the realisation's scatter cancels
+            assert ratio == pytest.approx(plain.ratios[output][band], rel=0.05)
+    # the unit's own bounce, where the mount acts, 3-20 Hz (below its 25 Hz line)
+    discard = result.default_discard_s()
+    f, welch = welch_psd(result.signals["converter_front_acc_z"], result.fs_hz,
+                         segment_s=20.0, discard_s=discard)
+    pem = unit_psd(LinearModel.from_vehicle(vehicle), load_spectrum("german-high"), 350.0)
+    got = band_rms_from_psd(f, welch, 3.0, 20.0)
+    want = band_rms_from_psd(pem.f_hz, pem["converter_front_acc_z"], 3.0, 20.0)
+    assert got == pytest.approx(want, rel=0.05)

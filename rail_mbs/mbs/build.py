@@ -96,7 +96,7 @@ from .model import (NEWTON_ABSOLUTE_TOLERANCE, longitudinal_stiffness, RAIL_HEIG
                     IsolatorSupport, WheelsetContact, exudyn_module, quiet_console,
                     solver_settings, zero_wheel_forces)
 from .sensors import add_sensors
-from .sources import add_source_sensors, add_unit_sources
+from .sources import add_series_branch, add_source_sensors, add_unit_sources
 from ..track.structure import RIGID, load_track_structure
 from .statics import (small_angle_equilibrium, static_contact_deflections, static_track_deflections,
                       static_wheel_loads)
@@ -171,15 +171,12 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
     if isolator_model is not None:
         isolator = "hslds"
     kind = isolator or (vehicle.absorber.isolator if vehicle.absorber is not None else "linear")
+    if kind == "three-element":   # linear elements with their series branch (below)
+        kind = "linear"
     check_choice("isolator", kind, ISOLATOR_KINDS)
     check_choice("user_function", user_function, USER_FUNCTION_KINDS)
     if vehicle.absorber is None:
         kind = "none"
-    three_element = [u.name for u in vehicle.equipment if u.is_three_element]
-    if three_element:
-        raise InputError(f"equipment unit(s) {', '.join(three_element)}: the three-element mount "
-                         "is in the linear engine (psd, ride, modes, frf) only so far; set "
-                         "isolator = 'linear' for a multibody run")
     track = load_track_structure(track_structure if track_structure is not None else RIGID)
     if not track.is_rigid and not wheelsets:
         raise InputError(f"track_structure = {track.name!r}: a track structure carries wheelset "
@@ -348,6 +345,10 @@ def _add_force_elements(model: ExudynVehicle, ii, ground: int, mount, reference,
             stiffness=[0.0, 0.0 if hslds else element.stiffness, 0.0],
             damping=[0.0, element.damping, 0.0], offset=offset))
         model.connectors[element.name] = connector
+        if element.has_series_branch:
+            start = point_gradient(model.body_list, up.body, up.x_m) @ initial
+            add_series_branch(model, ii, element, lower_marker, upper_marker, upper_ref,
+                              lower_ref, float(start))
         if element.stage == "absorber" and model.vehicle is not None \
                 and model.vehicle.absorber is not None:
             _add_support(model, element, connector, mount if hslds else None)

@@ -178,6 +178,8 @@ def integrate_model(model, inputs, duration_s: float, dt_s: float = 1e-3, *,
         inputs, forces, dt, n_steps, k, c, monitor, interrupt, recorder=recorder))
     settings = solver_settings(dt, n_steps * dt, newton_tolerance_n=model.newton_tolerance_n,
                                sensor_period_s=stride * dt)
+    if model.series_nodes:   # massless series nodes: no initial accelerations to solve for
+        settings.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
     solve_start = time.perf_counter()
     failure = _solve(model, settings, monitor, interrupt)
     wall = time.perf_counter() - solve_start

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import SimulationDivergedError, SnapThroughError
+from ..errors import InputError, SimulationDivergedError, SnapThroughError
 from ..vehicle.definition import GRAVITY, Vehicle
 from ..vehicle.elements import dof_slices, point_gradient
 
@@ -373,6 +373,7 @@ class ExudynVehicle:
     element_force_sensors: dict = field(default_factory=dict)
     static_coordinates: np.ndarray | None = None
     floor_nodes: dict = field(default_factory=dict)   # (body, x) -> floor node (flexible body)
+    series_nodes: list = field(default_factory=list)  # three-element supports' massless nodes
     wheelsets: list = field(default_factory=list)
     track: object = None
     track_heights: np.ndarray | None = None   # the track masses' start heights, m (lumped)
@@ -567,6 +568,9 @@ class ExudynVehicle:
         M, C, K : ndarray, each (n_dof, n_dof)
         """
         self._check_open()
+        if self.series_nodes:
+            raise InputError("a three-element mount's series node is a first-order state: "
+                             "take the modes from the linear engine (rail-mbs modes)")
         M, K, D = self.mbs.ComputeLinearizedSystem(solver_settings(),
                                                    projectIntoConstraintNullspace=False)
         if self.floor_nodes:   # massless floor nodes: eliminate them through their constraints

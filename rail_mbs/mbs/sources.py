@@ -6,6 +6,10 @@ in the static solve, so the equilibrium is unchanged). Its bounce acceleration i
 (``<unit>_acc_z``) so that a run can state the force the mounts put into the car body,
 ``F sin(2 pi f t) - m a(t)`` (Newton on the unit), and its amplitude at f
 (:func:`harmonic_amplitude`).
+
+A three-element mount's series branch (k2 in series with c2, in parallel with the support's k
+and c) gets an internal coordinate: a massless node between the spring and the damper
+(:func:`add_series_branch`), run with the solver's initial accelerations off.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ from .model import ExudynVehicle, Sensor, exudyn_module
 from .user_functions import compiled_user_function
 
 __all__ = ["add_unit_sources", "add_source_sensors", "source_acceleration_channel",
-           "harmonic_amplitude", "transmitted_force_amplitudes"]
+           "harmonic_amplitude", "transmitted_force_amplitudes", "add_series_branch"]
 
 
 def source_acceleration_channel(unit) -> str:
@@ -93,3 +97,27 @@ def transmitted_force_amplitudes(vehicle, time_s, signals, start_s: float = 0.0)
         force = unit.excitation_amplitude * np.sin(w * t[keep]) - unit.mass * np.asarray(a)[keep]
         out[unit.name] = harmonic_amplitude(t[keep], force, unit.excitation_frequency)
     return out
+
+
+def add_series_branch(model: ExudynVehicle, ii, element, lower_marker: int, upper_marker: int,
+                      upper_ref, lower_ref, upper_start_m: float) -> None:
+    """A three-element support's series branch: a massless node between a spring k2 (to the
+    upper end) and a damper c2 (to the lower end), its x held; it starts where the spring is
+    unloaded (at the upper end's start height ``upper_start_m``, m). Needs the solver's
+    initial accelerations off (:attr:`ExudynVehicle.series_nodes`)."""
+    mbs = model.mbs
+    node = mbs.AddNode(ii.NodePoint2D(referenceCoordinates=list(upper_ref),
+                                      initialCoordinates=[0.0, float(upper_start_m)]))
+    ground = mbs.AddNode(ii.NodePointGround())
+    mbs.AddObject(ii.CoordinateConstraint(markerNumbers=[
+        mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=ground, coordinate=0)),
+        mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=node, coordinate=0))]))
+    middle = mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=node))
+    mbs.AddObject(ii.CartesianSpringDamper(
+        markerNumbers=[middle, upper_marker], stiffness=[0.0, element.series_stiffness, 0.0],
+        damping=[0.0, 0.0, 0.0], offset=[0.0, 0.0, 0.0]))
+    mbs.AddObject(ii.CartesianSpringDamper(
+        markerNumbers=[lower_marker, middle], stiffness=[0.0, 0.0, 0.0],
+        damping=[0.0, element.series_damping, 0.0],
+        offset=[upper_ref[0] - lower_ref[0], upper_ref[1] - lower_ref[1], 0.0]))
+    model.series_nodes.append(node)

@@ -27,7 +27,9 @@ import numpy as np
 from ..errors import InputError, RunError
 from ..lazy import scipy_optimize
 from ..linear.model import LinearModel
-from ..linear.pem import default_frequency_grid, output_receptance, wheel_time_lags
+from ..linear.pem import (
+    default_frequency_grid, harmonic_lines, output_receptance, wheel_time_lags,
+)
 from ..plotting import new_figure
 from ..ride.indices import line_weighted_variance, sperling_from_sigma, weighted_variance_from_psd
 from ..tables import markdown_table
@@ -165,14 +167,8 @@ def worst_point_sperling(model: LinearModel, spectrum, speeds_kmh, f_hz=None,
 
 def _line_amplitudes(model: LinearModel) -> dict:
     """Output -> (f, acceleration amplitude) pairs of the units' own forces."""
-    rows = model.output_rows()
-    out = {p: [] for p in model.outputs}
-    for source in model.sources:
-        H = model.force_receptance([source.frequency_hz], source.unit, rows)[0]
-        a = (2 * np.pi * source.frequency_hz) ** 2 * np.abs(H) * source.amplitude_n
-        for name, value in zip(model.outputs, a):
-            out[name].append((source.frequency_hz, float(value)))
-    return out
+    lines = harmonic_lines(model)
+    return {p: [(line.frequency_hz, line.amplitude[p]) for line in lines] for p in model.outputs}
 
 
 def support_travel_3sigma(model: LinearModel, spectrum, speeds_kmh, unit: str, f_hz=None,

@@ -16,6 +16,8 @@ module                   study
 ``wheel_rail``           wheel-rail forces over a dipped joint
 ``p2_force``             P2 forces on a track structure against the P2 formula
 ``amplitude``            HSLDS against linear isolators at irregularity ×0.5 … ×4
+``isolation``            a unit's own force into the car body: three mounts, one load
+``mount_optimisation``   several units' mounts tuned together within sag and travel limits
 ``model_check``          a vehicle checked before a run
 ``common``               what the sweep-based studies share
 =======================  ==================================================================
@@ -118,6 +120,15 @@ _HOME = {
     "amplitude_study": "amplitude",
     "AmplitudeStudy": "amplitude",
     "plot_amplitude_study": "amplitude",
+    # isolation
+    "IsolationStudy": "isolation",
+    "isolation_study": "isolation",
+    "isolation_designs": "isolation",
+    # mount_optimisation
+    "MountLimits": "mount_optimisation",
+    "MountOptimum": "mount_optimisation",
+    "OptimisationFailed": "mount_optimisation",
+    "optimise_mounts": "mount_optimisation",
     # model_check
     "ModelCheck": "model_check",
     "check_model": "model_check",

@@ -280,3 +280,19 @@ def test_covariance_route_agrees_for_three_units(vehicle, flexible, spectrum, sp
         psd = pem_psd(model, spectrum.with_band(1e-3, 1e6), speed_kmh, F_FINE)
         for p in POINTS:
             assert cov.sperling[p] == pytest.approx(sperling_from_psd(F_FINE, psd[p]), abs=1e-3)
+
+
+def test_absorber_keys_on_a_list_set_its_largest_unit(vehicle):
+    """Items made for one unit (re-tunes, Fig. 16, the optimisation) override absorber.<key>:
+    on an equipment list that is the largest unit, fixed before the overrides apply (a lighter
+    mass does not move the target to another unit)."""
+    v = with_units(vehicle, unit("converter_front", 5.5), centre_unit(vehicle.absorber, "big"),
+                   unit("converter_rear", -5.5))
+    assert v.absorber.name == "big"
+    w = v.with_overrides({"absorber.mass": 500.0, "absorber.pitch_inertia": 900.0,
+                          "absorber.stiffness_per_side": 1e4})
+    assert (w.unit("big").mass, w.unit("big").pitch_inertia,
+            w.unit("big").stiffness_per_support) == (500.0, 900.0, 1e4)
+    assert w.unit("converter_front") == v.unit("converter_front")
+    with pytest.raises(VehicleFileError, match="has no absorber"):
+        vehicle.without_absorber().with_overrides({"absorber.mass": 1.0})

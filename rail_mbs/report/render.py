@@ -126,6 +126,9 @@ def report_blocks(report: Report) -> list:
                   + ("" if is_paper else ", not the paper's (its content differs from the "
                                          "paper's Table 1), so the paper's numbers are not "
                                          "shown beside it")
+                  + (f". Equipment units: {', '.join(vehicle['units'])}; the items made for "
+                     f"one unit (the absorber's) use **{vehicle['single_unit_items_use']}**, "
+                     "the largest" if vehicle.get("single_unit_items_use") else "")
                   + f". Run: **{st.name}** "
                   f"({'short records, fewer cases' if st.name == 'quick' else 'full records'}), "
                   f"{report.wall_time_s:.1f} s wall time"

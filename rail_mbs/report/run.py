@@ -67,6 +67,10 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
                              "path": ctx.vehicle.path,
                              "digest": paper.vehicle_digest(ctx.vehicle),
                              "is_paper_vehicle": ctx.is_paper}
+    if ctx.vehicle.equipment and not ctx.vehicle.is_short_form:
+        # an item made for one unit (Fig. 8, Fig. 16, the optimisation ...) takes the largest
+        ctx.shared["vehicle"]["units"] = [u.name for u in ctx.vehicle.equipment]
+        ctx.shared["vehicle"]["single_unit_items_use"] = ctx.vehicle.absorber.name
     ctx.shared["paper_reference"] = ctx.reference
     provenance = run_provenance(command, workers, dask_address) | {
         "vehicle": ctx.shared["vehicle"]}

@@ -19,8 +19,8 @@ from ..checks import check_choice
 from ..data import data_dir, load_toml
 from ..errors import VehicleFileError, closest
 from .equipment import (EQUIPMENT_RANGES, EQUIPMENT_SCHEMA, ISOLATOR_KINDS, EquipmentUnit,
-                        check_equipment_list, check_value, range_message, support_extent_m,
-                        support_overlaps, unit_from_table)
+                        absorber_override_target, check_equipment_list, check_value,
+                        range_message, support_extent_m, support_overlaps, unit_from_table)
 
 __all__ = [
     "GRAVITY",
@@ -432,7 +432,8 @@ class Vehicle:
         Its name says what changed, e.g. ``crh-trailer (absorber.stiffness_per_side = 5e+04)``
         (only values that differ from this vehicle's; the name is kept when none does), so two
         variants in one plot or table can be told apart. ``absorber.stiffness_per_support`` and
-        its old name ``absorber.stiffness_per_side`` (so too the damping) set the same value.
+        its old name ``absorber.stiffness_per_side`` (so too the damping) set the same value;
+        on an ``[[equipment]]`` list ``absorber.<key>`` sets the key of :attr:`absorber`.
         """
         data = self.to_dict()
         changed = []
@@ -465,10 +466,11 @@ class Vehicle:
             raise VehicleFileError(
                 f"override '{dotted}': not a vehicle parameter (use section.key, or "
                 f"equipment.<unit>.key; sections: {', '.join(SCHEMA)}){closest(section, SCHEMA)}")
-        if section == "absorber" and "absorber" not in data:
-            raise VehicleFileError(f"override '{dotted}': this vehicle has no absorber"
-                                   + (" (its units are set by equipment.<unit>.<key>)"
-                                      if self.equipment else ""))
+        if section == "absorber" and "absorber" not in data:   # the list: its primary unit
+            table, unit_key = absorber_override_target(data, key, self.absorber)
+            if table is None:
+                raise VehicleFileError(f"override '{dotted}': this vehicle has no absorber")
+            return table, unit_key
         if section == "hslds_mount" and "hslds_mount" not in data:
             raise VehicleFileError(
                 f"override '{dotted}': this vehicle has no [hslds_mount] section (its mount "
@@ -482,13 +484,11 @@ class Vehicle:
         return table, key
 
     def without_absorber(self) -> "Vehicle":
-        """The bare car: every equipment unit and its suspension removed, their mass not added
-        elsewhere (6 DOF, + bending)."""
+        """The bare car: every unit and its suspension removed, their mass not added elsewhere."""
         return dataclasses.replace(self, equipment=(), hslds_mount=None, hslds_mounts=())
 
     def without_unit(self, name: str) -> "Vehicle":
-        """The vehicle without equipment unit ``name`` and its mounts (the others kept): the
-        main system that unit acts on."""
+        """Without equipment unit ``name`` and its mounts (the main system the unit acts on)."""
         self.unit(name)   # a clear error for a name the vehicle has not
         short = self.is_short_form
         return dataclasses.replace(

@@ -349,3 +349,27 @@ def check_value(rule: str, value, unit: str) -> str | None:
     if rule == "nonnegative" and value < 0:
         return f"must not be negative ({unit})"
     return None
+
+
+#: ``absorber.<key>`` spellings that name a unit's key otherwise (the short form's old names).
+ABSORBER_TO_UNIT_KEYS = {"stiffness_per_side": "stiffness_per_support",
+                         "damping_per_side": "damping_per_support"}
+
+
+def primary_unit_table(units: list):
+    """The ``[[equipment]]`` entry single-unit studies use: the heaviest (the first of equal
+    ones), as ``Vehicle.absorber``; None for no units."""
+    if not units:
+        return None
+    return max(units, key=lambda table: table["mass"])
+
+
+def absorber_override_target(data: dict, key: str, unit=None):
+    """For a vehicle mapping with an ``[[equipment]]`` list, the unit table and key an
+    ``absorber.<key>`` override sets: the key of ``unit`` (the vehicle's absorber before any
+    override, so that a change of masses does not move the target), else of the primary unit
+    (:func:`primary_unit_table`), old spellings translated; (None, key) without units."""
+    units = data.get("equipment", [])
+    table = next((t for t in units if t["name"] == unit.name), None) if unit is not None \
+        else primary_unit_table(units)
+    return table, ABSORBER_TO_UNIT_KEYS.get(key, key)

@@ -84,4 +84,7 @@ ITEMS = (
          "W_z at the centre and above both bogies, and their worst, against the position of "
          "one unit along the car body, flexible and rigid, the first bending mode's nodes "
          "marked", equipment.placement),
+    Item("layout", "Beyond: the layout of a car with several units", None,
+         "every unit as a passive mass on stiff mounts, as a tuned absorber and on HSLDS "
+         "mounts: worst-point W_z over speed and each unit's static sag", equipment.layout),
 )

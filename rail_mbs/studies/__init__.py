@@ -86,6 +86,8 @@ _HOME = {
     "BendingFrequencyStudy": "bending_frequency",
     "bending_frequency_study": "bending_frequency",
     "placement_study": "placement",
+    "layout_study": "layout",
+    "LayoutStudy": "layout",
     "PlacementStudy": "placement",
     "placement_sweep": "placement",
     # equipment_frequency

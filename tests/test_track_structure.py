@@ -148,6 +148,9 @@ def test_exudyn_and_solve_ivp_agree_on_the_lumped_track(vehicle):
         # about its last sample, whose P1 ringing phase differs between the two solvers)
         n = min(fa.size, fb.size) - int(0.02 * a.fs_hz)
         assert np.max(np.abs(fa[:n] - fb[:n])) <= 0.02 * np.max(np.abs(fb[:n])), name
+    for result in (a, b):   # the low-passed channels of the history are the same filter's
+        np.testing.assert_array_equal(result.signals["track_force_lowpass_w1"],
+                                      lowpass(result.signals["track_force_w1"], result.fs_hz))
     np.testing.assert_allclose(a.signals["rail_z_w1"][-1], b.signals["rail_z_w1"][-1],
                                atol=0.02 * np.max(np.abs(b.signals["rail_z_w1"])))
 

@@ -88,6 +88,7 @@ import numpy as np
 from ..checks import check_choice
 from ..errors import InputError
 from ..isolator.design import design_hslds_mounts
+from ..track.structure import RIGID, load_track_structure
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 from .model import (NEWTON_ABSOLUTE_TOLERANCE, longitudinal_stiffness, RAIL_HEIGHT_VARIABLES,
@@ -97,7 +98,6 @@ from .model import (NEWTON_ABSOLUTE_TOLERANCE, longitudinal_stiffness, RAIL_HEIG
                     solver_settings, zero_wheel_forces)
 from .sensors import add_sensors
 from .sources import add_series_branch, add_source_sensors, add_unit_sources
-from ..track.structure import RIGID, load_track_structure
 from .statics import (small_angle_equilibrium, static_contact_deflections, static_track_deflections,
                       static_wheel_loads)
 from .user_functions import attach_contact_law, attach_force_law, attach_wheel_force

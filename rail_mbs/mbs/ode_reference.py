@@ -25,15 +25,16 @@ import time
 import numpy as np
 
 from ..checks import check_choice
+from ..isolator.design import design_hslds_mounts
 from ..scenario import Scenario
+from ..track.structure import load_track_structure
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
-from ..isolator.design import design_hslds_mounts
 from .result import SimulationResult
 from .simulation import track_inputs
-from ..track.structure import load_track_structure
 from .statics import (small_angle_equilibrium, static_contact_deflections, static_track_deflections,
                       static_wheel_loads)
+from .track_forces import lowpassed_force_signals
 
 __all__ = ["solve_ivp_reference"]
 
@@ -228,6 +229,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
                 signals[f"rail_z_w{i + 1}"] = q[j] - q0[j]
                 signals[f"track_force_w{i + 1}"] = -track.stiffness * q[j] \
                     - track.damping * qd[j] - track.mass * GRAVITY
+    signals.update(lowpassed_force_signals(signals, 1.0 / dt))
     return SimulationResult(
         time_s=t_eval, signals={k: np.ascontiguousarray(v) for k, v in signals.items()},
         fs_hz=1.0 / dt, scenario=scenario, vehicle_name=vehicle.name, vehicle=vehicle,

@@ -31,6 +31,9 @@ SIGNAL_UNITS = {
     # one wheel puts into the track (spring + damper, beyond the track mass's own weight)
     **{f"rail_z_w{i}": "m" for i in range(1, 5)},
     **{f"track_force_w{i}": "N" for i in range(1, 5)},
+    # the two forces low-passed (zero-phase Butterworth, order 4, 150 Hz: P2 without P1)
+    **{f"wheel_rail_force_lowpass_w{i}": "N" for i in range(1, 5)},
+    **{f"track_force_lowpass_w{i}": "N" for i in range(1, 5)},
 }
 #: Channels of the force elements, bogies and wheel inputs (written to history.npz beside the
 #: sensors above). Forces are the load an element carries, N, positive in the sense of its

@@ -32,6 +32,7 @@ from .result import (DEFAULT_DISCARD_S, SETTLING_FRACTION, WHEEL_RAIL_METRICS,
                      SimulationResult)
 from .run_folder import load_simulation
 from .signals import HISTORY_CHANNEL_UNITS, OUTPUT_SIGNALS, SIGNAL_UNITS
+from .track_forces import lowpassed_force_signals
 
 # The result, its loader and the integrator live in rail_mbs.mbs.result and
 # rail_mbs.mbs.integrate; their public names are re-exported here, where callers have always
@@ -167,7 +168,9 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         model.close()
     stop_forces, step_signals = _stop_forces(model, run, scenario.dt_s)
     result = SimulationResult(
-        time_s=run.time_s, signals={**run.signals, **stop_forces}, step_signals=step_signals,
+        time_s=run.time_s, signals={**run.signals, **stop_forces,
+                                    **_lowpassed_forces(run, step_signals, scenario.dt_s)},
+        step_signals=step_signals,
         fs_hz=1.0 / (run.output_stride * scenario.dt_s), scenario=scenario,
         vehicle_name=vehicle.name, isolator=model.isolator,
         vehicle=vehicle if isolator is None else vehicle.with_isolator(isolator),
@@ -192,6 +195,19 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         exc.partial_result = result
         raise exc
     return result
+
+
+def _lowpassed_forces(run, step_signals: dict, dt_s: float) -> dict:
+    """The low-passed wheel-rail and track forces (:func:`lowpassed_force_signals`), filtered
+    at every step and taken at the record's samples (an output rate below the step rate)."""
+    if not step_signals:
+        return lowpassed_force_signals(run.signals, 1.0 / dt_s)
+    full = lowpassed_force_signals(step_signals, 1.0 / dt_s)
+    if not full:
+        return {}
+    n = next(iter(full.values())).size
+    rows = np.minimum(np.rint(run.time_s / dt_s).astype(int), max(n - 1, 0))
+    return {name: values[rows] for name, values in full.items()}
 
 
 def _stop_forces(model, run, dt_s: float):

@@ -19,7 +19,7 @@ from ..track.structure import TrackStructure, p2_formula
 from ..units import kmh
 
 __all__ = ["LOWPASS_CUTOFF_HZ", "LOWPASS_ORDER", "TRACK_FORCE_METRICS", "lowpass",
-           "track_force_metrics", "p2_formula_of_events"]
+           "lowpassed_force_signals", "track_force_metrics", "p2_formula_of_events"]
 
 #: Cut-off of the low-pass filter on wheel and track forces, Hz (≥ 2 f_P2 ≈ 110 Hz).
 LOWPASS_CUTOFF_HZ = 150.0
@@ -41,6 +41,18 @@ def lowpass(signal, fs_hz: float, cutoff_hz: float = LOWPASS_CUTOFF_HZ,
         return x.copy()
     sos = butter(order, cutoff_hz, btype="low", fs=fs_hz, output="sos")
     return sosfiltfilt(sos, x)
+
+
+def lowpassed_force_signals(signals: dict, fs_hz: float,
+                            cutoff_hz: float = LOWPASS_CUTOFF_HZ) -> dict:
+    """``wheel_rail_force_lowpass_w{i}`` and ``track_force_lowpass_w{i}`` (N): the wheel-rail
+    and track forces of ``signals`` low-passed (:func:`lowpass`) at the full step rate."""
+    out = {}
+    for kind in ("wheel_rail_force", "track_force"):
+        for i in range(1, 5):
+            if f"{kind}_w{i}" in signals:
+                out[f"{kind}_lowpass_w{i}"] = lowpass(signals[f"{kind}_w{i}"], fs_hz, cutoff_hz)
+    return out
 
 
 def p2_formula_of_events(events, speed_kmh: float, unsprung_mass_kg: float,

@@ -159,13 +159,16 @@ def test_step_and_sample_limits_are_checked_before_any_work(run_cli, tmp_path, m
     assert f"at most {integrate.MAX_STEPS} steps" in err and "duration = 1e+06 s" in err
     # the limits admit a 1200 s record at 1 ms with every channel the vehicle model stores
     assert Scenario(duration_s=1200.0).steps == 1_200_000   # accepted
-    model = build_exudyn_vehicle(vehicle, "hslds")
-    try:
-        channels = len(model.sensors)
-    finally:
-        model.close()
-    assert channels <= len(simulation.SIGNAL_UNITS)
-    assert (1_200_000 + 1) * len(simulation.SIGNAL_UNITS) <= integrate.MAX_STORED_SAMPLES
+    channels = []
+    for keys in ({}, {"wheelsets": True, "track_structure": "p2-reference"}):
+        # the plain model and the largest: wheelset bodies on a lumped track
+        model = build_exudyn_vehicle(vehicle, "hslds", **keys)
+        try:
+            channels.append(len(model.sensors))
+        finally:
+            model.close()
+    assert max(channels) <= len(simulation.SIGNAL_UNITS)
+    assert (1_200_000 + 1) * max(channels) <= integrate.MAX_STORED_SAMPLES
     assert 1_200_000 <= integrate.MAX_STEPS
 
 

@@ -67,9 +67,9 @@ ABSURD_WHEELSET_ACCELERATION_M_S2 = 2.0e4
 #: A body moving this far (m) from its static equilibrium means the integration has diverged.
 ABSURD_DISPLACEMENT_M = 1.0
 #: Most stored samples in one run, channels x (steps + 1), checked before the integration
-#: against the model's own channels; admits a 1200 s record at 1 ms of every channel a model
-#: can have (:data:`SIGNAL_UNITS`, 47 with a lumped track; the long Welch and Monte Carlo
-#: records): ~0.5 GB at most.
+#: against the model's own sensor channels; admits a 1200 s record at 1 ms of every sensor the
+#: largest model has (wheelset bodies on a lumped track, HSLDS mounts; the long Welch and Monte
+#: Carlo records): ~0.5 GB at most.
 MAX_STORED_SAMPLES = 60_000_000
 CHECK_INTERVAL_S = 0.5
 PROGRESS_MIN_STEPS = 100_000   # a bar for runs of more than ~2 s wall time

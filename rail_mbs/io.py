@@ -1,27 +1,45 @@
 """Atomic output: every result file is written to a temporary file, then renamed into place,
 so an interrupted run never leaves a half-written result. A failed write raises ``OSError``
 naming the result file (not the temporary one); :func:`check_writable` proves an output folder
-can be written before a run starts."""
+can be written before a run starts.
+
+The folder rule (:class:`ResultFolder`), for every command that writes a folder: one writer at a
+time holds the folder's lock (:func:`folder_lock`, the same lock a sweep holds); the command
+writes every file of its result into a staging folder beside the target, and only when all of
+them are written are they swapped in: the target's files the command owns that this result
+does not write (an earlier run's) are removed, its marker file (the one that says a result is
+there, e.g. ``summary.json``) first, and the new files renamed in, the marker last. The folder's
+other files (not the tool's) stay. A failure while writing (disk full) leaves the previous state
+untouched; Ctrl-C while the result is written finishes the writing (:func:`interrupts_deferred`).
+"""
 
 from __future__ import annotations
 
 import contextlib
+import fnmatch
 import io
 import json
 import os
+import shutil
+import signal
+import socket
+import sys
 import tempfile
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
 from PIL import Image  # installed with matplotlib, which writes its PNGs through it
 
-from .errors import InputError
+from .errors import InputError, RunError, RunInterrupted
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 
 __all__ = ["atomic_path", "write_json", "write_csv", "write_text", "save_figure", "save_npz",
-           "check_writable", "remove_files", "json_default"]
+           "check_writable", "remove_files", "json_default", "LOCK_NAME", "folder_lock",
+           "interrupts_deferred", "ResultFolder"]
 
 
 @contextlib.contextmanager
@@ -149,3 +167,178 @@ def remove_files(directory, names) -> list[str]:
             continue
         removed.append(name)
     return removed
+
+
+
+#: The lock file every folder writer holds while it writes (a sweep, simulate, psd, ...).
+LOCK_NAME = ".sweep.lock"
+
+
+@contextlib.contextmanager
+def folder_lock(out_dir, kind: str = "sweep"):
+    """Hold an exclusive OS lock on ``out_dir/`` :data:`LOCK_NAME` while a command writes there.
+
+    The kernel drops it when the process ends, however it ends, so a crashed run leaves no
+    stale lock; the file says who holds it (kind, pid, host, start, command). Without
+    ``fcntl`` (Windows), no lock. ``out_dir`` None: no folder, no lock.
+
+    Raises
+    ------
+    RunError
+        Another process holds the folder, naming what it is.
+    """
+    if out_dir is None:
+        yield
+        return
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover
+        yield
+        return
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    handle = open(out_dir / LOCK_NAME, "a+", encoding="utf-8")
+    try:
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.seek(0)
+            try:
+                holder = json.loads(handle.read() or "{}")
+            except ValueError:
+                holder = {}
+            who = (f"pid {holder.get('pid', '?')} on {holder.get('host', '?')}, started "
+                   f"{holder.get('started', '?')}: {holder.get('command', '?')}")
+            raise RunError(f"{out_dir} is in use by another {holder.get('kind', 'sweep')} "
+                           f"({who}); wait for it to finish or give another output "
+                           "folder") from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(json.dumps({"kind": kind, "pid": os.getpid(),
+                                 "host": socket.gethostname(),
+                                 "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                                 "command": " ".join(sys.argv)}) + "\n")
+        handle.flush()
+        yield
+    finally:
+        handle.close()  # releases the lock
+
+
+class interrupts_deferred:
+    """While results are written (main thread only): Ctrl-C (and SIGTERM, which the CLI turns
+    into it) is noted, not raised, so the writing finishes; on leaving, a noted interrupt is
+    raised as ``KeyboardInterrupt`` with ``message``. Truthy once one was noted."""
+
+    def __init__(self, message: str = "interrupted while writing; the result was written whole"):
+        self.message = message
+        self.received = False
+        self._previous = None
+
+    def _note(self, signum, frame):
+        self.received = True
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread() \
+                and callable(signal.getsignal(signal.SIGINT)):
+            self._previous = signal.signal(signal.SIGINT, self._note)
+        return self
+
+    def __bool__(self):
+        return self.received
+
+    def __exit__(self, kind, exc, tb):
+        previous, self._previous = self._previous, None
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+        if self.received and kind is None:
+            if getattr(previous, "__func__", None) is interrupts_deferred._note:
+                previous(signal.SIGINT, None)   # an outer writing block raises it at its end
+            else:
+                raise RunInterrupted(message=self.message)
+        return False
+
+
+class ResultFolder:
+    """A command's output folder, written whole (the folder rule of this module).
+
+    Use as a context manager: it locks ``target`` and makes the staging folder
+    :attr:`staging` beside it; the command writes its result there and calls :meth:`commit`,
+    which swaps it in. Leaving without :meth:`commit` (bad input, a failed write) removes the
+    staging folder and leaves ``target`` as it was.
+
+    Parameters
+    ----------
+    target : path
+        The output folder (``--out``).
+    owned : sequence of str
+        Names or glob patterns of the files the command writes there: those of an earlier
+        result that this one does not write are removed on :meth:`commit`; other files stay.
+    marker : str, optional
+        The file that says a result is there (removed first, renamed in last).
+    kind : str
+        What holds the lock, for the message of a second writer ("simulate", "psd", ...).
+    """
+
+    def __init__(self, target, owned=(), marker: str | None = None, kind: str = "run"):
+        self.target = Path(target).expanduser()
+        self.owned = tuple(owned)
+        self.marker = marker
+        self.kind = kind
+        self.staging = None
+        self._lock = None
+        self.written = ()
+
+    def __enter__(self):
+        self._lock = folder_lock(self.target, self.kind)
+        self._lock.__enter__()
+        try:
+            where = self.target.resolve()
+            self.staging = Path(tempfile.mkdtemp(prefix=f".{where.name}.staging-",
+                                                 dir=where.parent))
+        except OSError as exc:
+            self._lock.__exit__(None, None, None)
+            raise OSError(exc.errno, exc.strerror or str(exc), str(self.target)) from exc
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        try:
+            if self.staging is not None:
+                shutil.rmtree(self.staging, ignore_errors=True)
+        finally:
+            self._lock.__exit__(kind, exc, tb)
+        if isinstance(exc, OSError) and exc.filename and self.staging is not None \
+                and Path(exc.filename).parent == self.staging:
+            # name the result file, not its staging copy; the target is as it was
+            name = str(self.target / Path(exc.filename).name)
+            raise OSError(exc.errno, exc.strerror or str(exc), name) from exc
+        return False
+
+    def path(self, name: str) -> Path:
+        """Where to write the result file ``name`` (in the staging folder)."""
+        return self.staging / name
+
+    def owns(self, name: str) -> bool:
+        """True when ``name`` is one of the command's files (:attr:`owned`)."""
+        return any(fnmatch.fnmatchcase(name, pattern) for pattern in self.owned)
+
+    def commit(self) -> list[str]:
+        """Swap the staged result in (Ctrl-C deferred while it runs); returns its files."""
+        new = sorted((p.name for p in self.staging.iterdir()),
+                     key=lambda name: name == self.marker)     # the marker last
+        with interrupts_deferred():
+            stale = [p.name for p in self.target.iterdir() if p.is_file()
+                     and self.owns(p.name) and p.name not in new]
+            if self.marker is not None:
+                remove_files(self.target, [self.marker])
+            remove_files(self.target, stale)
+            for name in new:
+                src, dst = self.staging / name, self.target / name
+                if src.is_dir():     # a folder of the result (e.g. figures) is replaced whole
+                    if dst.is_dir():
+                        shutil.rmtree(dst)
+                    elif dst.exists():
+                        dst.unlink()
+                os.replace(src, dst)
+        self.written = tuple(new)
+        return list(new)
+

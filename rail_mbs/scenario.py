@@ -24,15 +24,41 @@ from pathlib import Path
 
 from .data import load_toml
 from .errors import InputError, closest
-from .track.events import events_from_list
+from .track.events import check_events_met, events_from_list
 from .track.profile import X_UNITS, Z_UNITS, parse_columns
 from .track.structure import load_track_structure
+from .units import kmh
 
 __all__ = [
     "ScenarioKey", "SCENARIO_KEYS", "Scenario", "RunChoices", "scenario_from_mapping",
     "key_names", "load_scenario", "MAX_TIME_STEP_S", "MAX_STEPS", "DEFAULT_TIME_STEP_S",
-    "WHEELSET_TIME_STEP_S", "MAX_WHEELSET_TIME_STEP_S",
+    "WHEELSET_TIME_STEP_S", "MAX_WHEELSET_TIME_STEP_S", "MAX_SPEED_KMH", "check_speed_kmh",
 ]
+
+#: Highest vehicle speed accepted, km/h: above any railway vehicle (the wheel-on-rail record is
+#: 574.8 km/h); a larger number is a unit mistake (m/s, mph x 1000), not a study. The one speed
+#: rule: scenarios, sweeps, the linear PEM and every command's ``--speed`` check it here.
+MAX_SPEED_KMH = 1000.0
+
+
+def speed_problem(value) -> str | None:
+    """Why ``value`` is not a vehicle speed in km/h (0 < v <= :data:`MAX_SPEED_KMH`), or None."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"must be a number in km/h, got {type(value).__name__} {value!r}"
+    if not math.isfinite(value) or not value > 0:
+        return "must be a positive finite number (km/h)"
+    if value > MAX_SPEED_KMH:
+        return (f"is above {MAX_SPEED_KMH:g} km/h (faster than any railway vehicle: a unit "
+                "mistake?)")
+    return None
+
+
+def check_speed_kmh(value, name: str = "speed_kmh") -> float:
+    """``value`` as a float speed in km/h, or :class:`InputError` naming ``name`` and the rule."""
+    problem = speed_problem(value)
+    if problem:
+        raise InputError(f"{name} = {value!r}: {problem}")
+    return float(value)
 
 #: Largest time step accepted, s: the sensors sample every step; PSDs and ride indices need at
 #: least 100 Hz, and the PSD error is ~15 % already at 5 ms.
@@ -65,7 +91,8 @@ class ScenarioKey:
         (:class:`RunChoices`).
     kind : {"number", "integer", "text", "bool", "choice", "path", "columns", "events"}
     rule : str
-        For numbers: "positive", "non_negative" or "finite"; "" otherwise.
+        For numbers: "positive", "non_negative", "finite" or "speed" (0 < v <=
+        :data:`MAX_SPEED_KMH`); "" otherwise.
     unit : str
         SI unit (km/h for speeds), "" for none.
     default : object
@@ -110,8 +137,10 @@ class ScenarioKey:
             x = float(value)
             if not math.isfinite(x):
                 return None, f"{label}: must be a finite number"
-            if self.rule == "positive" and not x > 0:
+            if self.rule in ("positive", "speed") and not x > 0:
                 return None, f"{label}: must be positive"
+            if self.rule == "speed" and speed_problem(x):
+                return None, f"{label}: {speed_problem(x)}"
             if self.rule == "non_negative" and not x >= 0:
                 return None, f"{label}: must be >= 0"
             return (int(x) if self.kind == "integer" else x), None
@@ -156,7 +185,7 @@ SCENARIO_KEYS = (
     ScenarioKey("isolator", None, "choice", "", "", None,
                 "absorber isolators: built-in linear spring-dampers or nonlinear HSLDS mounts "
                 "(default: the vehicle file's)", flag="--isolator", choices=("linear", "hslds")),
-    ScenarioKey("speed_kmh", "speed_kmh", "number", "positive", "km/h", 350.0,
+    ScenarioKey("speed_kmh", "speed_kmh", "number", "speed", "km/h", 350.0,
                 "vehicle speed", flag="--speed", aliases=("speed",), required=True),
     ScenarioKey("spectrum", "spectrum", "text", "", "", "german-high",
                 "track irregularity spectrum: a name in irregularity/ or a TOML path; "
@@ -304,8 +333,20 @@ class Scenario:
                           f"{self.dt_s:g} s is {round(self.duration_s / self.dt_s):.4g} steps; "
                           f"at most {MAX_STEPS} steps are allowed ({MAX_STEPS * self.dt_s:g} s "
                           "at this step)")
+        if not errors and self.profile is None and self.events:
+            # on a synthesised or level track the leading wheelset runs from chainage 0;
+            # on a profile from its first chainage (checked when the profile is read)
+            try:
+                check_events_met(self.events, 0.0, self.travel_m, "scenario events")
+            except InputError as exc:
+                errors.append(str(exc))
         if errors:
             raise InputError("; ".join(errors))
+
+    @property
+    def travel_m(self) -> float:
+        """Distance the vehicle travels in the run, m (speed times duration)."""
+        return kmh(self.speed_kmh) * self.duration_s
 
     @property
     def time_step_defaulted(self) -> bool:
@@ -352,6 +393,8 @@ class Scenario:
             key = _key_of_field(name)
             if name in ("profile", "profile_columns", "events") and not value:
                 continue
+            if name in ("spectrum", "seed") and self.profile is not None:
+                continue   # not used on a measured profile (and refused beside it)
             if name == "dt_s" and self.time_step_defaulted:   # stays the model's default
                 continue
             if name == "output_rate_hz" and value == key.default:
@@ -438,6 +481,11 @@ def scenario_from_mapping(data: dict, origin: str = "<scenario>", base_dir=None,
             errors.append(error)
             continue
         values[entry.name] = converted
+    if "profile" in seen:   # a measured profile is the whole track: nothing synthesised
+        errors += [f"{origin}: '{seen[name]}' with 'profile': a run over a measured profile has "
+                   f"no synthesised track, so {name} is not used; give one of them"
+                   for name in ("spectrum", "seed") if name in seen
+                   and not (name == "spectrum" and values.get(name) == "none")]
     if errors:
         raise InputError("; ".join(errors))
     if base_dir is not None:

@@ -1,6 +1,7 @@
 """Flexible car body: free-free beam modes against closed forms and a finite-element beam, the
 rigid limit, the coupled modes, PEM / covariance / extra floor points on the flexible model."""
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -123,8 +124,17 @@ def test_rigid_vehicle_is_unchanged_bit_for_bit(vehicle, flexible):
     assert Vehicle.from_dict(flexible.to_dict()).car_body == flexible.car_body
 
 
+def _beyond_the_file_range(vehicle, bending_stiffness):
+    """The vehicle with an EI no vehicle file may hold (its first bending far above 60 Hz):
+    built directly, for the rigid limit of the mathematics."""
+    with pytest.raises(InputError, match="car_body.bending_stiffness"):
+        vehicle.with_overrides({"car_body.bending_stiffness": bending_stiffness})
+    body = dataclasses.replace(vehicle.car_body, bending_stiffness=bending_stiffness)
+    return dataclasses.replace(vehicle, car_body=body)
+
+
 def test_infinitely_stiff_body_reproduces_the_rigid_sperling_index(vehicle, flexible, spectrum):
-    stiff = flexible.with_overrides({"car_body.bending_stiffness": 1e17})
+    stiff = _beyond_the_file_range(flexible, 1e17)
     rigid = ride_vs_speed(vehicle, spectrum, [250.0, 350.0])
     limit = ride_vs_speed(stiff, spectrum, [250.0, 350.0])
     soft = ride_vs_speed(flexible, spectrum, [350.0])
@@ -311,8 +321,7 @@ def test_static_bending_and_hslds_mounts_on_the_flexible_body(flexible):
 def test_stiff_flexible_body_runs_like_the_rigid_body_in_exudyn(vehicle, flexible):
     scenario = Scenario(speed_kmh=300.0, duration_s=6.0, seed=1)
     rigid = simulate(vehicle, scenario, isolator="linear")
-    stiff = simulate(flexible.with_overrides({"car_body.bending_stiffness": 1e15}), scenario,
-                     isolator="linear")
+    stiff = simulate(_beyond_the_file_range(flexible, 1e15), scenario, isolator="linear")
     for name in ("centre", "leading", "trailing", "bounce", "pitch"):
         a, b = (r.signals[f"car_body_acc_{name}"][1000:] for r in (rigid, stiff))
         assert np.sqrt(np.mean((a - b) ** 2)) < 1e-4 * np.sqrt(np.mean(a ** 2)), name
@@ -348,7 +357,7 @@ def test_simulate_compare_and_sweep_accept_the_flexible_model_with_the_same_keys
     assert set(flexible["sperling"]) == set(rigid["sperling"]) == {"centre", "leading",
                                                                     "trailing"}
     status, _, err = run_cli("compare", "--model", "crh-trailer-flexible", "--speed", 300,
-                             "--duration", 25, "--out", tmp_path / "cmp", "--quiet")
+                             "--duration", 42, "--out", tmp_path / "cmp", "--quiet")
     assert status == 0, err
     doc = json.loads((tmp_path / "cmp" / "comparison.json").read_text())
     assert set(doc["ratios"]) == {"bounce", "pitch", "centre", "leading", "trailing"}

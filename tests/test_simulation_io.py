@@ -219,7 +219,7 @@ def test_every_cli_folder_loads_back(run_cli, tmp_path):
                                           load_ride_table)
 
     out = tmp_path / "cmp"
-    status, stdout, err = run_cli("compare", "--speed", 300, "--duration", 25, "--out", out,
+    status, stdout, err = run_cli("compare", "--speed", 300, "--duration", 42, "--out", out,
                                   "--quiet", "--json")
     assert status == 0, err
     document = json.loads(stdout)

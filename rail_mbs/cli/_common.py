@@ -5,17 +5,33 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from ..io import json_default
+from ..io import ResultFolder, json_default
+from ..scenario import MAX_SPEED_KMH, speed_problem
 from ..vehicle.definition import Vehicle
 
 __all__ = ["add_model_args", "vehicle_variants", "add_spectrum_arg", "number", "integer",
            "positive_float", "finite_float", "non_negative_float", "non_negative_int",
            "speed_kmh", "speed_list", "bounded_float", "print_json", "add_points_arg",
-           "MAX_SPEED_KMH"]
+           "MAX_SPEED_KMH", "TOOL_FILES", "result_folder"]
 
-#: Highest vehicle speed accepted, km/h: above any railway vehicle (the wheel-on-rail record is
-#: 574.8 km/h); a larger number is a unit mistake (m/s, mph x 1000), not a study.
-MAX_SPEED_KMH = 1000.0
+#: The files the commands write into an output folder (names or glob patterns): a command's
+#: result replaces the folder's earlier result of any command; other files stay.
+TOOL_FILES = {
+    "simulate": ("summary.json", "psd.csv", "history.npz", "simulation.png"),
+    "compare": ("comparison.json", "comparison_psd.npz", "comparison.png"),
+    "psd": ("psd.csv", "psd.png", "psd_variant_*.csv", "psd_comparison.csv", "psd_lines.csv",
+            "psd_units.csv", "psd_units_variant_*.csv"),
+    "ride": ("ride.csv", "ride.png"),
+    "plot": ("psd.png", "time_history.png", "ride.png", "ride.csv"),
+}
+
+
+def result_folder(out, command: str, marker: str) -> ResultFolder:
+    """The output folder ``out`` of ``command`` under the folder rule
+    (:class:`rail_mbs.io.ResultFolder`): staged, swapped in whole, locked while written; an
+    earlier result of any command in :data:`TOOL_FILES` is replaced, other files stay."""
+    owned = tuple(dict.fromkeys(name for names in TOOL_FILES.values() for name in names))
+    return ResultFolder(out, owned, marker=marker, kind=command)
 
 
 def _parse(text: str, kind):
@@ -81,10 +97,10 @@ def bounded_float(low: float, high: float, unit: str):
 
 def speed_kmh(text: str) -> float:
     """argparse type: a vehicle speed in km/h, 0 < v <= :data:`MAX_SPEED_KMH`."""
-    value = positive_float(text)
-    if value > MAX_SPEED_KMH:
-        raise argparse.ArgumentTypeError(f"{text} km/h is above {MAX_SPEED_KMH:g} km/h (faster "
-                                         "than any railway vehicle: a unit mistake?)")
+    value = _parse(text, float)
+    problem = speed_problem(value)
+    if problem:
+        raise argparse.ArgumentTypeError(f"{text} {problem}")
     return value
 
 
@@ -167,7 +183,8 @@ def vehicle_variants(args) -> list:
             for i, (label, vehicle) in enumerate(out)]
 # ------------------------------------------------------------------ scenario options
 _TYPES = {("number", "positive"): positive_float, ("number", "non_negative"): non_negative_float,
-          ("number", "finite"): finite_float, ("integer", "non_negative"): non_negative_int}
+          ("number", "finite"): finite_float, ("integer", "non_negative"): non_negative_int,
+          ("number", "speed"): speed_kmh}
 
 
 def _help(key) -> str:

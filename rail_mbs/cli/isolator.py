@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
+
+from ..data import load_toml
 
 from ..errors import InputError
 from ..io import save_figure, write_text
@@ -69,8 +72,11 @@ def register(subparsers) -> None:
                         help="print the design as JSON (SI units) instead of a table")
     output.add_argument("--toml", nargs="?", const="-", default=None, metavar="FILE",
                         help="write the mount as a vehicle file's [hslds_mount] section (SI) "
-                             "to FILE, or print it without FILE: append it to a vehicle file "
-                             "to freeze, edit and simulate the design")
+                             "to a new FILE (an existing one is refused), or print it "
+                             "without FILE; --append adds it to a vehicle file")
+    output.add_argument("--append", default=None, metavar="VEHICLE.toml",
+                        help="add the mount's section to an existing vehicle file that has "
+                             "none yet, to freeze, edit and simulate the design")
     design.set_defaults(func=_design)
     curve = sub.add_parser(
         "curve", help="force and tangent stiffness of the vehicle's HSLDS mount over its travel",
@@ -128,19 +134,44 @@ def _design_request(args) -> dict:
     return request
 
 
+def _check_target(args, unit) -> None:
+    """--toml makes a new file; --append adds to a vehicle file without the section."""
+    if args.toml not in (None, "-") and Path(args.toml).exists():
+        raise InputError(f"--toml {args.toml}: the file exists (--toml writes a new file); "
+                         f"give --append {args.toml} to add the section to a vehicle file")
+    if args.append is None:
+        return
+    path = Path(args.append)
+    if not path.is_file():
+        raise InputError(f"--append {args.append}: no such vehicle file (--toml FILE writes a "
+                         "new file)")
+    data = load_toml(path, InputError)
+    has = "hslds_mount" in data if unit is None else unit in data.get("hslds_mounts", {})
+    if has:
+        section = "hslds_mount" if unit is None else f"hslds_mounts.{unit}"
+        raise InputError(f"--append {args.append}: the file already has an [{section}] "
+                         "section; edit it there or remove it first")
+
+
 def _design(args) -> int:
 
     request = _design_request(args)
     unit = request.pop("section_unit", None)
+    _check_target(args, unit)
     result = design_isolator(request.pop("mass_kg"), request.pop("mounts"), **request)
     if args.json:
         print_json(result.to_json())
     elif args.toml == "-":
         print(result.to_toml(unit), end="")
-    elif args.toml:
-        path = write_text(args.toml, result.to_toml(unit))
+    elif args.toml or args.append:
+        text = result.to_toml(unit)
+        if args.append:
+            before = Path(args.append).read_text()
+            text = before + ("\n" if before.endswith("\n") else "\n\n") + text
+        path = write_text(args.toml or args.append, text)
         section = "hslds_mount" if unit is None else f"hslds_mounts.{unit}"
-        print(f"wrote {path}: [{section}] section ({result.stack.number_of_discs} discs, "
+        print(f"{'added to' if args.append else 'wrote'} {path}: [{section}] section "
+              f"({result.stack.number_of_discs} discs, "
               f"u_eq = {result.static_deflection_m * 1e3:.4g} mm)")
     else:
         print(result.format_table())
@@ -152,6 +183,10 @@ def _curve(args) -> int:
     vehicle = Vehicle.load(args.model)
     if args.no_absorber:
         vehicle = vehicle.without_absorber()
+    if vehicle.absorber is not None and not vehicle.absorber.stiffness_per_support > 0:
+        raise InputError(f"{vehicle.path or vehicle.name}: absorber.stiffness_per_support = "
+                         f"{vehicle.absorber.stiffness_per_support:g}: an HSLDS mount is "
+                         "designed for a positive stiffness (its tangent at equilibrium)")
     design = design_hslds_mounts(vehicle)
     curve = design.isolator.curve(design.static_load_n)
     if args.png:

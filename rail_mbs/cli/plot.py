@@ -12,11 +12,11 @@ from __future__ import annotations
 import sys
 
 from ..errors import InputError
-from ..io import save_figure, write_text
+from ..io import interrupts_deferred, save_figure, write_text
 from ..mbs.plots import distinct_labels, plot_runs
 from ..mbs.simulation import load_simulation
 from ..vehicle.outputs import POINTS
-from ._common import positive_float, print_json
+from ._common import positive_float, print_json, result_folder
 
 RIDE_CSV_HEADER = ("run", "point", "sperling", "sperling_cubic", "wb_rms_m_s2", "nmv_z")
 
@@ -46,6 +46,10 @@ def run(args) -> int:
     if args.label is not None and len(args.label) != len(args.runs):
         raise InputError(f"--label given {len(args.label)} times for {len(args.runs)} run "
                          "folders: give one per DIR, in order")
+    inside = [d for d in args.runs if Path(d).resolve() == Path(args.out).resolve()]
+    if inside:   # the figures would replace the run they are drawn from
+        raise InputError(f"--out {args.out} is the run folder {inside[0]}: a folder holds one "
+                         "command's result; give plot another output folder")
     results = [load_simulation(d) for d in args.runs]
     labels = args.label or distinct_labels(results)
     out = Path(args.out)
@@ -65,14 +69,17 @@ def run(args) -> int:
                          "sperling": r.sperling, "sperling_cubic": r.sperling_cubic,
                          "wb_rms_m_s2": r.wb_rms, "nmv_z": r.nmv_z})
     figures = plot_runs(results, labels, t_max=args.t_max)
-    for name, fig in figures.items():
-        save_figure(fig, out / f"{name}.png")
     lines = [",".join(RIDE_CSV_HEADER)]
     for row in rows:
         run_name = '"' + row["run"].replace('"', '""') + '"'
         lines.append(",".join([run_name, row["point"]] + [f"{row[k]:.10g}"
                                                           for k in RIDE_CSV_HEADER[2:]]))
-    write_text(out / "ride.csv", "\n".join(lines) + "\n")
+    with result_folder(out, "plot", "ride.csv") as folder, \
+            interrupts_deferred(f"interrupted; {out} holds the figures whole"):
+        for name, fig in figures.items():
+            save_figure(fig, folder.path(f"{name}.png"))
+        write_text(folder.path("ride.csv"), "\n".join(lines) + "\n")
+        folder.commit()
     if args.json:
         print_json({"runs": [{"label": label, "folder": str(d)}
                              for d, label in zip(args.runs, labels)], "ride": rows})

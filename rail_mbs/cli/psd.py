@@ -4,14 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..io import save_figure, write_text
+from ..io import interrupts_deferred, save_figure, write_text
 from ..linear.equipment import unit_psd, unit_summary
-from ..linear.model import LinearModel, OUTPUTS
+from ..linear.model import LinearModel
 from ..linear.pem import pem_psd
 from ..track.spectra import load_spectrum
 from ..vehicle.outputs import BANDS_HZ
 from ._common import (
-    MAX_SPEED_KMH, add_model_args, add_points_arg, add_spectrum_arg, speed_kmh, vehicle_variants,
+    MAX_SPEED_KMH, add_model_args, add_points_arg, add_spectrum_arg, result_folder, speed_kmh,
+    vehicle_variants,
 )
 
 #: Bands of the side-by-side table of several vehicles, Hz.
@@ -52,46 +53,13 @@ def run(args) -> int:
         model = LinearModel.from_vehicle(vehicle, points=args.points)
         results.append((label, vehicle, pem_psd(model, spectrum, args.speed)))
     out = Path(args.out)
-    outputs = tuple(LinearModel.from_vehicle(variants[0][1], points=args.points).outputs)
-    first = results[0][2]
-    first.to_csv(out / "psd.csv")
-    if first.lines:   # deterministic lines beside the PSD, never spread into a bin
-        first.lines_to_csv(out / "psd_lines.csv")
-        for line in first.lines:
-            print(f"harmonic line of {line.source} at {line.frequency_hz:g} Hz beside the PSD: "
-                  "amplitude " + ", ".join(f"{o} {line.amplitude[o]:.4g}" for o in outputs
-                                           if o != "pitch") + " m/s^2 (in psd_lines.csv)")
     several = len(results) > 1
-    _write_unit_outputs(args, variants, spectrum, out, several)
-    fig = None
-    for label, _, result in results:
-        fig = result.plot(outputs, axes=None if fig is None else fig.axes[:len(outputs)],
-                          label=label if several else "", lw=1.2)
-    if several and len(fig.axes) > len(outputs):   # one legend in the free cell
-        for ax in fig.axes[:len(outputs)]:
-            ax.get_legend().remove()
-        handles, names = fig.axes[0].get_legend_handles_labels()
-        fig.axes[len(outputs)].legend(handles, names, loc="center", fontsize=9, title="vehicle")
-    if several:
-        title = f"{args.speed:g} km/h, {args.spectrum}"
-    else:
-        title = f"{results[0][1].name}, {args.speed:g} km/h, {args.spectrum}"
-    fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
-    save_figure(fig, out / "psd.png")
+    with result_folder(out, "psd", "psd.csv") as folder, \
+            interrupts_deferred(f"interrupted; {out} holds the PSDs whole"):
+        _write(args, variants, spectrum, results, folder)
     if not several:
         print(f"wrote {out / 'psd.csv'} and {out / 'psd.png'}")
         return 0
-    header = ["variant", "file"] + [f"{o}_rms_{lo:g}_{hi:g}" for o in OUTPUTS
-                                    for lo, hi in COMPARISON_BANDS_HZ]
-    lines = [",".join(header)]
-    for n, (label, _, result) in enumerate(results, start=1):
-        name = f"psd_variant_{n}.csv"
-        result.to_csv(out / name)
-        cells = [f"{result.band_rms(o, lo, hi):.10g}" for o in OUTPUTS
-                 for lo, hi in COMPARISON_BANDS_HZ]
-        lines.append(",".join(['"' + label.replace('"', '""') + '"', name] + cells))
-    write_text(out / "psd_comparison.csv", "\n".join(lines) + "\n")
     width = max(len(label) for label, _, _ in results)
     print(f"band RMS (m/s^2; pitch rad/s^2), {args.speed:g} km/h, {args.spectrum}")
     print(f"{'vehicle':<{width}}  " + "  ".join(f"{o + ' ' + f'{lo:g}-{hi:g}':>15}"
@@ -106,14 +74,61 @@ def run(args) -> int:
     return 0
 
 
-def _write_unit_outputs(args, variants, spectrum, out: Path, several: bool) -> None:
+def _write(args, variants, spectrum, results, folder) -> None:
+    """psd.png, psd.csv (the first vehicle), its lines and units and, for several,
+    psd_variant_N.csv and psd_comparison.csv, into the staging folder; then swapped in whole."""
+    outputs = tuple(LinearModel.from_vehicle(variants[0][1], points=args.points).outputs)
+    first = results[0][2]
+    first.to_csv(folder.path("psd.csv"))
+    if first.lines:   # deterministic lines beside the PSD, never spread into a bin
+        first.lines_to_csv(folder.path("psd_lines.csv"))
+        for line in first.lines:
+            print(f"harmonic line of {line.source} at {line.frequency_hz:g} Hz beside the PSD: "
+                  "amplitude " + ", ".join(f"{o} {line.amplitude[o]:.4g}" for o in outputs
+                                           if o != "pitch") + " m/s^2 (in psd_lines.csv)")
+    several = len(results) > 1
+    _write_unit_outputs(args, variants, spectrum, folder, several)
+    # on rigid bodies bounce is the centre's motion: drawn once, as the centre
+    rigid = not any(vehicle.car_body.is_flexible for _, vehicle, _ in results)
+    drawn = tuple(o for o in outputs if not (rigid and o == "bounce"))
+    fig = None
+    for label, _, result in results:
+        fig = result.plot(drawn, axes=None if fig is None else fig.axes[:len(drawn)],
+                          label=label if several else "", lw=1.2)
+    if several and len(fig.axes) > len(drawn):   # one legend in the free cell
+        for ax in fig.axes[:len(drawn)]:
+            ax.get_legend().remove()
+        handles, names = fig.axes[0].get_legend_handles_labels()
+        fig.axes[len(drawn)].legend(handles, names, loc="center", fontsize=9, title="vehicle")
+    if several:
+        title = f"{args.speed:g} km/h, {args.spectrum}"
+    else:
+        title = f"{results[0][1].name}, {args.speed:g} km/h, {args.spectrum}"
+    fig.suptitle(title)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    save_figure(fig, folder.path("psd.png"))
+    if several:
+        header = ["variant", "file"] + [f"{o}_rms_{lo:g}_{hi:g}" for o in outputs  # with points
+                                        for lo, hi in COMPARISON_BANDS_HZ]
+        lines = [",".join(header)]
+        for n, (label, _, result) in enumerate(results, start=1):
+            name = f"psd_variant_{n}.csv"
+            result.to_csv(folder.path(name))
+            cells = [f"{result.band_rms(o, lo, hi):.10g}" for o in outputs
+                     for lo, hi in COMPARISON_BANDS_HZ]
+            lines.append(",".join(['"' + label.replace('"', '""') + '"', name] + cells))
+        write_text(folder.path("psd_comparison.csv"), "\n".join(lines) + "\n")
+    folder.commit()
+
+
+def _write_unit_outputs(args, variants, spectrum, folder, several: bool) -> None:
     """psd_units.csv (and per variant) for vehicles with equipment; the RMS per unit."""
     for n, (label, vehicle) in enumerate(variants, start=1):
         if not vehicle.equipment:
             continue
         result = unit_psd(LinearModel.from_vehicle(vehicle), spectrum, args.speed)
         name = f"psd_units_variant_{n}.csv" if several else "psd_units.csv"
-        result.to_csv(out / name)
+        result.to_csv(folder.path(name))
         print(f"{label}: equipment at {args.speed:g} km/h ({name}): RMS over 0.1-40 Hz")
         print(f"  {'unit':<20} {'acc (m/s^2)':>11} {'travel front/rear (mm)':>23} "
               f"{'force front/rear (N)':>21} {'into body (N)':>13}")

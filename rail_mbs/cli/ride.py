@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from ..io import save_figure, write_text
+from ..io import interrupts_deferred, save_figure, write_text
 from ..plotting import new_figure
 from ..studies.linear import ride_report
 from ..track.spectra import load_spectrum
 from ..vehicle.outputs import POINT_TITLES, POINTS
 from ._common import (
-    add_model_args, add_points_arg, add_spectrum_arg, bounded_float, print_json, speed_list,
-    vehicle_variants,
+    add_model_args, add_points_arg, add_spectrum_arg, bounded_float, print_json, result_folder,
+    speed_list, vehicle_variants,
 )
 
 #: Window of the frequency-line Sperling methods, s: lines at most 1 Hz apart, at most 600 s
@@ -104,10 +104,12 @@ def _print_side_by_side(args, docs) -> None:
 
 
 def _write_outputs(args, docs) -> None:
-    from pathlib import Path
+    with result_folder(args.out, "ride", "ride.csv") as folder, \
+            interrupts_deferred(f"interrupted; {args.out} holds the ride table whole"):
+        _write_files(args, docs, folder)
 
 
-    out = Path(args.out)
+def _write_files(args, docs, folder) -> None:
     fig, axes = new_figure(1, 3, width=15.0, height=4.6)
     axes = axes.ravel()
     for label, doc in docs:
@@ -120,7 +122,7 @@ def _write_outputs(args, docs) -> None:
     axes[0].legend(fontsize=8, loc="upper left")
     fig.suptitle(f"ride index vs speed, {args.spectrum}")
     fig.tight_layout(rect=(0, 0, 1, 0.94))
-    save_figure(fig, out / "ride.png")
+    save_figure(fig, folder.path("ride.png"))
     lines = ["variant,speed_kmh,point,sperling,sperling_cubic,wb_rms_m_s2,nmv_z_stationary"]
     for label, doc in docs:
         for i, v in enumerate(doc["speeds_kmh"]):
@@ -128,4 +130,5 @@ def _write_outputs(args, docs) -> None:
                 lines.append(",".join(['"' + label.replace('"', '""') + '"', f"{v:g}", p] + [
                     f"{doc[key][p][i]:.10g}" for key in ("sperling", "sperling_cubic",
                                                          "wb_rms_m_s2", "nmv_z_stationary")]))
-    write_text(out / "ride.csv", "\n".join(lines) + "\n")
+    write_text(folder.path("ride.csv"), "\n".join(lines) + "\n")
+    folder.commit()

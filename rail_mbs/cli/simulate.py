@@ -23,18 +23,19 @@ t = ... s" and exits with status 130.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
 from ..data import load_toml
 from ..errors import InputError, RunInterrupted, SimulationDivergedError
 from ..folders import save_comparison_psds
-from ..io import check_writable, remove_files, save_figure, write_json
-from ..mbs.analysis import compare_with_pem
-from ..mbs.simulation import NO_SPECTRUM, simulate
+from ..io import check_writable, interrupts_deferred, save_figure, write_json
+from ..mbs.analysis import check_pem_reference, compare_with_pem
+from ..mbs.simulation import simulate
 from ..scenario import SCENARIO_KEYS, load_scenario, scenario_from_mapping
 from ..vehicle.definition import Vehicle
-from ._common import print_json, scenario_option
+from ._common import TOOL_FILES, print_json, result_folder, scenario_option
 
 def _add_run_args(p: argparse.ArgumentParser) -> None:
     # The scenario options come from the one scenario table (rail_mbs.scenario.SCENARIO_KEYS).
@@ -103,13 +104,8 @@ def _file_has_speed(path) -> bool:
 
 #: Files ``simulate`` writes (a partial run may leave out psd.csv) and files ``compare``
 #: writes: together the files a simulate/compare run owns in its folder.
-SIMULATE_FILES = ("summary.json", "psd.csv", "history.npz", "simulation.png")
-COMPARE_FILES = ("comparison.json", "comparison_psd.npz", "comparison.png")
-
-
-def _keep_only(out, written) -> None:
-    """Remove the run files in ``out`` that this run did not write (an earlier run's)."""
-    remove_files(out, [name for name in SIMULATE_FILES + COMPARE_FILES if name not in written])
+SIMULATE_FILES = TOOL_FILES["simulate"]
+COMPARE_FILES = TOOL_FILES["compare"]
 
 
 def _prepare(args):
@@ -122,93 +118,94 @@ def _prepare(args):
     return vehicle, scenario, choices
 
 
-def _run(args, vehicle, scenario, choices):
+def _run(args, vehicle, scenario, choices, folder):
+    """The run; an interrupted or diverged run's partial result is written (whole) to
+    ``folder`` and the error says so."""
     try:
         return simulate(vehicle, scenario, isolator=choices.isolator,
                         user_function=choices.user_function,
                         quiet=args.quiet, label=f"simulate {scenario.duration_s:g} s")
     except RunInterrupted as exc:   # Ctrl-C: keep what was computed, exit 130 (not a failure)
         if exc.partial_result is not None:
-            _save_run(exc.partial_result, args.out)
+            with interrupts_deferred():
+                _save_run(exc.partial_result, folder)
+                folder.commit()
             raise RunInterrupted(exc.time_s, f"{exc}; partial results in {args.out}") from None
         raise
     except SimulationDivergedError as exc:
         partial = getattr(exc, "partial_result", None)
         if partial is not None:
-            _save_run(partial, args.out)
+            with interrupts_deferred():
+                _save_run(partial, folder)
+                folder.commit()
             raise SimulationDivergedError(f"{exc}; partial results in {args.out}",
                                           exc.time_s) from None
         raise
 
 
-def _save_run(result, out) -> None:
-    """summary.json, psd.csv, history.npz, and simulation.png (the run at a glance); the
-    simulate/compare files of an earlier run that this one does not write are removed."""
-    from pathlib import Path
-
-    result.save(out)
-    save_figure(result.plot(), Path(out) / "simulation.png")
-    _keep_only(out, SIMULATE_FILES)
+def _save_run(result, folder) -> None:
+    """summary.json, psd.csv, history.npz, and simulation.png (the run at a glance), into the
+    staging folder; the summary is written last, once the picture is there."""
+    save_figure(result.plot(), folder.path("simulation.png"))
+    result.save(folder.staging)
 
 
 def run_simulate(args) -> int:
-    import json
-    from pathlib import Path
-
-
     vehicle, scenario, choices = _prepare(args)
-    result = _run(args, vehicle, scenario, choices)
-    _save_run(result, args.out)
-    if args.json:   # the document just written, not a second computation
-        print_json(json.loads((Path(args.out) / "summary.json").read_text()))
+    with result_folder(args.out, "simulate", "summary.json") as folder:
+        result = _run(args, vehicle, scenario, choices, folder)
+        # Ctrl-C from here on finishes the writing: the run is kept whole (exit 130)
+        with interrupts_deferred(f"interrupted after the run; {args.out} holds it whole"):
+            _save_run(result, folder)
+            folder.commit()
+            if args.json:   # the document just written, not a second computation
+                print_json(json.loads((Path(args.out) / "summary.json").read_text()))
     if not args.quiet:
-
-        peak = result.peak_acceleration()
-        text = ("peak |a| centre/leading/trailing "
-                f"{peak['centre']:.3f}/{peak['leading']:.3f}/{peak['trailing']:.3f} m/s^2")
-        # the indices the record is too short for (a short event run) are named, not an error
-        ride = result.ride(missing_ok=True)
-        missing = result.ride_missing(ride)
-        if "sperling" not in missing:
-            text += (f"; Sperling centre/leading/trailing {ride['centre'].sperling:.3f}/"
-                     f"{ride['leading'].sperling:.3f}/{ride['trailing'].sperling:.3f}")
-        if missing:
-            text += f"; not computed: {', '.join(missing)} ({next(iter(missing.values()))})"
-        wheel_rail = result.wheel_rail()
-        if wheel_rail is not None:
-            text += (f"; largest wheel-rail force {wheel_rail['wheel_rail_force_max_n'] / 1e3:.1f}"
-                     f" kN, contact lost {100 * wheel_rail['contact_loss_fraction']:.2f} % of "
-                     "the time")
-        print(f"simulated {result.simulated_time_s:g} s in {result.integration_wall_time_s:.2f} s "
-              f"({result.speed_ratio:.0f} simulated s per s), {result.isolator} isolators; "
-              f"{text}; wrote {args.out}", file=sys.stderr)
+        _say_done(args, result)
     return 0
 
 
+def _say_done(args, result) -> None:
+    peak = result.peak_acceleration()
+    text = ("peak |a| centre/leading/trailing "
+            f"{peak['centre']:.3f}/{peak['leading']:.3f}/{peak['trailing']:.3f} m/s^2")
+    # the indices the record is too short for (a short event run) are named, not an error
+    ride = result.ride(missing_ok=True)
+    missing = result.ride_missing(ride)
+    if "sperling" not in missing:
+        text += (f"; Sperling centre/leading/trailing {ride['centre'].sperling:.3f}/"
+                 f"{ride['leading'].sperling:.3f}/{ride['trailing'].sperling:.3f}")
+    if missing:
+        text += f"; not computed: {', '.join(missing)} ({next(iter(missing.values()))})"
+    wheel_rail = result.wheel_rail()
+    if wheel_rail is not None:
+        text += (f"; largest wheel-rail force {wheel_rail['wheel_rail_force_max_n'] / 1e3:.1f}"
+                 f" kN, contact lost {100 * wheel_rail['contact_loss_fraction']:.2f} % of "
+                 "the time")
+    print(f"simulated {result.simulated_time_s:g} s in {result.integration_wall_time_s:.2f} s "
+          f"({result.speed_ratio:.0f} simulated s per s), {result.isolator} isolators; "
+          f"{text}; wrote {args.out}", file=sys.stderr)
+
+
 def run_compare(args) -> int:
-    from pathlib import Path
-
-
     vehicle, scenario, choices = _prepare(args)
-    if scenario.spectrum == NO_SPECTRUM:
-        raise InputError(f"compare needs a spectrum for the linear PEM reference (spectrum "
-                         f"'{NO_SPECTRUM}' has none); name the spectrum the track should follow")
-    result = _run(args, vehicle, scenario, choices)
-    comparison = compare_with_pem(vehicle, result=result)
-    out = Path(args.out)
-    document = comparison.to_json()
-    if result.profile is not None:
-        document["profile"] = result.profile
-    write_json(out / "comparison.json", document)
-    save_comparison_psds(comparison, out)   # both PSDs: load_comparison(DIR) reads them back
-    save_figure(comparison.plot(), out / "comparison.png")
-    _keep_only(out, COMPARE_FILES)
+    check_pem_reference(scenario)
+    with result_folder(args.out, "compare", "comparison.json") as folder:
+        result = _run(args, vehicle, scenario, choices, folder)
+        comparison = compare_with_pem(vehicle, result=result)
+        document = comparison.to_json()
+        if result.profile is not None:
+            document["profile"] = result.profile
+        with interrupts_deferred(f"interrupted after the run; {args.out} holds it whole"):
+            save_figure(comparison.plot(), folder.path("comparison.png"))
+            save_comparison_psds(comparison, folder.staging)   # load_comparison(DIR) reads them
+            write_json(folder.path("comparison.json"), document)
+            folder.commit()
     if args.json:
-
         print_json(document)
     if not args.quiet:
         r = comparison.ratios
         text = ", ".join(f"{o} {r[o]['0.3-3 Hz']:.3f}" for o in ("bounce", "centre", "leading",
                                                                  "trailing"))
-        print(f"Welch/PEM band RMS 0.3-3 Hz: {text}; wrote {out}", file=sys.stderr)
+        print(f"Welch/PEM band RMS 0.3-3 Hz: {text}; wrote {args.out}", file=sys.stderr)
     return 0

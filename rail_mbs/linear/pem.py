@@ -16,8 +16,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..ride.psd import HarmonicLine, PSDResult
+from ..scenario import check_speed_kmh
+from ..track.spectra import Spectrum, load_spectrum
 from ..units import kmh
+from ..vehicle.definition import Vehicle
 from .model import LinearModel
 
 __all__ = ["default_frequency_grid", "wheel_time_lags", "pem_psd", "pem_psd_speeds",
@@ -87,11 +91,13 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
 
     Parameters
     ----------
-    model : the linear vehicle model.
-    spectrum : a :class:`rail_mbs.track.spectra.Spectrum`; its temporal PSD ``S_z(f, V)`` (m^2/Hz,
-        zero outside its wavelength band) drives all four wheelsets with their time lags.
-    speed_kmh : vehicle speed in km/h.
-    f_hz : frequency grid in Hz (default :func:`default_frequency_grid`).
+    model : the linear vehicle model (a :class:`Vehicle` is taken as
+        ``LinearModel.from_vehicle(vehicle)``).
+    spectrum : a :class:`rail_mbs.track.spectra.Spectrum` (or its name); its temporal PSD
+        ``S_z(f, V)`` (m^2/Hz, zero outside its wavelength band) drives all four wheelsets
+        with their time lags.
+    speed_kmh : vehicle speed in km/h (0 < v <= 1000).
+    f_hz : frequency grid in Hz, finite and >= 0 (default :func:`default_frequency_grid`).
     receptance : optional precomputed :func:`output_receptance` on ``f_hz``.
 
     Returns
@@ -100,7 +106,7 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
     points) and (rad/s^2)^2/Hz for pitch; ``lines``: the units' own harmonic lines
     (:func:`harmonic_lines`), beside the PSD.
     """
-    f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
+    model, spectrum, speed_kmh, f_hz = _pem_arguments(model, spectrum, speed_kmh, f_hz)
     speed = kmh(speed_kmh)
     response = output_acceleration_response(model, f_hz, speed, receptance)
     s_z = spectrum.temporal_psd(f_hz, speed)
@@ -112,8 +118,35 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
                      lines=harmonic_lines(model))
 
 
+def _pem_arguments(model, spectrum, speed_kmh, f_hz):
+    """The PEM's arguments checked (and a vehicle or spectrum name taken for what it names):
+    a :class:`TypeError` or :class:`InputError` naming the argument and what it takes."""
+    if isinstance(model, Vehicle):
+        model = LinearModel.from_vehicle(model)
+    if not isinstance(model, LinearModel):
+        raise TypeError(f"model must be a LinearModel (or a Vehicle), got "
+                        f"{type(model).__name__}")
+    if isinstance(spectrum, str):
+        spectrum = load_spectrum(spectrum)
+    if not isinstance(spectrum, Spectrum):
+        raise TypeError(f"spectrum must be a Spectrum or a spectrum name, got "
+                        f"{type(spectrum).__name__}")
+    speed_kmh = check_speed_kmh(speed_kmh)
+    if f_hz is None:
+        return model, spectrum, speed_kmh, default_frequency_grid()
+    try:
+        f_hz = np.asarray(f_hz, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"f_hz must be an array of frequencies in Hz, got {f_hz!r}") from None
+    if f_hz.ndim != 1 or f_hz.size == 0 or not np.all(np.isfinite(f_hz)) or np.any(f_hz < 0):
+        raise InputError(f"f_hz must be a non-empty 1-D array of finite frequencies >= 0 Hz, "
+                         f"got {np.array2string(np.ravel(f_hz)[:6], precision=4)}"
+                         + (" ..." if f_hz.size > 6 else ""))
+    return model, spectrum, speed_kmh, f_hz
+
+
 def pem_psd_speeds(model: LinearModel, spectrum, speeds_kmh, f_hz=None) -> list[PSDResult]:
     """:func:`pem_psd` at several speeds, sharing one batched receptance solve."""
-    f_hz = default_frequency_grid() if f_hz is None else np.asarray(f_hz, dtype=float)
+    model, spectrum, _, f_hz = _pem_arguments(model, spectrum, 1.0, f_hz)
     Ha = output_receptance(model, f_hz)
     return [pem_psd(model, spectrum, v, f_hz, receptance=Ha) for v in speeds_kmh]

@@ -34,13 +34,14 @@ from ..vehicle.elements import dof_names
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, band_label
 from .build import build_exudyn_vehicle
 from .plots import plot_pem_comparison
-from .result import SimulationResult
-from .simulation import simulate
+from .result import DEFAULT_DISCARD_S, SimulationResult
+from .simulation import NO_SPECTRUM, simulate
 
 __all__ = [
     "ExudynLinearization", "exudyn_linearization", "exudyn_modes", "compare_modes",
     "format_mode_comparison",
     "PemComparison", "compare_with_pem", "band_ratios", "pooled_comparison",
+    "check_pem_reference", "shortest_comparison_duration_s", "COMPARISON_CYCLES",
     "BANDS_HZ",
 ]
 
@@ -273,6 +274,48 @@ class PemComparison:
         return plot_pem_comparison(self)
 
 
+#: Periods of a band's lowest frequency the record after the run-in must hold for a Welch
+#: band RMS to mean something (at 1.6 s the 0.3-3 Hz ratio of one run is 0.40, at 8 s 1.42,
+#: and near 1 only from ~30 s).
+COMPARISON_CYCLES = 10
+
+
+def shortest_comparison_duration_s(band_low_hz: float = BANDS_HZ[0][0]) -> float:
+    """Shortest run whose record after the default run-in (:data:`DEFAULT_DISCARD_S`, at most
+    a fifth of the record) holds :data:`COMPARISON_CYCLES` periods of ``band_low_hz``, s."""
+    need = COMPARISON_CYCLES / band_low_hz
+    short = need / 0.8                 # run-in a fifth of the record
+    return short if 0.2 * short <= DEFAULT_DISCARD_S else need + DEFAULT_DISCARD_S
+
+
+def check_pem_reference(scenario: Scenario, duration_rule: bool = True) -> None:
+    """Refuse a scenario the linear PEM has no reference for, before any run.
+
+    A measured profile or level track (``spectrum = "none"``) has no spectrum to compare
+    against; with ``duration_rule`` a record too short for the lowest band
+    (:func:`shortest_comparison_duration_s`) is refused too.
+
+    Raises
+    ------
+    InputError
+        Naming the option and the rule.
+    """
+    if scenario.profile is not None:
+        raise InputError(f"compare: a run over a measured profile ({scenario.profile}) has no "
+                         "spectrum for the linear PEM reference; compare runs on a synthesised "
+                         "track (--spectrum NAME, no --profile)")
+    if scenario.spectrum == NO_SPECTRUM:
+        raise InputError(f"compare needs a spectrum for the linear PEM reference (spectrum "
+                         f"'{NO_SPECTRUM}' has none); name the spectrum the track should follow")
+    shortest = shortest_comparison_duration_s()
+    if duration_rule and scenario.duration_s < shortest:
+        low = BANDS_HZ[0][0]
+        raise InputError(f"compare: duration = {scenario.duration_s:g} s is too short: the "
+                         f"{band_label(*BANDS_HZ[0])} band needs {COMPARISON_CYCLES} periods of "
+                         f"{low:g} Hz ({COMPARISON_CYCLES / low:.4g} s) after the run-in; give "
+                         f"--duration {math.ceil(shortest)} or more")
+
+
 def compare_with_pem(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *,
                      isolator: str | None = None, user_function: str = "symbolic",
                      result: SimulationResult | None = None, discard_s: float | None = None,
@@ -304,9 +347,11 @@ def compare_with_pem(vehicle: Vehicle | None = None, scenario: Scenario | None =
         vehicle = _result_vehicle(result, vehicle)
     vehicle = Vehicle.load() if vehicle is None else vehicle
     if result is None:
+        check_pem_reference(scenario or Scenario(), duration_rule=False)
         result = simulate(vehicle, scenario, isolator=isolator, user_function=user_function,
                           quiet=quiet)
     scenario = result.scenario
+    check_pem_reference(scenario, duration_rule=False)
     welch = result.welch(discard_s, segment_s)
     spectrum = load_spectrum(scenario.spectrum)
     pem = pem_psd(LinearModel.from_vehicle(vehicle), spectrum, scenario.speed_kmh)

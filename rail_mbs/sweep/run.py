@@ -60,20 +60,17 @@ and a Dask cluster give byte-identical files. 1-D and 2-D sweeps also get ``DIR/
 from __future__ import annotations
 
 import concurrent.futures as cf
-import contextlib
 import csv
 import io
 import json
 import math
-import os
 import socket
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError, RunError, Terminated, closest
-from ..io import json_default, save_figure, write_text
+from ..io import folder_lock, json_default, save_figure, write_text
 from ..progress import Progress
 
 # The sweep's parts live in their own modules (definition, engines, executors, plots); their
@@ -371,48 +368,10 @@ def _is_metric_value(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-_LOCK_NAME = ".sweep.lock"
-
-
-@contextlib.contextmanager
 def _folder_lock(out_dir):
-    """Hold an exclusive OS lock on ``out_dir/.sweep.lock`` while a sweep writes there. The
-    kernel drops it when the process ends, however it ends, so a crashed run leaves no stale
-    lock; the file says who holds it (pid, host, start, command). Without ``fcntl`` (Windows),
-    no lock."""
-    if out_dir is None:
-        yield
-        return
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover
-        yield
-        return
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / _LOCK_NAME
-    handle = open(path, "a+", encoding="utf-8")
-    try:
-        try:
-            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            handle.seek(0)
-            try:
-                holder = json.loads(handle.read() or "{}")
-            except ValueError:
-                holder = {}
-            who = (f"pid {holder.get('pid', '?')} on {holder.get('host', '?')}, started "
-                   f"{holder.get('started', '?')}: {holder.get('command', '?')}")
-            raise RunError(f"{out_dir} is in use by another sweep ({who}); wait for it to "
-                           f"finish or give another output folder") from None
-        handle.seek(0)
-        handle.truncate()
-        handle.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
-                                 "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-                                 "command": " ".join(sys.argv)}) + "\n")
-        handle.flush()
-        yield
-    finally:
-        handle.close()  # releases the lock
+    """The folder lock of every folder writer (:func:`rail_mbs.io.folder_lock`), held by a
+    sweep while it writes ``out_dir``."""
+    return folder_lock(out_dir, "sweep")
 
 
 def _check_first_metrics(sweep: Sweep, records) -> None:

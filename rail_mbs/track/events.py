@@ -41,7 +41,7 @@ import numpy as np
 from ..errors import InputError, closest
 
 __all__ = ["TrackEvent", "EVENT_KINDS", "DEFAULT_STEP_LENGTH_M", "parse_event", "event_from_dict",
-           "events_from_list", "evaluate_events"]
+           "events_from_list", "evaluate_events", "check_events_met"]
 
 #: Default smoothing length of a step, m.
 DEFAULT_STEP_LENGTH_M = 0.5
@@ -281,3 +281,30 @@ def evaluate_events(events, x):
         z += dz
         slope += ds
     return z, slope
+
+
+def check_events_met(events, first_m: float, last_m: float, origin: str = "event") -> None:
+    """Refuse an event the run never meets or starts inside.
+
+    The leading wheelset runs from chainage ``first_m`` (at t = 0, the other wheelsets behind
+    it) to ``last_m`` (at the end of the run), m. An event must start in ``[first_m, last_m)``:
+    one that starts behind the leading wheelset is one the run starts inside (or behind the
+    vehicle, never met by the leading wheelset), one at or beyond ``last_m`` is never met.
+
+    Raises
+    ------
+    InputError
+        Naming the event, its chainage and the chainage the run reaches.
+    """
+    for i, event in enumerate(events):
+        where = f"{origin}[{i}] {event}"
+        if event.at_m < first_m:
+            raise InputError(
+                f"{where}: starts at {event.at_m:g} m, behind the leading wheelset's start at "
+                f"{first_m:g} m: the run would start inside it or never meet it; the run "
+                f"reaches chainage {first_m:g}-{last_m:.6g} m: give at in that range")
+        if event.at_m >= last_m:
+            raise InputError(
+                f"{where}: starts at {event.at_m:g} m, beyond the chainage the run reaches "
+                f"({first_m:g}-{last_m:.6g} m: the leading wheelset's travel in the run): the "
+                "vehicle never meets it; give at in that range or a longer duration")

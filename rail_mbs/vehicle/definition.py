@@ -41,6 +41,7 @@ __all__ = [
     "DEFAULT_WHEEL_RADIUS",
     "hertz_coefficient",
     "PLAUSIBLE_RANGES",
+    "PLAUSIBLE_FIRST_BENDING_HZ",
     "available_models",
     "resolve_model_path",
 ]
@@ -171,10 +172,17 @@ PLAUSIBLE_RANGES: dict[tuple[str, str], tuple[float, float]] = {
     ("wheelset", "wheel_radius"): (0.1, 1.0),
     ("wheelset", "contact_coefficient"): (1.0e9, 1.0e13),
     **{("equipment", key): bounds for key, bounds in EQUIPMENT_RANGES.items()},
+    ("car_body", "length"): (3.0, 60.0),
 }
 #: The ``[absorber]`` keys with two spellings: (new, old); a file gives one of each pair.
 ABSORBER_KEY_ALIASES = (("stiffness_per_support", "stiffness_per_side"),
                         ("damping_per_support", "damping_per_side"))
+#: First free-free bending frequency a car body can have, Hz (low, high): ~8-12 Hz for
+#: high-speed coaches, 2 Hz for a long, soft freight wagon; an EI outside is a unit slip
+#: (N mm^2 for N m^2 is 1e6) that removes the mode from the ride band or drowns it.
+PLAUSIBLE_FIRST_BENDING_HZ = (2.0, 60.0)
+#: beta_1 L of the free-free beam (first root of cos x cosh x = 1).
+_FREE_FREE_BETA1_L = 4.730040744862704
 _OPTIONAL_SECTIONS = {"meta", "absorber", "hslds_mount", "wheelset"}
 _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
     ("absorber", "isolator"), ("absorber", "mounts"), ("absorber", "working_range"),
@@ -673,6 +681,7 @@ def _check_flexible_body(data: dict, origin: str) -> list[str]:
               if key not in cb]
     if errors:
         return errors
+    errors += _check_first_bending(cb, origin)
     half = 0.5 * cb["length"]
     if cb["bogie_half_spacing"] > half:
         errors.append(f"{origin}: car_body.bogie_half_spacing = {cb['bogie_half_spacing']!r} "
@@ -698,6 +707,21 @@ def _check_supports_on_body(data: dict, origin: str) -> list[str]:
                               f"beyond the car body's end ({what} = {extent:g} m): every "
                               "support must be on the car body")
     return errors
+
+
+def _check_first_bending(cb: dict, origin: str) -> list[str]:
+    """EI must give the body's first bending inside :data:`PLAUSIBLE_FIRST_BENDING_HZ`:
+    f_1 = (beta_1 L)^2 / (2 pi L^2) sqrt(EI L / m) for its mass m and length L."""
+    mass, length, ei = cb["mass"], cb["length"], cb["bending_stiffness"]
+    scale = _FREE_FREE_BETA1_L ** 2 / (2 * math.pi * length ** 2) * math.sqrt(length / mass)
+    f1 = scale * math.sqrt(ei)
+    low, high = PLAUSIBLE_FIRST_BENDING_HZ
+    if low <= f1 <= high:
+        return []
+    return [f"{origin}: car_body.bending_stiffness = {ei!r}: gives a first bending frequency of "
+            f"{f1:.4g} Hz for a body of {mass:g} kg and {length:g} m; a railway car body bends "
+            f"first at {low:g}-{high:g} Hz (EI {(low / scale) ** 2:.3g}-{(high / scale) ** 2:.3g}"
+            " N m^2 for this body): a unit mistake (N mm^2?)"]
 
 
 def _mount_hardware(table: dict | None) -> MountHardware | None:

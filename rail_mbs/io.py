@@ -179,7 +179,8 @@ def folder_lock(out_dir, kind: str = "sweep"):
     """Hold an exclusive OS lock on ``out_dir/`` :data:`LOCK_NAME` while a command writes there.
 
     The kernel drops it when the process ends, however it ends, so a crashed run leaves no
-    stale lock; the file says who holds it (kind, pid, host, start, command). Without
+    stale lock; the file says who holds it (kind, pid, host, start, command) and is removed
+    when the writer finishes (a second writer then locks the file at the path). Without
     ``fcntl`` (Windows), no lock. ``out_dir`` None: no folder, no lock.
 
     Raises
@@ -197,8 +198,9 @@ def folder_lock(out_dir, kind: str = "sweep"):
         return
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    handle = open(out_dir / LOCK_NAME, "a+", encoding="utf-8")
-    try:
+    path = out_dir / LOCK_NAME
+    while True:
+        handle = open(path, "a+", encoding="utf-8")
         try:
             fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -207,11 +209,19 @@ def folder_lock(out_dir, kind: str = "sweep"):
                 holder = json.loads(handle.read() or "{}")
             except ValueError:
                 holder = {}
+            handle.close()
             who = (f"pid {holder.get('pid', '?')} on {holder.get('host', '?')}, started "
                    f"{holder.get('started', '?')}: {holder.get('command', '?')}")
             raise RunError(f"{out_dir} is in use by another {holder.get('kind', 'sweep')} "
                            f"({who}); wait for it to finish or give another output "
                            "folder") from None
+        try:   # the writer before removed the file on release: lock the one at the path
+            if os.fstat(handle.fileno()).st_ino == os.stat(path).st_ino:
+                break
+        except FileNotFoundError:
+            pass
+        handle.close()
+    try:
         handle.seek(0)
         handle.truncate()
         handle.write(json.dumps({"kind": kind, "pid": os.getpid(),
@@ -221,6 +231,8 @@ def folder_lock(out_dir, kind: str = "sweep"):
         handle.flush()
         yield
     finally:
+        with contextlib.suppress(OSError):   # removed while held: the folder keeps no trace
+            path.unlink()
         handle.close()  # releases the lock
 
 
@@ -289,6 +301,7 @@ class ResultFolder:
         self.written = ()
 
     def __enter__(self):
+        self._created = not self.target.exists()   # removed again if nothing is written
         self._lock = folder_lock(self.target, self.kind)
         self._lock.__enter__()
         try:
@@ -306,6 +319,9 @@ class ResultFolder:
                 shutil.rmtree(self.staging, ignore_errors=True)
         finally:
             self._lock.__exit__(kind, exc, tb)
+        if self._created and not self.written:   # a run refused or failed before writing
+            with contextlib.suppress(OSError):
+                self.target.rmdir()
         if isinstance(exc, OSError) and exc.filename and self.staging is not None \
                 and Path(exc.filename).parent == self.staging:
             # name the result file, not its staging copy; the target is as it was

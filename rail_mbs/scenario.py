@@ -333,6 +333,13 @@ class Scenario:
                           f"{self.dt_s:g} s is {round(self.duration_s / self.dt_s):.4g} steps; "
                           f"at most {MAX_STEPS} steps are allowed ({MAX_STEPS * self.dt_s:g} s "
                           "at this step)")
+        longest_fade = max(self.travel_m, _key_of_field("fade_in_m").default) \
+            if not errors else math.inf
+        if not errors and self.fade_in_m > longest_fade:   # never the full irregularity
+            errors.append(f"scenario fade_in = {self.fade_in_m:g} m is longer than the run's "
+                          f"travel ({self.travel_m:.6g} m at {self.speed_kmh:g} km/h for "
+                          f"{self.duration_s:g} s): the track would never reach its full "
+                          f"irregularity; give at most {longest_fade:.6g} m")
         if not errors and self.profile is None and self.events:
             # on a synthesised or level track the leading wheelset runs from chainage 0;
             # on a profile from its first chainage (checked when the profile is read)

@@ -38,12 +38,12 @@ def test_a_run_replaces_every_earlier_result_and_keeps_other_files(run_cli, tmp_
     (out / "notes.txt").write_text("mine")
     status, _, err = run_cli("simulate", *RUN, "--seed", 4, "--out", out)
     assert status == 0, err
-    assert _files(out) == [".sweep.lock", "history.npz", "notes.txt", "psd.csv",
+    assert _files(out) == ["history.npz", "notes.txt", "psd.csv",
                            "simulation.png", "summary.json"]
     assert _summary(out)["seed"] == 4 and _no_staging_beside(out)
     # a PEM psd into the run folder replaces the run: no summary beside a PEM psd.csv
     assert run_cli("psd", "--speed", 300, "--out", out)[0] == 0
-    assert _files(out) == [".sweep.lock", "notes.txt", "psd.csv", "psd.png"]
+    assert _files(out) == ["notes.txt", "psd.csv", "psd.png"]
 
 
 def test_psd_leaves_no_variant_of_an_earlier_call(run_cli, tmp_path):
@@ -51,7 +51,7 @@ def test_psd_leaves_no_variant_of_an_earlier_call(run_cli, tmp_path):
     assert run_cli("psd", "--speed", 300, "--variant", "no-absorber", "--out", out)[0] == 0
     assert len(load_psd_variants(out)) == 2
     assert run_cli("psd", "--speed", 250, "--out", out)[0] == 0
-    assert _files(out) == [".sweep.lock", "psd.csv", "psd.png"]
+    assert _files(out) == ["psd.csv", "psd.png"]
 
 
 def test_a_full_disk_while_writing_leaves_the_previous_run(run_cli, tmp_path, monkeypatch):
@@ -86,7 +86,7 @@ def test_ctrl_c_while_writing_finishes_the_run_and_keeps_it(run_cli, tmp_path, m
     assert status == 130 and f"{out} holds it whole" in err
     summary = _summary(out)
     assert summary["seed"] == 3 and summary["completed"] is True
-    assert _files(out) == [".sweep.lock", "history.npz", "psd.csv", "simulation.png",
+    assert _files(out) == ["history.npz", "psd.csv", "simulation.png",
                            "summary.json"]
     assert load_simulation(out).scenario.seed == 3
 
@@ -96,7 +96,7 @@ def test_a_folder_another_command_holds_is_refused(run_cli, tmp_path):
     with folder_lock(out, "sweep"):     # a sweep (here: this process, another open file)
         status, _, err = run_cli("simulate", *RUN, "--out", out)
     assert status == 1 and f"{out} is in use by another sweep (pid" in err
-    assert _files(out) == [".sweep.lock"]
+    assert _files(out) == []
     with folder_lock(out, "simulate"):
         status, _, err = run_cli("psd", "--speed", 300, "--out", out)
     assert status == 1 and "in use by another simulate" in err
@@ -123,7 +123,7 @@ def test_the_folder_rule_in_the_library(tmp_path):
     with ResultFolder(target, ("a.csv", "b_*.csv"), marker="a.csv") as folder:
         folder.path("a.csv").write_text("new")
         assert folder.commit() == ["a.csv"]
-    assert _files(target) == [".sweep.lock", "a.csv", "keep.txt"]
+    assert _files(target) == ["a.csv", "keep.txt"]
     assert (target / "a.csv").read_text() == "new"
     # an interrupt noted inside nested writing blocks is raised once, by the outer one
     with pytest.raises(KeyboardInterrupt, match="outer"):

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 
 from ..data import load_toml
-
 from ..errors import InputError
 from ..io import save_figure, write_text
 from ..isolator.design import design_hslds_mounts, design_isolator

@@ -158,8 +158,12 @@ def run_simulate(args) -> int:
         with interrupts_deferred(f"interrupted after the run; {args.out} holds it whole"):
             _save_run(result, folder)
             folder.commit()
+            summary = json.loads((Path(args.out) / "summary.json").read_text())
             if args.json:   # the document just written, not a second computation
-                print_json(json.loads((Path(args.out) / "summary.json").read_text()))
+                print_json(summary)
+    for warning in summary["warnings"]:   # said also with --quiet: not progress
+        if warning != scenario.time_step_warning:   # (said before the run)
+            print(f"warning: {warning}", file=sys.stderr)
     if not args.quiet:
         _say_done(args, result)
     return 0

@@ -82,11 +82,19 @@ class HarmonicSource:
     frequency_hz: float
 
 
+#: Reach of a rigid car body of no stated length, in bogie half spacings l_b (a 25 m coach
+#: on l_b = 8.75 m reaches 1.43 l_b).
+RIGID_BODY_REACH = 2.0
+
+
 def check_floor_points(vehicle: Vehicle, points) -> tuple:
     """The extra floor points (m, body-local x) as floats; each finite, distinct from the
     others and, on a car body of known length, on the body (|x| <= L/2)."""
     out = []
     half = None if vehicle.car_body.length is None else 0.5 * vehicle.car_body.length
+    # a rigid body of no stated length: a car body overhangs its bogie centres by less than
+    # their half spacing l_b, so its floor lies within |x| <= 2 l_b
+    reach = RIGID_BODY_REACH * vehicle.car_body.bogie_half_spacing
     for x in points:
         x = float(x)
         if not np.isfinite(x):
@@ -94,6 +102,11 @@ def check_floor_points(vehicle: Vehicle, points) -> tuple:
         if half is not None and abs(x) > half + 1e-12:
             raise InputError(f"floor point x = {x:g} m: beyond the car body's end (car_body."
                              f"length / 2 = {half:g} m)")
+        if half is None and abs(x) > reach + 1e-12:
+            raise InputError(f"floor point x = {x:g} m: beyond any car body of bogie half "
+                             f"spacing {vehicle.car_body.bogie_half_spacing:g} m (|x| <= "
+                             f"{RIGID_BODY_REACH:g} l_b = {reach:g} m; give car_body.length "
+                             "for the body's own ends)")
         if floor_point_name(x) in map(floor_point_name, out):
             raise InputError(f"floor point x = {x:g} m is given twice")
         out.append(x)

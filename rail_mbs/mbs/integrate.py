@@ -262,6 +262,8 @@ def _solve(model, settings, monitor, interrupt) -> str:
                 failure = f"{type(exc).__name__}: {exc}"
                 if "KeyboardInterrupt" in failure:   # raised in a user function, e.g. by a
                     interrupt.requested = True       # signal handler other than ours
+            if failure or interrupt.requested:   # a log says "stopped after", not "done"
+                monitor.bar.close(complete=False)
     finally:   # the input stops with the run: no pre-step function outside it
         model.mbs.SetPreStepUserFunction(0)
     return failure

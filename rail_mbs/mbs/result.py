@@ -24,6 +24,7 @@ from ..ride.indices import ride_indices, welch_psd
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms
 from ..scenario import Scenario
 from ..tables import markdown_table
+from ..track.events import event_warnings
 from ..track.structure import TrackStructure
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
@@ -285,21 +286,23 @@ class SimulationResult:
             f, psd[output] = welch_psd(self.signals[signal], self.fs_hz, segment_s=segment_s,
                                        discard_s=discard)
         return PSDResult(f, psd, speed_kmh=self.scenario.speed_kmh,
-                         spectrum=self.scenario.spectrum,
+                         spectrum=self.track_spectrum or self.track_label,
                          label=f"Exudyn {self.isolator} (Welch)",
                          meta={"vehicle": self.vehicle_name,
                                "vehicle_digest": self.vehicle_digest, "discard_s": discard, "segment_s": float(segment_s),
                                "seed": self.scenario.seed, "scale": self.scenario.scale})
 
     def ride(self, discard_s: float | None = None, window_s: float = 5.0,
-             missing_ok: bool = False) -> dict:
+             missing_ok: bool = True) -> dict:
         """Ride indices at the car body centre, above the leading and the trailing bogie.
 
         Parameters
         ----------
         missing_ok : bool
             An index the record is too short for (the frequency-line Sperling and N_MV need
-            one window after the run-in) is NaN with the reason in ``.missing``, not an error.
+            one window after the run-in) is NaN with the reason in ``.missing``
+            (:meth:`ride_missing`), not an error: the rule ``summary.json`` and the CLI
+            follow (default); False raises instead.
 
         Returns
         -------
@@ -313,6 +316,31 @@ class SimulationResult:
                                     fs_hz=self.fs_hz, window_s=window_s, discard_s=discard,
                                     missing_ok=missing_ok)
                 for point in POINTS}
+
+    def run_warnings(self, discard_s: float | None = None) -> list[str]:
+        """What the run did that its numbers do not say by themselves: the warnings given
+        before it (a coarse step), level track without events, an event beyond plausibility,
+        a stop struck (time share and
+        largest stop force against the support's static load), a wheel off the rail."""
+        sc = self.scenario
+        out = list(self.warnings) + event_warnings(sc.events)
+        if sc.profile is None and sc.spectrum == "none" and not sc.events:
+            out.append("level track (spectrum 'none') without events: nothing excites the "
+                       "vehicle, the record is its static equilibrium (all zero)")
+        for support, motion in zip(self.supports, self.isolator_motion(discard_s)):
+            share = motion.get("stop_contact_fraction") or 0.0
+            if share > 0:
+                load = support.get("static_load_n")
+                force = motion.get("stop_force_max_n", 0.0)
+                out.append(f"{support['name']}: a stop was struck {100 * share:.3g} % of the time, "
+                           f"largest stop force {force / 1e3:.3g} kN"
+                           + (f" (the support carries {load / 1e3:.3g} kN)" if load else ""))
+        wheel_rail = self.wheel_rail(discard_s)
+        if wheel_rail is not None and wheel_rail["contact_loss_fraction"] > 0:
+            out.append(f"a wheel lifted off the rail {100 * wheel_rail['contact_loss_fraction']:.3g}"
+                       f" % of the time ({wheel_rail['contact_loss_time_s']:.3g} s); largest "
+                       f"wheel-rail force {wheel_rail['wheel_rail_force_max_n'] / 1e3:.4g} kN")
+        return out
 
     def ride_missing(self, ride: dict) -> dict:
         """Index name -> why it is missing, over the points of :meth:`ride` (``missing_ok``)."""
@@ -489,8 +517,10 @@ class SimulationResult:
             "newton_iterations": self.newton_iterations,
             "jacobian_updates": self.jacobian_updates,
             "speed_kmh": sc.speed_kmh,
-            "spectrum": sc.spectrum,
-            "seed": sc.seed,
+            # a measured profile or level track has no spectrum or seed: null, not a default
+            "spectrum": self.track_spectrum,
+            "seed": None if self.track_spectrum in (None, "none") else sc.seed,
+            "track_label": self.track_label,
             "scale": sc.scale,
             "fade_in_m": sc.fade_in_m,
             "vehicle": self.vehicle_name,
@@ -546,7 +576,7 @@ class SimulationResult:
         for key in TRACK_FORCE_METRICS:
             out[key] = forces[key]
         out["force_lowpass"] = forces["lowpass"]
-        out["warnings"] = list(self.warnings)
+        out["warnings"] = self.run_warnings(discard)
         out["track"] = self.track_source
         if self.profile is not None:
             out["profile"] = self.profile
@@ -624,17 +654,40 @@ class SimulationResult:
         return out
 
     @property
+    def track_spectrum(self) -> str | None:
+        """The spectrum the track was synthesised from, ``"none"`` on level track, None on a
+        measured profile."""
+        return None if self.scenario.profile is not None else self.scenario.spectrum
+
+    @property
+    def track_label(self) -> str:
+        """What the wheels ran over, in words: the measured profile (file and the start of its
+        sha256), level track, or the spectrum and seed; then the events."""
+        sc = self.scenario
+        if sc.profile is not None:
+            sha = (self.profile or {}).get("sha256", "")
+            text = f"profile {Path(sc.profile).name}" + (f" (sha256 {sha[:12]})" if sha else "")
+        elif sc.spectrum == "none":
+            text = "level track"
+        else:
+            text = f"{sc.spectrum}, seed {sc.seed}"
+        if sc.events:
+            text += ", " + ", ".join(str(event) for event in sc.events)
+        return text
+
+    @property
     def label(self) -> str:
-        """Vehicle and scenario in a few words, for legends: vehicle, isolator, km/h, track."""
+        """Vehicle and scenario in a few words, for legends: vehicle, isolator, km/h, track
+        (:attr:`track_label`)."""
         sc = self.scenario
         parts = [self.vehicle_name or "vehicle", _ISOLATOR_WORDS.get(self.isolator,
                                                                      self.isolator),
-                 f"{sc.speed_kmh:g} km/h", sc.spectrum]
+                 f"{sc.speed_kmh:g} km/h"]
         if sc.scale != 1.0:
             parts.append(f"x{sc.scale:g}")
         if sc.wheelsets:
             parts.append("wheelsets")
-        parts.append(f"seed {sc.seed}")
+        parts.append(self.track_label)
         return ", ".join(p for p in parts if p)
 
     def plot(self, t_max: float | None = None):

@@ -6,6 +6,8 @@ output rate too)."""
 from __future__ import annotations
 
 import json
+import zipfile
+import zlib
 from dataclasses import fields
 from pathlib import Path
 
@@ -40,11 +42,16 @@ def load_simulation(directory) -> SimulationResult:
     if not path.is_file():
         raise InputError(f"{path}: missing; a run folder of rail-mbs simulate holds "
                          "history.npz, summary.json and psd.csv")
-    try:
-        with np.load(path, allow_pickle=False) as data:
+    try:   # a truncated, empty or foreign file: what it is, not numpy's advice on pickles
+        with open(path, "rb") as handle:   # closed here also when numpy gives up on it
+            data = np.load(handle, allow_pickle=False)
             arrays = {name: data[name] for name in data.files}
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: not a readable .npz file ({exc})") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, AttributeError):
+        # (a file that is not a zip loads as one array: it has no .files)
+        size = path.stat().st_size
+        raise InputError(f"{path}: not a history file of rail-mbs simulate ({size} bytes: "
+                         "empty, truncated or another kind of file); re-run rail-mbs simulate "
+                         "into this folder") from None
     for key in ("channels", "result_json", "time_s"):
         if key not in arrays:
             raise InputError(f"{path}: no '{key}' entry; written by an older rail-mbs "

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import ProfileError, RunInterrupted, SimulationDivergedError
 from ..scenario import MAX_TIME_STEP_S, Scenario
+from ..track.events import check_events_met
 from ..track.profile import WheelInputs, level_profile, load_profile_csv, synthesize_profile
 from ..track.spectra import load_spectrum
 from ..units import kmh
@@ -98,6 +99,8 @@ def track_inputs(vehicle: Vehicle, scenario: Scenario):
                 f" s at {scenario.speed_kmh:g} km/h from the first chainage {start:.6g} m); the "
                 f"file has {profile.length_m:.6g} m (to {start + profile.length_m:.6g} m): use "
                 f"a duration of at most {profile.length_m / speed:.6g} s")
+        start = profile.chainage_start_m   # the leading wheelset's start, on the file's chainage
+        check_events_met(scenario.events, start, start + travel, f"{scenario.profile}: events")
         if scenario.fade_in_m > 0:
             profile = profile.with_fade_in(scenario.fade_in_m)
     elif scenario.spectrum == NO_SPECTRUM:
@@ -147,8 +150,14 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         Ctrl-C during the integration (a ``KeyboardInterrupt``); ``exc.time_s`` and
         ``exc.partial_result`` as above, the partial result's ``failure`` says "interrupted".
     """
-    vehicle = Vehicle.load() if vehicle is None else vehicle
+    vehicle = Vehicle.load(vehicle) if vehicle is None or isinstance(vehicle, str) else vehicle
     scenario = Scenario() if scenario is None else scenario
+    if not isinstance(vehicle, Vehicle):
+        raise TypeError(f"vehicle must be a Vehicle or a vehicle name, got "
+                        f"{type(vehicle).__name__}")
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario must be a Scenario (e.g. Scenario(speed_kmh=300.0)), got "
+                        f"{type(scenario).__name__}")
     started = time.perf_counter()
     inputs = track_inputs(vehicle, scenario)
     model = build_exudyn_vehicle(vehicle, isolator, user_function=user_function,

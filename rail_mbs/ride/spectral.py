@@ -118,7 +118,14 @@ def welch_psd(a, fs_hz, segment_s=20.0, discard_s=0.0):
     return f, p
 
 
+#: Shortest record after the run-in a weighted RMS (Sperling RMS route, W_b) is taken from,
+#: s: one period of 1 Hz, where the weightings are near their plateau; from a few samples the
+#: number means nothing (3 samples gave W_z 0.017).
+MIN_RMS_RECORD_S = 1.0
+
+
 def rms_after_run_in(weighted, fs, discard_s):
-    """RMS of an already weighted signal after the run-in."""
-    w = after_run_in(weighted, fs, discard_s)
+    """RMS of an already weighted signal after the run-in (at least :data:`MIN_RMS_RECORD_S`)."""
+    w = after_run_in(weighted, fs, discard_s, need_s=MIN_RMS_RECORD_S,
+                     what=f"a weighted RMS ({MIN_RMS_RECORD_S:g} s, one period of 1 Hz)")
     return math.sqrt(float(np.mean(w * w)))

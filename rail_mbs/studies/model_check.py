@@ -211,6 +211,10 @@ class ModelCheck:
         return "\n".join(out)
 
 
+#: The vehicle-file key of each suspension level's stiffness.
+_STIFFNESS_KEYS = {"primary": "stiffness_per_axle_box", "secondary": "stiffness_per_side",
+                   "absorber": "stiffness_per_side"}
+
 def static_equilibrium(vehicle: Vehicle) -> tuple[np.ndarray, list]:
     """Small-angle static equilibrium under gravity and the load of every force element.
 
@@ -234,8 +238,11 @@ def static_equilibrium(vehicle: Vehicle) -> tuple[np.ndarray, list]:
     elements = force_elements(vehicle)
     zero = sorted({e.stage for e in elements if not e.stiffness > 0})
     if zero:
-        raise InputError(f"{vehicle.name}: no stiffness at the {', '.join(zero)} level: "
-                         "the vehicle has no static equilibrium")
+        keys = ", ".join(f"{stage}.{_STIFFNESS_KEYS.get(stage, 'stiffness')} = 0"
+                         for stage in zero)
+        raise InputError(f"{vehicle.path or vehicle.name}: {keys}: no stiffness at the "
+                         f"{', '.join(zero)} level, so the vehicle has no static equilibrium; "
+                         "give it a positive stiffness")
     K = LinearModel.from_vehicle(vehicle).K
     slices = dof_slices(body_list)
     gravity = np.zeros(K.shape[0])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 from ..errors import InputError
@@ -158,7 +159,14 @@ def plot_sweep(result: SweepResult, x_key: str | None = None):
     model = result.sweep.model
     fig.suptitle(f"{Path(result.sweep.origin).name}: engine {result.sweep.engine}, "
                  f"{Path(model).name if '/' in model else model}", fontsize=9)
-    fig.tight_layout()
+    with warnings.catch_warnings(record=True) as said:   # a few cases: panels too small for
+        warnings.simplefilter("always")                   # tight layout, so lay out another way
+        fig.tight_layout()
+    for w in said:
+        if "Tight layout not applied" in str(w.message):
+            fig.set_layout_engine("constrained")
+        else:   # any other warning is passed on
+            warnings.warn(w.message, w.category, stacklevel=2)
     return fig
 
 

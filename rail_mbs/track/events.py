@@ -41,7 +41,8 @@ import numpy as np
 from ..errors import InputError, closest
 
 __all__ = ["TrackEvent", "EVENT_KINDS", "DEFAULT_STEP_LENGTH_M", "parse_event", "event_from_dict",
-           "events_from_list", "evaluate_events", "check_events_met"]
+           "events_from_list", "evaluate_events", "check_events_met", "PLAUSIBLE_EVENT_SIZE_M",
+           "event_warnings"]
 
 #: Default smoothing length of a step, m.
 DEFAULT_STEP_LENGTH_M = 0.5
@@ -53,6 +54,10 @@ EVENT_KINDS = {
     "ramp": ("height", "length", None),
 }
 _EXAMPLE = "cosine:depth=0.01,length=20,at=600"
+#: Largest depth or height of a plausible track event, m: dipped joints and welds are a few
+#: mm, cosine dips and settlement troughs up to ~30 mm, bridge-approach ramps a few cm; beyond
+#: 50 mm the event is a unit mistake (mm for m) or a derailment study, not a ride study.
+PLAUSIBLE_EVENT_SIZE_M = 0.05
 
 
 @dataclass(frozen=True)
@@ -308,3 +313,15 @@ def check_events_met(events, first_m: float, last_m: float, origin: str = "event
                 f"{where}: starts at {event.at_m:g} m, beyond the chainage the run reaches "
                 f"({first_m:g}-{last_m:.6g} m: the leading wheelset's travel in the run): the "
                 "vehicle never meets it; give at in that range or a longer duration")
+
+
+def event_warnings(events) -> list[str]:
+    """A warning for each event beyond :data:`PLAUSIBLE_EVENT_SIZE_M` (run, but said)."""
+    out = []
+    for event in events:
+        name = EVENT_KINDS[event.kind][0]
+        if abs(event.size_m) > PLAUSIBLE_EVENT_SIZE_M:
+            out.append(f"event {event}: {name} {abs(event.size_m):g} m is beyond "
+                       f"{PLAUSIBLE_EVENT_SIZE_M:g} m, the largest plausible track event (a unit "
+                       "mistake, mm for m?)")
+    return out

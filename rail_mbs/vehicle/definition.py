@@ -443,6 +443,10 @@ class Vehicle:
         its old name ``absorber.stiffness_per_side`` (so too the damping) set the same value;
         on an ``[[equipment]]`` list ``absorber.<key>`` sets the key of :attr:`absorber`.
         """
+        if not isinstance(overrides, dict):
+            raise TypeError(f"overrides must be a dict of dotted keys and values, e.g. "
+                            f"{{'absorber.stiffness_per_side': 5e4}}, got "
+                            f"{type(overrides).__name__}")
         data = self.to_dict()
         changed = []
         for dotted, value in overrides.items():
@@ -582,6 +586,9 @@ def resolve_model_path(name_or_path: str | Path) -> Path:
     text = str(name_or_path)
     candidate = Path(text).expanduser()
     if candidate.suffix == ".toml" or candidate.exists() or "/" in text:
+        if candidate.is_dir():
+            raise VehicleFileError(f"{text}: a folder, not a vehicle file (give a .toml file "
+                                   "or a name in models/)")
         if not candidate.is_file():
             raise VehicleFileError(f"{text}: vehicle file not found")
         return candidate

@@ -420,7 +420,7 @@ def test_cli_bad_options_exit_2_with_one_line(run_cli, tmp_path):
 
 @pytest.mark.slow
 def test_cli_compare_writes_ratios_and_figure(run_cli, tmp_path):
-    status, _, err = run_cli("compare", "--speed", 350, "--duration", 40, "--no-absorber",
+    status, _, err = run_cli("compare", "--speed", 350, "--duration", 42, "--no-absorber",
                              "--out", tmp_path, "--quiet")
     assert status == 0, err
     doc = json.loads((tmp_path / "comparison.json").read_text())

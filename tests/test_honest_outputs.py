@@ -312,9 +312,10 @@ def test_messages_name_the_file_key_and_rule(run_cli, tmp_path):
     assert status == 2
     assert f"{soft}: primary.stiffness_per_axle_box = 0: no stiffness at the primary" in err
     floating = tmp_path / "floating.toml"
-    floating.write_text(text.replace("stiffness_per_side = 47e3", "stiffness_per_side = 0 #"))
+    floating.write_text(text.replace("stiffness_per_support = 47e3",
+                                     "stiffness_per_support = 0 #"))
     status, _, err = run_cli("isolator", "curve", "--model", floating)
-    assert status == 2 and f"{floating}: absorber.stiffness_per_side = 0" in _one_line(err)
+    assert status == 2 and f"{floating}: absorber.stiffness_per_support = 0" in _one_line(err)
     status, _, err = run_cli("psd", "--speed", 300, "--model", tmp_path, "--out", tmp_path / "o")
     assert status == 2 and "a folder, not a vehicle file" in _one_line(err)
     status, _, err = run_cli("simulate", "--speed", 300, "--duration", 4, "--scenario",

@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 from rail_mbs.io import ResultFolder, folder_lock, interrupts_deferred
 from rail_mbs.mbs.simulation import SimulationResult, load_simulation
-from rail_mbs.studies.folders import load_psd_variants
+from rail_mbs.folders import load_psd_variants
 
 RUN = ("--speed", 300, "--duration", 1.5, "--quiet")
 
@@ -131,3 +131,35 @@ def test_the_folder_rule_in_the_library(tmp_path):
             with interrupts_deferred("inner"):
                 signal.raise_signal(signal.SIGINT)
             np.zeros(1)        # still writing
+
+
+def test_a_report_of_fewer_items_leaves_no_figure_of_the_earlier_one(run_cli, tmp_path):
+    out = tmp_path / "report"
+    assert run_cli("reproduce", "--quick", "--only", "fig02,fig04", "--out", out,
+                   "--quiet")[0] == 0
+    (out / "mine.png").write_bytes(b"not the report's")
+    assert {"fig02_absorber_amplification.png", "fig04_track_spectrum.png"} <= set(_files(out))
+    assert run_cli("reproduce", "--quick", "--only", "fig04", "--out", out, "--quiet")[0] == 0
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert pngs == ["fig04_track_spectrum.png", "mine.png"]
+    assert list(json.loads((out / "results.json").read_text())["items"]) == ["fig04"]
+
+
+def test_ride_and_psd_tables_hold_the_extra_floor_points(run_cli, tmp_path):
+    out = tmp_path / "ride"
+    assert run_cli("ride", "--speeds", "300", "--points=-6,6", "--out", out)[0] == 0
+    points = [line.split(",")[2] for line in (out / "ride.csv").read_text().splitlines()[1:]]
+    assert points == ["centre", "leading", "trailing", "floor_x-6", "floor_x+6"]
+    psd = tmp_path / "psd"
+    assert run_cli("psd", "--speed", 300, "--points=-6,6", "--variant", "no-absorber",
+                   "--out", psd)[0] == 0
+    header = (psd / "psd_comparison.csv").read_text().splitlines()[0].split(",")
+    assert "floor_x-6_rms_0.3_3" in header and "floor_x+6_rms_3_20" in header
+
+
+def test_a_null_settling_time_says_why(run_cli, tmp_path):
+    out = tmp_path / "o"
+    assert run_cli("simulate", *RUN, "--out", out)[0] == 0
+    summary = _summary(out)
+    assert summary["settling_time_s"] is None
+    assert summary["settling_note"] == "no events: settling is measured after the last event"

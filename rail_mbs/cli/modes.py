@@ -30,8 +30,10 @@ def register(sub) -> None:
                         "(default), a name in models/tracks/ or a TOML path; a lumped track adds "
                         "the P2 mode (wheelset on the track) and the P1 mode")
     p.add_argument("--shapes", action="store_true",
-                   help="add the mode shapes: per DOF, normalised by the dominant DOF (table or "
-                        "JSON key 'shape'), and DIR/modes.png (the deformed vehicle per mode)")
+                   help="add the mode shapes: per DOF, normalised by the DOF with the largest "
+                        "kinetic-energy share, which reads 1 (a lighter body may move more); "
+                        "table or JSON key 'shape', and DIR/modes.png (the deformed vehicle per "
+                        "mode)")
     p.add_argument("--out", default=".", metavar="DIR",
                    help="where --shapes writes modes.png (default: the current directory)")
     p.add_argument("--json", action="store_true", help="print the modes as JSON")
@@ -75,7 +77,8 @@ def run(args) -> int:
     else:
         print(format_mode_table(modes, title, relaxation_list))
         if args.shapes:
-            print("\nmode shapes (real part, normalised by the dominant DOF; m and rad)")
+            print("\nmode shapes (real part; m and rad per unit of the DOF with the largest "
+                  "kinetic-energy share, which reads 1: a lighter body may move more)")
             dofs = list(modes[0].energy_shares) if modes else []
             print(f"{'mode':<40} " + " ".join(f"{d:>9}" for d in dofs))
             for mode in modes:

@@ -96,7 +96,7 @@ def _print_side_by_side(args, docs) -> None:
     print(f"Sperling W_z (RMS route), {args.spectrum}; vehicles side by side")
     for n, (label, _) in enumerate(docs, start=1):
         print(f"  [{n}] {label}")
-    for p in POINTS:
+    for p in docs[0][1]["sperling"]:   # with the extra floor points
         print(f"{p}:")
         print(f"{'km/h':>6}  " + "  ".join(f"{f'[{n}]':>7}" for n in range(1, len(docs) + 1)))
         for i, v in enumerate(docs[0][1]["speeds_kmh"]):
@@ -110,15 +110,16 @@ def _write_outputs(args, docs) -> None:
 
 
 def _write_files(args, docs, folder) -> None:
-    fig, axes = new_figure(1, 3, width=15.0, height=4.6)
-    axes = axes.ravel()
+    points = list(docs[0][1]["sperling"])   # the three points, then the extra floor points
+    fig, axes = new_figure(1, len(points), width=5.0 * len(points), height=4.6)
+    axes = list(axes.ravel()) if hasattr(axes, "ravel") else [axes]
     for label, doc in docs:
-        for ax, p in zip(axes, POINTS):
+        for ax, p in zip(axes, points):
             ax.plot(doc["speeds_kmh"], doc["sperling"][p], "o-", label=label)
-    for ax, p in zip(axes, POINTS):
+    for ax, p in zip(axes, points):
         ax.set_xlabel("speed (km/h)")
         ax.set_ylabel("Sperling W_z (RMS route)")
-        ax.set_title(POINT_TITLES[p])
+        ax.set_title(POINT_TITLES.get(p, f"floor point {p.removeprefix('floor_')} m"))
     axes[0].legend(fontsize=8, loc="upper left")
     fig.suptitle(f"ride index vs speed, {args.spectrum}")
     fig.tight_layout(rect=(0, 0, 1, 0.94))
@@ -126,7 +127,7 @@ def _write_files(args, docs, folder) -> None:
     lines = ["variant,speed_kmh,point,sperling,sperling_cubic,wb_rms_m_s2,nmv_z_stationary"]
     for label, doc in docs:
         for i, v in enumerate(doc["speeds_kmh"]):
-            for p in POINTS:
+            for p in points:
                 lines.append(",".join(['"' + label.replace('"', '""') + '"', f"{v:g}", p] + [
                     f"{doc[key][p][i]:.10g}" for key in ("sperling", "sperling_cubic",
                                                          "wb_rms_m_s2", "nmv_z_stationary")]))

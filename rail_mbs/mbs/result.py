@@ -218,6 +218,17 @@ class SimulationResult:
             out[point] = float(np.max(np.abs(a))) if a.size else math.nan
         return out
 
+    @staticmethod
+    def _settling_note(settling: dict | None) -> str:
+        """Why ``settling_time_s`` is null."""
+        if settling is None:
+            return "no events: settling is measured after the last event"
+        if settling["threshold_m_s2"] is None:
+            return (f"the record ends before the last wheelset leaves the last event "
+                    f"(t = {settling['after_t_s']:.4g} s)")
+        return (f"the car body had not settled (|a| <= {settling['threshold_m_s2']:.3g} m/s^2) "
+                "by the end of the record: a longer duration measures it")
+
     def settling(self, fraction: float = SETTLING_FRACTION) -> dict | None:
         """How long the car body centre takes to settle after the last event.
 
@@ -585,6 +596,8 @@ class SimulationResult:
         out["settling_time_s"] = None if settling is None else settling["time_s"]
         if settling is not None:
             out["settling"] = settling
+        if out["settling_time_s"] is None:   # null says why
+            out["settling_note"] = self._settling_note(settling)
         if self.design is not None:
             out["isolator_design"] = self.design
         sources = [u for u in self.vehicle.equipment if u.is_source] if self.vehicle else []

@@ -197,7 +197,7 @@ def provenance_blocks(report: Report) -> list:
     commit = (git.get("commit") or "none (not a git checkout)") + (
         " (with uncommitted changes)" if git.get("modified_files") else "")
     return [("h2", "Provenance"),
-            ("table", markdown_table(["", ""], [
+            ("table", markdown_table(["what", "value"], [
                 ["command", f"`{prov.get('command', '')}`"],
                 ["started", prov.get("started", "")],
                 ["host", prov.get("host", "")],

@@ -4,13 +4,14 @@ recorded, the run goes on), the report rewritten after each.
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 import traceback
 from pathlib import Path
 
 from ..errors import InputError, closest
-from ..io import write_text
+from ..io import remove_files, write_text
 from . import paper
 from .context import ItemOutcome, ItemOutput, ReportContext
 from .provenance import run_provenance
@@ -18,7 +19,7 @@ from .registry import ITEMS
 from .render import Report
 from .settings import FULL, QUICK
 
-__all__ = ["reproduce", "select_items", "run_item", "missing_module"]
+__all__ = ["reproduce", "select_items", "run_item", "missing_module", "earlier_report_files"]
 
 
 def missing_module(exc: BaseException) -> str | None:
@@ -76,6 +77,7 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
         "vehicle": ctx.shared["vehicle"]}
     report = Report(out_dir, settings, [ItemOutcome(i.key, i.title, i.spec, i.shows)
                                         for i in items], provenance, _shared=ctx.shared)
+    earlier = earlier_report_files(out_dir)
     start = time.perf_counter()
     (out_dir / "logs").mkdir(exist_ok=True)
     try:
@@ -96,12 +98,35 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
         report.interrupted = True
         report.wall_time_s = time.perf_counter() - start
         report.write()
+        _remove_stale(out_dir, earlier, report)
         raise
     finally:
         ctx.close()
     report.wall_time_s = time.perf_counter() - start
     report.write()
+    _remove_stale(out_dir, earlier, report)
     return report
+
+
+def earlier_report_files(out_dir) -> set:
+    """The figures and item logs an earlier report in ``out_dir`` wrote (its results.json)."""
+    try:
+        items = json.loads((Path(out_dir) / "results.json").read_text())["items"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return set()
+    names = set()
+    for key, item in items.items() if isinstance(items, dict) else ():
+        names.update(str(f) for f in (item.get("figures") or ()) if "/" not in str(f))
+        names.add(f"logs/{key}.txt")
+    return names
+
+
+def _remove_stale(out_dir, earlier: set, report) -> None:
+    """An earlier report's figures and logs this one did not write are removed: the folder
+    holds one report (its other files stay)."""
+    written = {f for o in report.outcomes for f in o.figures}
+    written |= {f"logs/{o.key}.txt" for o in report.outcomes if o.status != "ok"}
+    remove_files(out_dir, sorted(earlier - written))
 
 
 def select_items(only=None) -> list:

@@ -213,7 +213,7 @@ class ModelCheck:
 
 #: The vehicle-file key of each suspension level's stiffness.
 _STIFFNESS_KEYS = {"primary": "stiffness_per_axle_box", "secondary": "stiffness_per_side",
-                   "absorber": "stiffness_per_side"}
+                   "absorber": "stiffness_per_support"}
 
 def static_equilibrium(vehicle: Vehicle) -> tuple[np.ndarray, list]:
     """Small-angle static equilibrium under gravity and the load of every force element.

@@ -316,8 +316,18 @@ def plot_check(profile: TrackProfile, spectrum, segment_m: float | None = None,
     ax_ratio.set_ylabel("estimated / target PSD")
     ax_ratio.set_title("octave bands (grey: fewer than "
                        f"{MIN_RELIABLE_LINES} Welch lines); dashed: ±20 %", fontsize=8)
+    for ax in (ax_psd, ax_ratio):   # wavelength λ = 2π/Ω on top: what a track engineer reads
+        top = ax.secondary_xaxis("top", functions=(_wavelength, _wavelength))
+        top.set_xlabel("wavelength λ (m)", fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def _wavelength(omega):
+    """λ = 2π/Ω (m from rad/m, and back: the map is its own inverse)."""
+    omega = np.asarray(omega, dtype=float)
+    with np.errstate(divide="ignore"):
+        return 2 * np.pi / np.where(omega == 0, np.nan, omega)
 
 
 def plot_fig4(spectrum="german-high", speed_kmh: float = 350.0, profile: TrackProfile | None = None,

@@ -199,7 +199,7 @@ def test_a_very_stiff_lumped_track_tends_to_the_rigid_track(vehicle, tmp_path):
 
 def test_the_rigid_track_is_the_model_without_track_bodies(vehicle):
     sc = _dip_scenario(200.0, track="rigid", depth=0.002, half_length=1.0, at=5.0,
-                       extra_s=-0.1)
+                       extra_s=0.0)   # the run meets the joint
     explicit = simulate(vehicle, sc, isolator="linear")
     default = simulate(vehicle, Scenario(**{f.name: getattr(sc, f.name) for f in fields(sc)
                                             if f.name != "track_structure"}), isolator="linear")

@@ -6,7 +6,7 @@ from ..io import interrupts_deferred, save_figure, write_text
 from ..plotting import new_figure
 from ..studies.linear import ride_report
 from ..track.spectra import load_spectrum
-from ..vehicle.outputs import POINT_TITLES, POINTS
+from ..vehicle.outputs import POINT_TITLES
 from ._common import (
     add_model_args, add_points_arg, add_spectrum_arg, bounded_float, print_json, result_folder,
     speed_list, vehicle_variants,

@@ -24,10 +24,10 @@ from ..ride.indices import ride_indices, welch_psd
 from ..ride.psd import CSV_HEADER, PSDResult, band_rms
 from ..scenario import Scenario
 from ..tables import markdown_table
-from ..track.events import event_warnings
 from ..track.structure import TrackStructure
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
+from .outcome import run_warnings, settling_note, track_label
 from .plots import plot_simulation
 from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS
 from .sources import transmitted_force_amplitudes
@@ -218,17 +218,6 @@ class SimulationResult:
             out[point] = float(np.max(np.abs(a))) if a.size else math.nan
         return out
 
-    @staticmethod
-    def _settling_note(settling: dict | None) -> str:
-        """Why ``settling_time_s`` is null."""
-        if settling is None:
-            return "no events: settling is measured after the last event"
-        if settling["threshold_m_s2"] is None:
-            return (f"the record ends before the last wheelset leaves the last event "
-                    f"(t = {settling['after_t_s']:.4g} s)")
-        return (f"the car body had not settled (|a| <= {settling['threshold_m_s2']:.3g} m/s^2) "
-                "by the end of the record: a longer duration measures it")
-
     def settling(self, fraction: float = SETTLING_FRACTION) -> dict | None:
         """How long the car body centre takes to settle after the last event.
 
@@ -311,9 +300,8 @@ class SimulationResult:
         ----------
         missing_ok : bool
             An index the record is too short for (the frequency-line Sperling and N_MV need
-            one window after the run-in) is NaN with the reason in ``.missing``
-            (:meth:`ride_missing`), not an error: the rule ``summary.json`` and the CLI
-            follow (default); False raises instead.
+            one window after the run-in) is NaN with the reason in ``.missing``, not an
+            error: the CLI's rule (default); False raises instead.
 
         Returns
         -------
@@ -329,29 +317,8 @@ class SimulationResult:
                 for point in POINTS}
 
     def run_warnings(self, discard_s: float | None = None) -> list[str]:
-        """What the run did that its numbers do not say by themselves: the warnings given
-        before it (a coarse step), level track without events, an event beyond plausibility,
-        a stop struck (time share and
-        largest stop force against the support's static load), a wheel off the rail."""
-        sc = self.scenario
-        out = list(self.warnings) + event_warnings(sc.events)
-        if sc.profile is None and sc.spectrum == "none" and not sc.events:
-            out.append("level track (spectrum 'none') without events: nothing excites the "
-                       "vehicle, the record is its static equilibrium (all zero)")
-        for support, motion in zip(self.supports, self.isolator_motion(discard_s)):
-            share = motion.get("stop_contact_fraction") or 0.0
-            if share > 0:
-                load = support.get("static_load_n")
-                force = motion.get("stop_force_max_n", 0.0)
-                out.append(f"{support['name']}: a stop was struck {100 * share:.3g} % of the time, "
-                           f"largest stop force {force / 1e3:.3g} kN"
-                           + (f" (the support carries {load / 1e3:.3g} kN)" if load else ""))
-        wheel_rail = self.wheel_rail(discard_s)
-        if wheel_rail is not None and wheel_rail["contact_loss_fraction"] > 0:
-            out.append(f"a wheel lifted off the rail {100 * wheel_rail['contact_loss_fraction']:.3g}"
-                       f" % of the time ({wheel_rail['contact_loss_time_s']:.3g} s); largest "
-                       f"wheel-rail force {wheel_rail['wheel_rail_force_max_n'] / 1e3:.4g} kN")
-        return out
+        """What the run did that its numbers do not say (:func:`rail_mbs.mbs.outcome.run_warnings`)."""
+        return run_warnings(self, discard_s)
 
     def ride_missing(self, ride: dict) -> dict:
         """Index name -> why it is missing, over the points of :meth:`ride` (``missing_ok``)."""
@@ -597,7 +564,7 @@ class SimulationResult:
         if settling is not None:
             out["settling"] = settling
         if out["settling_time_s"] is None:   # null says why
-            out["settling_note"] = self._settling_note(settling)
+            out["settling_note"] = settling_note(settling)
         if self.design is not None:
             out["isolator_design"] = self.design
         sources = [u for u in self.vehicle.equipment if u.is_source] if self.vehicle else []
@@ -668,25 +635,13 @@ class SimulationResult:
 
     @property
     def track_spectrum(self) -> str | None:
-        """The spectrum the track was synthesised from, ``"none"`` on level track, None on a
-        measured profile."""
+        """The track's spectrum (``"none"``: level track), None on a measured profile."""
         return None if self.scenario.profile is not None else self.scenario.spectrum
 
     @property
     def track_label(self) -> str:
-        """What the wheels ran over, in words: the measured profile (file and the start of its
-        sha256), level track, or the spectrum and seed; then the events."""
-        sc = self.scenario
-        if sc.profile is not None:
-            sha = (self.profile or {}).get("sha256", "")
-            text = f"profile {Path(sc.profile).name}" + (f" (sha256 {sha[:12]})" if sha else "")
-        elif sc.spectrum == "none":
-            text = "level track"
-        else:
-            text = f"{sc.spectrum}, seed {sc.seed}"
-        if sc.events:
-            text += ", " + ", ".join(str(event) for event in sc.events)
-        return text
+        """What the wheels ran over, in words (:func:`rail_mbs.mbs.outcome.track_label`)."""
+        return track_label(self)
 
     @property
     def label(self) -> str:

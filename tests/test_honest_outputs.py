@@ -170,7 +170,7 @@ def test_a_profile_run_is_labelled_by_its_file_not_a_spectrum(run_cli, profile_c
     import hashlib
     import json
 
-    from rail_mbs.mbs.result import load_simulation
+    from rail_mbs.mbs.run_folder import load_simulation
 
     out = tmp_path / "o"
     status, _, err = run_cli("simulate", "--speed", 300, "--duration", 1.5, "--profile",
@@ -243,7 +243,7 @@ def test_a_struck_stop_a_lifted_wheel_and_an_implausible_event_are_warned(run_cl
 # -- no traceback for a broken file or a misused function ----------------------------------
 @pytest.mark.parametrize("content", [b"", b"PK\x03\x04truncated", bytes(range(256)) * 8])
 def test_a_broken_history_file_is_one_line(run_cli, tmp_path, content):
-    from rail_mbs.mbs.result import load_simulation
+    from rail_mbs.mbs.run_folder import load_simulation
 
     run = tmp_path / "run"
     run.mkdir()

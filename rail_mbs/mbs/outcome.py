@@ -9,7 +9,12 @@ from pathlib import Path
 
 from ..track.events import event_warnings
 
-__all__ = ["track_label", "run_warnings", "settling_note"]
+__all__ = ["track_spectrum", "track_label", "run_warnings", "settling_note"]
+
+
+def track_spectrum(result) -> str | None:
+    """The track's spectrum (``"none"``: level track), None on a measured profile."""
+    return None if result.scenario.profile is not None else result.scenario.spectrum
 
 
 def track_label(result) -> str:

@@ -27,7 +27,7 @@ from ..tables import markdown_table
 from ..track.structure import TrackStructure
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
-from .outcome import run_warnings, settling_note, track_label
+from .outcome import run_warnings, settling_note, track_label, track_spectrum
 from .plots import plot_simulation
 from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS
 from .sources import transmitted_force_amplitudes
@@ -286,7 +286,7 @@ class SimulationResult:
             f, psd[output] = welch_psd(self.signals[signal], self.fs_hz, segment_s=segment_s,
                                        discard_s=discard)
         return PSDResult(f, psd, speed_kmh=self.scenario.speed_kmh,
-                         spectrum=self.track_spectrum or self.track_label,
+                         spectrum=track_spectrum(self) or self.track_label,
                          label=f"Exudyn {self.isolator} (Welch)",
                          meta={"vehicle": self.vehicle_name,
                                "vehicle_digest": self.vehicle_digest, "discard_s": discard, "segment_s": float(segment_s),
@@ -315,10 +315,6 @@ class SimulationResult:
                                     fs_hz=self.fs_hz, window_s=window_s, discard_s=discard,
                                     missing_ok=missing_ok)
                 for point in POINTS}
-
-    def run_warnings(self, discard_s: float | None = None) -> list[str]:
-        """What the run did that its numbers do not say (:func:`rail_mbs.mbs.outcome.run_warnings`)."""
-        return run_warnings(self, discard_s)
 
     def ride_missing(self, ride: dict) -> dict:
         """Index name -> why it is missing, over the points of :meth:`ride` (``missing_ok``)."""
@@ -496,8 +492,8 @@ class SimulationResult:
             "jacobian_updates": self.jacobian_updates,
             "speed_kmh": sc.speed_kmh,
             # a measured profile or level track has no spectrum or seed: null, not a default
-            "spectrum": self.track_spectrum,
-            "seed": None if self.track_spectrum in (None, "none") else sc.seed,
+            "spectrum": track_spectrum(self),
+            "seed": None if track_spectrum(self) in (None, "none") else sc.seed,
             "track_label": self.track_label,
             "scale": sc.scale,
             "fade_in_m": sc.fade_in_m,
@@ -554,7 +550,7 @@ class SimulationResult:
         for key in TRACK_FORCE_METRICS:
             out[key] = forces[key]
         out["force_lowpass"] = forces["lowpass"]
-        out["warnings"] = self.run_warnings(discard)
+        out["warnings"] = run_warnings(self, discard)
         out["track"] = self.track_source
         if self.profile is not None:
             out["profile"] = self.profile
@@ -634,19 +630,13 @@ class SimulationResult:
         return out
 
     @property
-    def track_spectrum(self) -> str | None:
-        """The track's spectrum (``"none"``: level track), None on a measured profile."""
-        return None if self.scenario.profile is not None else self.scenario.spectrum
-
-    @property
     def track_label(self) -> str:
         """What the wheels ran over, in words (:func:`rail_mbs.mbs.outcome.track_label`)."""
         return track_label(self)
 
     @property
     def label(self) -> str:
-        """Vehicle and scenario in a few words, for legends: vehicle, isolator, km/h, track
-        (:attr:`track_label`)."""
+        """Vehicle and scenario in a few words, for legends: vehicle, isolator, km/h, track."""
         sc = self.scenario
         parts = [self.vehicle_name or "vehicle", _ISOLATOR_WORDS.get(self.isolator,
                                                                      self.isolator),

@@ -11,13 +11,14 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..checks import check_choice
-from ..data import data_dir, load_toml
+from ..data import load_toml
 from ..errors import VehicleFileError, closest
+from .checks import (PLAUSIBLE_FIRST_BENDING_HZ, available_models, check_first_bending,
+                     check_overrides, resolve_model_path)
 from .equipment import (EQUIPMENT_RANGES, EQUIPMENT_SCHEMA, ISOLATOR_KINDS, EquipmentUnit,
                         absorber_override_target, check_equipment_list, check_value,
                         range_message, support_extent_m, support_overlaps, unit_from_table)
@@ -177,12 +178,6 @@ PLAUSIBLE_RANGES: dict[tuple[str, str], tuple[float, float]] = {
 #: The ``[absorber]`` keys with two spellings: (new, old); a file gives one of each pair.
 ABSORBER_KEY_ALIASES = (("stiffness_per_support", "stiffness_per_side"),
                         ("damping_per_support", "damping_per_side"))
-#: First free-free bending frequency a car body can have, Hz (low, high): ~8-12 Hz for
-#: high-speed coaches, 2 Hz for a long, soft freight wagon; an EI outside is a unit slip
-#: (N mm^2 for N m^2 is 1e6) that removes the mode from the ride band or drowns it.
-PLAUSIBLE_FIRST_BENDING_HZ = (2.0, 60.0)
-#: beta_1 L of the free-free beam (first root of cos x cosh x = 1).
-_FREE_FREE_BETA1_L = 4.730040744862704
 _OPTIONAL_SECTIONS = {"meta", "absorber", "hslds_mount", "wheelset"}
 _OPTIONAL_KEYS = {("meta", k) for k in SCHEMA["meta"]} | {
     ("absorber", "isolator"), ("absorber", "mounts"), ("absorber", "working_range"),
@@ -443,10 +438,7 @@ class Vehicle:
         its old name ``absorber.stiffness_per_side`` (so too the damping) set the same value;
         on an ``[[equipment]]`` list ``absorber.<key>`` sets the key of :attr:`absorber`.
         """
-        if not isinstance(overrides, dict):
-            raise TypeError(f"overrides must be a dict of dotted keys and values, e.g. "
-                            f"{{'absorber.stiffness_per_side': 5e4}}, got "
-                            f"{type(overrides).__name__}")
+        check_overrides(overrides)
         data = self.to_dict()
         changed = []
         for dotted, value in overrides.items():
@@ -576,30 +568,6 @@ class Vehicle:
         return tuple(x[0] - xi for xi in x)
 
 
-def available_models() -> list[str]:
-    """Names of the vehicle definitions shipped in ``models/``."""
-    return sorted(p.stem for p in data_dir("models").glob("*.toml"))
-
-
-def resolve_model_path(name_or_path: str | Path) -> Path:
-    """A vehicle name in ``models/`` or a path to a TOML file."""
-    text = str(name_or_path)
-    candidate = Path(text).expanduser()
-    if candidate.suffix == ".toml" or candidate.exists() or "/" in text:
-        if candidate.is_dir():
-            raise VehicleFileError(f"{text}: a folder, not a vehicle file (give a .toml file "
-                                   "or a name in models/)")
-        if not candidate.is_file():
-            raise VehicleFileError(f"{text}: vehicle file not found")
-        return candidate
-    path = data_dir("models") / f"{text}.toml"
-    if not path.is_file():
-        names = available_models()
-        raise VehicleFileError(f"unknown vehicle '{text}'{closest(text, names)}; "
-                               f"available: {', '.join(names)} (or give a path to a .toml file)")
-    return path
-
-
 def _validate(data: dict, origin: str) -> list[str]:
     errors: list[str] = []
     if not isinstance(data, dict):
@@ -688,7 +656,7 @@ def _check_flexible_body(data: dict, origin: str) -> list[str]:
               if key not in cb]
     if errors:
         return errors
-    errors += _check_first_bending(cb, origin)
+    errors += check_first_bending(cb, origin)
     half = 0.5 * cb["length"]
     if cb["bogie_half_spacing"] > half:
         errors.append(f"{origin}: car_body.bogie_half_spacing = {cb['bogie_half_spacing']!r} "
@@ -714,21 +682,6 @@ def _check_supports_on_body(data: dict, origin: str) -> list[str]:
                               f"beyond the car body's end ({what} = {extent:g} m): every "
                               "support must be on the car body")
     return errors
-
-
-def _check_first_bending(cb: dict, origin: str) -> list[str]:
-    """EI must give the body's first bending inside :data:`PLAUSIBLE_FIRST_BENDING_HZ`:
-    f_1 = (beta_1 L)^2 / (2 pi L^2) sqrt(EI L / m) for its mass m and length L."""
-    mass, length, ei = cb["mass"], cb["length"], cb["bending_stiffness"]
-    scale = _FREE_FREE_BETA1_L ** 2 / (2 * math.pi * length ** 2) * math.sqrt(length / mass)
-    f1 = scale * math.sqrt(ei)
-    low, high = PLAUSIBLE_FIRST_BENDING_HZ
-    if low <= f1 <= high:
-        return []
-    return [f"{origin}: car_body.bending_stiffness = {ei!r}: gives a first bending frequency of "
-            f"{f1:.4g} Hz for a body of {mass:g} kg and {length:g} m; a railway car body bends "
-            f"first at {low:g}-{high:g} Hz (EI {(low / scale) ** 2:.3g}-{(high / scale) ** 2:.3g}"
-            " N m^2 for this body): a unit mistake (N mm^2?)"]
 
 
 def _mount_hardware(table: dict | None) -> MountHardware | None:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rail_mbs.absorber.tuning import tune_unit, tune_vehicle_absorber
-from rail_mbs.isolator.design import design_hslds_mounts
+from rail_mbs.isolator.design import design_hslds_mounts, write_frozen_mount
 from rail_mbs.linear.equipment import predicted_travel, unit_psd, unit_summary
 from rail_mbs.linear.model import LinearModel
 from rail_mbs.track.spectra import load_spectrum
@@ -137,3 +137,14 @@ def test_model_check_designs_each_hslds_unit(run_cli, tmp_path):
     assert mount["static_deflection_m"] == pytest.approx(design.static_deflection_m)
     stops = transformer["travel"]["stops"]
     assert stops["bump_clearance_m"] == pytest.approx(design.bump_stop_clearance_m)
+
+
+def test_a_list_vehicle_freezes_its_largest_units_mount(tmp_path):
+    """write_frozen_mount on an [[equipment]] list writes [hslds_mounts.<largest>]; the
+    hslds_mount.<key> overrides of the tolerance items then set that unit's hardware."""
+    path = write_frozen_mount(Vehicle.load(THREE), tmp_path / "frozen.toml")
+    assert "[hslds_mounts.transformer]" in path.read_text()
+    frozen = Vehicle.load(path)
+    assert frozen.mount_hardware("transformer") is not None
+    changed = frozen.with_overrides({"hslds_mount.youngs_modulus": 2.0e11})
+    assert changed.mount_hardware("transformer").youngs_modulus == 2.0e11

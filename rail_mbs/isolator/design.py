@@ -764,7 +764,8 @@ def write_frozen_mount(vehicle: Vehicle, path) -> Path:
     InputError
         The vehicle has a ``[hslds_mount]`` section already, or no file of its own.
     """
-    if vehicle.hslds_mount is not None:
+    unit = None if vehicle.is_short_form or vehicle.absorber is None else vehicle.absorber.name
+    if vehicle.mount_hardware(unit or "absorber") is not None:
         raise InputError(f"{vehicle.path or vehicle.name}: the mount is given as hardware "
                          "already ([hslds_mount])")
     source = Path(vehicle.path) if vehicle.path else None
@@ -772,7 +773,7 @@ def write_frozen_mount(vehicle: Vehicle, path) -> Path:
         raise InputError(f"vehicle '{vehicle.name}': freezing its mount design needs the "
                          "vehicle's file")
     text = source.read_text(encoding="utf-8").rstrip("\n")
-    return write_text(path, f"{text}\n\n{design_hslds_mounts(vehicle).to_toml()}")
+    return write_text(path, f"{text}\n\n{design_hslds_mounts(vehicle).to_toml(unit)}")
 
 
 def mount_tolerance_metrics(design: IsolatorDesign) -> dict:

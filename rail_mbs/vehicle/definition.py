@@ -476,6 +476,9 @@ class Vehicle:
                 raise VehicleFileError(f"override '{dotted}': this vehicle has no absorber")
             return table, unit_key
         if section == "hslds_mount" and "hslds_mount" not in data:
+            units = data.get("hslds_mounts", {})   # the list: its absorber's hardware
+            if self.absorber is not None and self.absorber.name in units:
+                return units[self.absorber.name], key
             raise VehicleFileError(
                 f"override '{dotted}': this vehicle has no [hslds_mount] section (its mount "
                 "is designed automatically; freeze it with `rail-mbs isolator design ... "
@@ -515,10 +518,8 @@ class Vehicle:
             dataclasses.replace(unit, isolator=kind) for unit in self.equipment))
 
     # ---------------------------------------------------------------- equipment
-    @property
-    def is_short_form(self) -> bool:
-        """True when the equipment is the ``[absorber]`` short form (one unit at the centre)."""
-        return len(self.equipment) == 1 and self.equipment[0].short_form
+    is_short_form = property(lambda self: len(self.equipment) == 1 and self.equipment[0].short_form,
+                             doc="True for the ``[absorber]`` short form (one centred unit).")
 
     @property
     def absorber(self) -> EquipmentUnit | None:
@@ -544,10 +545,8 @@ class Vehicle:
             return self.hslds_mount
         return dict(self.hslds_mounts).get(name)
 
-    @property
-    def warnings(self) -> list[str]:
-        """What the file allows but an engineer should look at (overlapping supports)."""
-        return support_overlaps(self.equipment)
+    warnings = property(lambda self: support_overlaps(self.equipment),
+                        doc="What the file allows but an engineer should look at.")
 
     # ---------------------------------------------------------------- geometry
     @property

@@ -466,9 +466,10 @@ def wheel_input_pre_step_function(inputs, forces, dt, n_steps, k, c, monitor, in
 
 class StepRecorder:
     """What the force metrics need at every step while the sensors store every n-th step:
-    the wheelsets' and track masses' heights (ODE2 coordinates), the force into each lumped
-    track and the deflection of each absorber support with stops (their connectors' outputs,
-    as their sensors read them).
+    the wheelsets' and track masses' heights (ODE2 coordinates; on a lumped track their
+    velocities too, from which the force into the track follows: one call per step instead of
+    a connector output per wheelset) and the deflection of each absorber support with stops
+    (its connector's output, as its sensor reads it).
 
     :meth:`record` (row) stores the current state as step ``row``; the pre-step function calls
     it at the start of each step (the state of the step before), :func:`integrate_model` once
@@ -480,26 +481,30 @@ class StepRecorder:
         mbs = model.mbs
         self.wheelsets = list(model.wheelsets)
         out = exu.OutputVariableType
+        # the lumped tracks under the wheelsets: the force from the track mass's state
+        self.tracks = [ws for ws in self.wheelsets if ws.track_node is not None
+                       and f"track_force_w{ws.wheel + 1}" in model.sensors]
         # connector outputs: (channel, connector, output) with the channel's own sensor
-        self.outputs = [(f"track_force_w{ws.wheel + 1}", ws.track_connector, out.Force)
-                        for ws in self.wheelsets if ws.track_node is not None
-                        and f"track_force_w{ws.wheel + 1}" in model.sensors]
-        self.outputs += [(f"isolator_{s.name.split()[-1]}_deflection", s.connector,
-                          out.Displacement) for s in model.supports
-                         if getattr(s.isolator, "stops", None) is not None]
+        self.outputs = [(f"isolator_{s.name.split()[-1]}_deflection", s.connector,
+                         out.Displacement) for s in model.supports
+                        if getattr(s.isolator, "stops", None) is not None]
         # whole coordinate rows: one copy per step is cheaper than picking entries
         width = mbs.systemData.ODE2Size() if self.wheelsets else 0
         coordinates = np.full((n_steps + 1, width), np.nan)
+        velocities = np.full((n_steps + 1, width if self.tracks else 0), np.nan)
         values = np.full((n_steps + 1, len(self.outputs)), np.nan)
-        self.coordinates, self.values = coordinates, values
+        self.coordinates, self.velocities, self.values = coordinates, velocities, values
         get_coordinates = mbs.systemData.GetODE2Coordinates
+        get_velocities = mbs.systemData.GetODE2Coordinates_t
         get_output = mbs.GetObjectOutput
         outputs = [(connector, kind) for _, connector, kind in self.outputs]
-        wheelsets = bool(width)
+        wheelsets, tracks = bool(width), bool(self.tracks)
 
         def record(row: int) -> None:
             if wheelsets:
                 coordinates[row] = get_coordinates()
+            if tracks:
+                velocities[row] = get_velocities()
             for j, (connector, kind) in enumerate(outputs):
                 values[row, j] = get_output(connector, kind)[1]
 
@@ -508,9 +513,10 @@ class StepRecorder:
     @staticmethod
     def stored_values(model, n_steps: int) -> int:
         """Values a recorder of ``model`` holds over ``n_steps`` steps."""
-        outputs = sum(1 for ws in model.wheelsets if ws.track_node is not None) + sum(
-            1 for s in model.supports if getattr(s.isolator, "stops", None) is not None)
-        width = (model.mbs.systemData.ODE2Size() if model.wheelsets else 0) + outputs
+        outputs = sum(1 for s in model.supports if getattr(s.isolator, "stops", None) is not None)
+        tracks = any(ws.track_node is not None for ws in model.wheelsets)
+        width = (model.mbs.systemData.ODE2Size() * (2 if tracks else 1) if model.wheelsets
+                 else 0) + outputs
         return (n_steps + 1) * width
 
     def _node_channel(self, model, name: str, node):
@@ -526,6 +532,10 @@ class StepRecorder:
         for j, (name, _, _) in enumerate(self.outputs):
             sensor = model.sensors[name]
             out[name] = sensor.sign * self.values[:, j] - sensor.subtract
+        for ws in self.tracks:
+            index = model.mbs.GetNodeODE2Index(ws.track_node)
+            out[f"track_force_w{ws.wheel + 1}"] = ws.track_force(self.coordinates[:, index],
+                                                                 self.velocities[:, index])
         for ws in self.wheelsets:
             name = f"wheelset_z_w{ws.wheel + 1}"
             if name not in model.sensors:

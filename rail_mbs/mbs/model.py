@@ -59,10 +59,11 @@ NEWTON_ABSOLUTE_TOLERANCE = 1e-2
 WHEELSET_NEWTON_ABSOLUTE_TOLERANCE = 1.0
 #: Newton absolute tolerance with wheelsets on a lumped track, N. The track masses add a stiff
 #: mode (P1, ~410 Hz) the modified Newton iteration contracts slowly on: 1 N costs 2.7
-#: iterations per step against 2.0 on the rigid track; 10 N (1.4e-4 of a static wheel load)
-#: gives 2.1 and changed the car-body accelerations by 1e-6 and the wheel-rail and track forces
-#: by < 1e-3 of their RMS (german-high, 300 km/h, p2-reference, against 1e-3 N).
-TRACK_NEWTON_ABSOLUTE_TOLERANCE = 10.0
+#: iterations per step against 2.0 on the rigid track; 20 N (2.8e-4 of a static wheel load)
+#: gives 2.1 and changed the car-body accelerations by 3e-6, the track forces by 5e-4 and the
+#: raw wheel-rail forces (P1 ringing included) by 2e-3 of their RMS (german-high, 300 km/h,
+#: 10 s, p2-reference, against 1e-3 N).
+TRACK_NEWTON_ABSOLUTE_TOLERANCE = 20.0
 #: Newton absolute tolerance of the static solve, N: tight, so the settled isolator
 #: deflections can be checked to :data:`STATIC_POSITION_TOLERANCE_M`.
 STATIC_NEWTON_ABSOLUTE_TOLERANCE = 1e-6
@@ -294,12 +295,12 @@ class WheelsetContact:
         dF/dδ = 3/2 C_H δ₀^{1/2}, N/m."""
         return 1.5 * self.contact_coefficient * math.sqrt(max(self.static_deflection_m, 0.0))
 
-    def track_force(self, rail_rise_m, rail_velocity_m_s):
+    def track_force(self, rail_height_m, rail_velocity_m_s):
         """The force one wheel puts into the lumped track beyond the track mass's own weight,
-        N: ``K_t (d₀ − rise) − C_t ṙise − M_t g`` with d₀ the static track deflection (so
-        at rest it is the static wheel load)."""
+        N: ``−K_t y − C_t ẏ − M_t g``, y (m) and ẏ (m/s) the track mass's height from the
+        unloaded track and its velocity (at rest: the static wheel load)."""
         t = self.track
-        return t.stiffness * (self.static_track_deflection_m - np.asarray(rail_rise_m)) \
+        return -t.stiffness * np.asarray(rail_height_m) \
             - t.damping * np.asarray(rail_velocity_m_s) - t.mass * GRAVITY
 
     def to_json(self) -> dict:

@@ -162,6 +162,7 @@ def test_the_range_is_exit_2_from_the_command_line(tmp_path):
     assert "analysed range 0-40 Hz" in run.stderr and "Traceback" not in run.stderr
 
 
+@pytest.mark.slow
 def test_psd_writes_the_line_beside_the_psd(tmp_path):
     run = subprocess.run([sys.executable, "-m", "rail_mbs", "psd", "--model", MODEL,
                           "--speed", "300", "--out", str(tmp_path)], capture_output=True,
@@ -301,6 +302,7 @@ def test_track_transmissibility_squared_times_the_track_is_the_pem_psd(name, spe
         assert np.abs(got - want).max() <= 1e-9 * want.max()
 
 
+@pytest.mark.slow
 def test_frf_command_writes_csv_png_and_json(tmp_path):
     run = subprocess.run([sys.executable, "-m", "rail_mbs", "frf", "--model", MODEL,
                           "--speed", "350", "--out", str(tmp_path), "--json"],

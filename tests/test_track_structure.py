@@ -274,3 +274,22 @@ def test_a_sweep_over_track_structures_needs_wheelsets_before_it_runs():
     data["grid"]["track_structure"] = ["p2-referenc"]
     with pytest.raises(InputError, match="unknown track structure"):
         sweep_from_dict(data, origin="t.toml")
+
+
+def test_a_sweep_reads_a_track_file_beside_it_and_keys_its_cases_by_its_content(tmp_path):
+    from rail_mbs.sweep.definition import load_sweep
+
+    track = tmp_path / "tracks" / "soft.toml"
+    track.parent.mkdir()
+    text = Path(load_track_structure("p2-reference").path).read_text()
+    track.write_text(text)
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text('engine = "exudyn"\nmetrics = ["p2_force_max_n"]\n[base]\n'
+                          'speed_kmh = 200.0\nduration = 0.2\nspectrum = "none"\nwheelsets = true\n'
+                          '[grid]\ntrack_structure = ["rigid", "tracks/soft.toml"]\n')
+    cases = load_sweep(sweep_file).expand()
+    assert cases[1].params["track_structure"] == str(track.resolve())
+    assert cases[1].columns["track_structure"] == "tracks/soft.toml"
+    track.write_text(text.replace("stiffness = 150e6", "stiffness = 100e6"))
+    again = load_sweep(sweep_file).expand()
+    assert again[1].key != cases[1].key and again[0].key == cases[0].key

@@ -48,7 +48,7 @@ __all__ = [
 _REQUIRED = {"linear": ("speed_kmh",), "exudyn": ("speed_kmh",)}
 #: Case keys whose value names a file the case reads (besides ``model``), with the value the
 #: engines use when the key is absent: the file's content is part of the case key either way.
-_INPUT_FILE_KEYS = {"spectrum": "german-high", "profile": None}
+_INPUT_FILE_KEYS = {"spectrum": "german-high", "profile": None, "track_structure": "rigid"}
 # Sweep keys -> Scenario fields (the time-domain engines build their Scenario from these).
 _SCENARIO_FIELDS = {"speed_kmh": "speed_kmh", "spectrum": "spectrum", "seed": "seed",
                     "duration": "duration_s", "dt": "dt_s", "scale": "scale",
@@ -268,9 +268,12 @@ def _names_a_path(key: str, text: str) -> bool:
 
 
 def _input_path(key: str, value: str) -> Path:
-    """The file a case reads for input key ``key`` (a path, or a shipped spectrum's file)."""
+    """The file a case reads for input key ``key`` (a path, or a shipped spectrum's or track
+    structure's file; the rigid track has none)."""
     if _names_a_path(key, value):
         return Path(value)
+    if key == "track_structure":
+        return data_dir("models") / "tracks" / f"{value}.toml"
     return data_dir("irregularity") / f"{value}.toml"
 
 

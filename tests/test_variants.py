@@ -59,7 +59,8 @@ def test_cli_psd_several_models_side_by_side(run_cli, tmp_path, vehicle):
     single = tmp_path / "single"
     status, out, err = run_cli("psd", "--speed", 300, "--out", single)
     assert status == 0, err
-    assert out.startswith("wrote")
+    # the per-unit table comes first; the last line says where the files went
+    assert out.strip().splitlines()[-1].startswith("wrote") and "psd.csv" in out
     both = tmp_path / "both"
     status, out, err = run_cli("psd", "--speed", 300, "--model", "crh-trailer", "--variant",
                                "no-absorber", "--out", both)

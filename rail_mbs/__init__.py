@@ -14,12 +14,18 @@ The package reads as its data flow, one subpackage per layer (imports point down
 
 The main names are importable from here::
 
-    from rail_mbs import Vehicle, LinearModel, load_spectrum, pem_psd, ride_indices
+    from rail_mbs import (Vehicle, Scenario, LinearModel, load_spectrum, pem_psd, ride_indices,
+                          simulate, load_simulation, compare_with_pem, run_sweep,
+                          design_isolator, reproduce)
+
+``pem_psd`` takes one speed (km/h) or a sequence of them.
 
 SI units throughout; the physics is in docs/theory.md.
 """
 
 __version__ = "0.1.0"
+
+import importlib
 
 from .linear.modal import modal_analysis
 from .linear.model import LinearModel
@@ -31,7 +37,31 @@ from .scenario import Scenario
 from .track.spectra import load_spectrum
 from .vehicle.definition import Vehicle
 
+#: Names imported on first use (their modules pull in the sweep machinery, the isolator design
+#: or every study; a command that needs none of them does not pay for them).
+_LAZY = {
+    "load_simulation": "rail_mbs.mbs.result",
+    "compare_with_pem": "rail_mbs.mbs.analysis",
+    "run_sweep": "rail_mbs.sweep.run",
+    "load_sweep": "rail_mbs.sweep.definition",
+    "design_isolator": "rail_mbs.isolator.design",
+    "reproduce": "rail_mbs.report.run",
+    "load_folder": "rail_mbs.folders",
+}
+
 __all__ = [
-    "__version__", "Vehicle", "LinearModel", "modal_analysis", "load_spectrum", "pem_psd",
-    "PSDResult", "ride_indices", "Scenario", "SimulationResult", "simulate",
+    "__version__", "Vehicle", "Scenario", "LinearModel", "load_spectrum", "pem_psd",
+    "ride_indices", "PSDResult", "simulate", "SimulationResult", "modal_analysis",
+    *_LAZY,
 ]
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'rail_mbs' has no attribute '{name}'")
+    return getattr(importlib.import_module(module), name)
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

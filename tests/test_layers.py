@@ -133,8 +133,9 @@ def test_the_frequency_domain_commands_import_no_heavy_dependency():
 def test_the_face_version_and_main_names():
     assert re.fullmatch(r"\d+\.\d+\.\d+", rail_mbs.__version__)
     for name in ("Vehicle", "LinearModel", "load_spectrum", "pem_psd", "ride_indices",
-                 "Scenario", "simulate", "PSDResult"):
-        assert hasattr(rail_mbs, name), name
+                 "Scenario", "simulate", "PSDResult", "load_simulation", "compare_with_pem",
+                 "run_sweep", "design_isolator", "reproduce"):
+        assert callable(getattr(rail_mbs, name)), name
     out = subprocess.run([sys.executable, "-m", "rail_mbs", "--version"], capture_output=True,
                          text=True, cwd=ROOT)
     assert out.returncode == 0 and out.stdout.strip() == f"rail-mbs {rail_mbs.__version__}"
@@ -145,6 +146,49 @@ def test_the_face_version_and_main_names():
     w = rail_mbs.ride_indices(f_hz=result.f_hz, psd=result["centre"]).sperling
     assert 1.0 < w < 4.0
     assert result.meta["vehicle_digest"] == vehicle.digest
+    # one speed or several (km/h), the same PSDs; reprs print plain numbers
+    model = rail_mbs.LinearModel.from_vehicle(vehicle)
+    both = rail_mbs.pem_psd(model, rail_mbs.load_spectrum("german-high"), np.array([300., 350.]))
+    assert [r.speed_kmh for r in both] == [300.0, 350.0]
+    np.testing.assert_array_equal(both[1]["centre"], result["centre"])
+    modes = rail_mbs.modal_analysis(model.M, model.C, model.K, model.dofs)
+    assert "np.float64" not in repr(modes[0]) and "np.float64" not in repr(
+        rail_mbs.ride_indices(f_hz=result.f_hz, psd=result["centre"]))
+
+
+def _defined_names(path: Path) -> set:
+    """Names a module binds at its top level (definitions and assignments, not imports)."""
+    out = set()
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            out.add(node.name)
+        elif isinstance(node, ast.Assign):
+            out |= {t.id for t in node.targets if isinstance(t, ast.Name)}
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            out.add(node.target.id)
+    return out
+
+
+def test_every_subpackage_exports_its_public_names():
+    """A public name a module defines (in its ``__all__``) is importable from its subpackage;
+    a name several modules define (each sweep engine's ``evaluate_case``) from the first."""
+    import importlib
+
+    for package in sorted(p for p in PACKAGE.iterdir() if (p / "__init__.py").is_file()):
+        if package.name == "cli":
+            continue
+        sub = importlib.import_module(f"rail_mbs.{package.name}")
+        seen = set()
+        for path in sorted(package.glob("[!_]*.py")):
+            module = importlib.import_module(f"rail_mbs.{package.name}.{path.stem}")
+            defined = _defined_names(path)
+            for name in getattr(module, "__all__", ()):
+                if name not in defined:
+                    continue   # imported there, defined elsewhere
+                assert name in sub.__all__, f"{sub.__name__} does not export {name}"
+                if name not in seen:
+                    seen.add(name)
+                    assert getattr(sub, name) is getattr(module, name), f"{sub.__name__}.{name}"
 
 
 _HIDDEN = re.compile(r"\bSPEC\b|EXUDYN_NOTES|shared/|\b[Ii]ssue \d|[Ii]ssue's|DEVELOPERS\.md")

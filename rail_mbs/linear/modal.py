@@ -106,8 +106,8 @@ def modal_analysis(M, C, K, dof_names, state=None) -> list[Mode]:
         shape = vec[:n]
         energy = masses * np.abs(shape) ** 2
         shares = dict(zip(dof_names, energy / energy.sum()))
-        modes.append(Mode("", lam.imag / (2 * np.pi), abs(lam) / (2 * np.pi),
-                          -lam.real / abs(lam), complex(lam), shape, shares))
+        modes.append(Mode("", float(lam.imag / (2 * np.pi)), float(abs(lam) / (2 * np.pi)),
+                          float(-lam.real / abs(lam)), complex(lam), shape, shares))
     modes.sort(key=lambda m: m.frequency_hz)
     _name_modes(modes)
     return modes

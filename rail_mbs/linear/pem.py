@@ -85,9 +85,10 @@ def harmonic_lines(model: LinearModel) -> tuple:
     return tuple(out)
 
 
-def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptance=None,
-            label: str = "") -> PSDResult:
-    """One-sided acceleration PSDs of the car-body outputs (``model.outputs``) at a speed.
+def pem_psd(model: LinearModel, spectrum, speed_kmh, f_hz=None, receptance=None,
+            label: str = ""):
+    """One-sided acceleration PSDs of the car-body outputs (``model.outputs``) at a speed, or
+    at each of several speeds (one receptance solve for all).
 
     Parameters
     ----------
@@ -96,7 +97,7 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
     spectrum : a :class:`rail_mbs.track.spectra.Spectrum` (or its name); its temporal PSD
         ``S_z(f, V)`` (m^2/Hz, zero outside its wavelength band) drives all four wheelsets
         with their time lags.
-    speed_kmh : vehicle speed in km/h (0 < v <= 1000).
+    speed_kmh : vehicle speed in km/h (0 < v <= 1000), or a sequence of speeds.
     f_hz : frequency grid in Hz, finite and >= 0 (default :func:`default_frequency_grid`).
     receptance : optional precomputed :func:`output_receptance` on ``f_hz``.
 
@@ -104,8 +105,14 @@ def pem_psd(model: LinearModel, spectrum, speed_kmh: float, f_hz=None, receptanc
     -------
     PSDResult with (m/s^2)^2/Hz for bounce/centre/leading/trailing (and the extra floor
     points) and (rad/s^2)^2/Hz for pitch; ``lines``: the units' own harmonic lines
-    (:func:`harmonic_lines`), beside the PSD.
+    (:func:`harmonic_lines`), beside the PSD. For a sequence of speeds, a list of them in
+    its order.
     """
+    if np.ndim(speed_kmh):   # several speeds: one receptance solve for all
+        model, spectrum, _, f_hz = _pem_arguments(model, spectrum, 1.0, f_hz)
+        Ha = output_receptance(model, f_hz) if receptance is None else receptance
+        return [pem_psd(model, spectrum, float(v), f_hz, Ha, label)
+                for v in np.ravel(speed_kmh)]
     model, spectrum, speed_kmh, f_hz = _pem_arguments(model, spectrum, speed_kmh, f_hz)
     speed = kmh(speed_kmh)
     response = output_acceleration_response(model, f_hz, speed, receptance)

@@ -1,1 +1,126 @@
-"""rail_mbs.mbs."""
+"""The nonlinear Exudyn multibody model: assembly (model, build, user_functions, statics,
+sensors, track_forces), runs (simulation, integrate, result), modes and the PEM comparison (analysis), the
+solve_ivp reference (ode_reference) and the figures (plots).
+
+Every public name of these modules is importable from here; a module is imported on first use
+of one of its names (importing the package costs nothing).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+#: Public name -> the module of this package that defines it.
+_HOME = {
+    # analysis
+    "ExudynLinearization": "analysis",
+    "exudyn_linearization": "analysis",
+    "exudyn_modes": "analysis",
+    "compare_modes": "analysis",
+    "format_mode_comparison": "analysis",
+    "PemComparison": "analysis",
+    "compare_with_pem": "analysis",
+    "band_ratios": "analysis",
+    "pooled_comparison": "analysis",
+    # build
+    "build_exudyn_vehicle": "build",
+    "build_exudyn_system": "build",
+    # integrate
+    "integrate_model": "integrate",
+    "tabulate_wheel_inputs": "integrate",
+    "RunRecord": "integrate",
+    "RunMonitor": "integrate",
+    "InterruptWatch": "integrate",
+    "wheel_input_pre_step_function": "integrate",
+    "INPUT_ROWS_PER_CHUNK": "integrate",
+    "read_sensors": "integrate",
+    "derived_channels": "integrate",
+    "first_bad_sample": "integrate",
+    "held_rows": "integrate",
+    "stop_force_signals": "integrate",
+    "ABSURD_ACCELERATION_M_S2": "integrate",
+    "ABSURD_WHEELSET_ACCELERATION_M_S2": "integrate",
+    "ABSURD_DISPLACEMENT_M": "integrate",
+    "MAX_STORED_SAMPLES": "integrate",
+    "CHECK_INTERVAL_S": "integrate",
+    "PROGRESS_MIN_STEPS": "integrate",
+    # model
+    "ExudynVehicle": "model",
+    "IsolatorSupport": "model",
+    "WheelsetContact": "model",
+    "Sensor": "model",
+    "exudyn_module": "model",
+    "quiet_console": "model",
+    "solver_settings": "model",
+    "zero_wheel_forces": "model",
+    "wheel_input_vector": "model",
+    "wheel_input_index": "model",
+    "WHEEL_INPUT_VECTOR": "model",
+    "USER_FUNCTION_KINDS": "model",
+    "NEWTON_ABSOLUTE_TOLERANCE": "model",
+    "WHEELSET_NEWTON_ABSOLUTE_TOLERANCE": "model",
+    "TRACK_NEWTON_ABSOLUTE_TOLERANCE": "model",
+    "STATIC_NEWTON_ABSOLUTE_TOLERANCE": "model",
+    "STATIC_POSITION_TOLERANCE_M": "model",
+    "WHEEL_FORCE_VARIABLES": "model",
+    "RAIL_HEIGHT_VARIABLES": "model",
+    # ode_reference
+    "solve_ivp_reference": "ode_reference",
+    # plots
+    "plot_pem_comparison": "plots",
+    "plot_time_history": "plots",
+    "plot_simulation": "plots",
+    "plot_runs": "plots",
+    "distinct_labels": "plots",
+    # result
+    "SimulationResult": "result",
+    "load_simulation": "result",
+    "DEFAULT_DISCARD_S": "result",
+    "DEFAULT_SEGMENT_S": "result",
+    "SETTLING_FRACTION": "result",
+    "WHEEL_RAIL_METRICS": "result",
+    "PSD_CSV_MAX_HZ": "result",
+    "HISTORY_FORMAT": "result",
+    # sensors
+    "add_sensors": "sensors",
+    # signals
+    "OUTPUT_SIGNALS": "signals",
+    "SIGNAL_UNITS": "signals",
+    "HISTORY_CHANNEL_UNITS": "signals",
+    "RENAMED_CHANNELS": "signals",
+    "current_channel_name": "signals",
+    # simulation
+    "simulate": "simulation",
+    "track_inputs": "simulation",
+    "NO_SPECTRUM": "simulation",
+    # statics
+    "small_angle_equilibrium": "statics",
+    "static_contact_deflections": "statics",
+    "static_wheel_loads": "statics",
+    "static_track_deflections": "statics",
+    # track_forces
+    "LOWPASS_CUTOFF_HZ": "track_forces",
+    "LOWPASS_ORDER": "track_forces",
+    "TRACK_FORCE_METRICS": "track_forces",
+    "lowpass": "track_forces",
+    "track_force_metrics": "track_forces",
+    "p2_formula_of_events": "track_forces",
+    # user_functions
+    "compiled_user_function": "user_functions",
+    "attach_contact_law": "user_functions",
+    "attach_wheel_force": "user_functions",
+    "attach_force_law": "user_functions",
+}
+
+__all__ = sorted(_HOME)
+
+
+def __getattr__(name: str):
+    module = _HOME.get(name)
+    if module is None:
+        raise AttributeError(f"module '{__name__}' has no attribute '{name}'")
+    return getattr(importlib.import_module(f"{__name__}.{module}"), name)
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOME))

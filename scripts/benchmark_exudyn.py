@@ -67,7 +67,7 @@ results["solve_ivp RK45, same HSLDS equations"] = (ivp, time.process_time() - cp
 
 reference = results["HSLDS, symbolic user functions"][0]
 ref_psd = reference.welch(segment_s=SEGMENT_S)
-speed_ref = reference.speed_ratio
+speed_ref = reference.real_time_factor
 print(f"\n{'variant':<38} {'sim s / wall s':>14} {'wall s / sim s':>14} {'CPU s / sim s':>13} "
       f"{'vs HSLDS sym':>12} {'PSD diff 0.3-3':>14} {'3-20 Hz':>9} {'max 1/3 oct':>11}")
 for name, (result, cpu_s) in results.items():
@@ -79,17 +79,17 @@ for name, (result, cpu_s) in results.items():
     worst = max(abs(psd.band_rms("centre", fc * 2 ** -(1 / 6), fc * 2 ** (1 / 6))
                     / ref_psd.band_rms("centre", fc * 2 ** -(1 / 6), fc * 2 ** (1 / 6)) - 1.0)
                 for fc in centres)
-    print(f"{name:<38} {result.speed_ratio:14.1f} {1 / result.speed_ratio:14.4f} "
-          f"{cpu_s / result.simulated_time_s:13.4f} {result.speed_ratio / speed_ref:12.2f} "
+    print(f"{name:<38} {result.real_time_factor:14.1f} {1 / result.real_time_factor:14.4f} "
+          f"{cpu_s / result.simulated_time_s:13.4f} {result.real_time_factor / speed_ref:12.2f} "
           f"{100 * diffs[0]:13.3f}% {100 * diffs[1]:8.3f}% {100 * worst:10.3f}%")
 
-linear = results["linear isolators, built-in elements"][0].speed_ratio
+linear = results["linear isolators, built-in elements"][0].real_time_factor
 targets = [("HSLDS at 1 ms >= 50 simulated s per wall s", speed_ref >= 50.0),
            ("HSLDS within 2x of built-in linear", linear / speed_ref <= 2.0),
-           ("HSLDS >= 5x faster than solve_ivp", speed_ref / ivp.speed_ratio >= 5.0)]
+           ("HSLDS >= 5x faster than solve_ivp", speed_ref / ivp.real_time_factor >= 5.0)]
 print(f"\nHSLDS/linear time ratio {linear / speed_ref:.2f}, HSLDS speed-up over solve_ivp "
-      f"{speed_ref / ivp.speed_ratio:.1f}x, Python/symbolic time ratio "
-      f"{speed_ref / results['HSLDS, Python user functions'][0].speed_ratio:.2f}")
+      f"{speed_ref / ivp.real_time_factor:.1f}x, Python/symbolic time ratio "
+      f"{speed_ref / results['HSLDS, Python user functions'][0].real_time_factor:.2f}")
 for text, ok in targets:
     print(f"{'PASS' if ok else 'MISS'}  {text}")
 print(f"load average after: {os.getloadavg()[0]:.2f}")
@@ -111,7 +111,7 @@ for kind in ("linear", "hslds"):
     ratio = cpu_f / cpu_r
     flex_ok &= ratio <= 2.5
     print(f"{kind:<10} {cpu_r / duration:17.4f} {cpu_f / duration:20.4f} {ratio:9.2f} "
-          f"{run_r.speed_ratio:18.1f} {run_f.speed_ratio:21.1f}")
+          f"{run_r.real_time_factor:18.1f} {run_f.real_time_factor:21.1f}")
 print(f"{'PASS' if flex_ok else 'MISS'}  flexible within 2.5x of the rigid CPU time per "
       "simulated second (whole run: track, build, static solve, integration)")
 
@@ -140,7 +140,7 @@ for name, (result, cpu_s) in best.items():
     contact = max(m["stop_contact_fraction"] for m in motion)
     past = max(max(0.0, m["max_deflection_m"] - mount.stops.bump_deflection_m,
                    mount.stops.rebound_deflection_m - m["min_deflection_m"]) for m in motion)
-    print(f"{name:<42} {cpu_s / result.simulated_time_s:13.4f} {result.speed_ratio:14.1f} "
+    print(f"{name:<42} {cpu_s / result.simulated_time_s:13.4f} {result.real_time_factor:14.1f} "
           f"{result.newton_iterations / result.steps:14.3f} {result.jacobian_updates:9d} "
           f"{100 * contact:11.2f}% {1e3 * past:7.2f} mm")
 (plain, cpu_plain), (free, cpu_free), (struck, cpu_struck) = best.values()
@@ -181,13 +181,13 @@ for name, (result, cpu_s) in best.items():
         base_psd.band_rms("centre", 0.3, 3.0)
     wheel_rail = result.wheel_rail()
     peak = f"{wheel_rail['wheel_rail_force_max_n'] / 1e3:10.1f}" if wheel_rail else f"{'-':>10}"
-    print(f"{name:<42} {cpu_s / result.simulated_time_s:13.4f} {result.speed_ratio:14.1f} "
+    print(f"{name:<42} {cpu_s / result.simulated_time_s:13.4f} {result.real_time_factor:14.1f} "
           f"{result.newton_iterations / result.steps:14.3f} {ratio:15.4f} {peak}")
 wheelset_run, wheelset_cpu = best["wheelset bodies, Hertz contacts, 0.25 ms"]
 print(f"wheelset bodies / wheels on the rail at the same 0.25 ms step: "
       f"{wheelset_cpu / best['wheels follow the rail, 0.25 ms'][1]:.2f}x CPU time; "
       f"CPU-bound speed {wheelset_run.simulated_time_s / wheelset_cpu:.1f} simulated s per CPU s")
-print(f"{'PASS' if wheelset_run.speed_ratio >= 15.0 else 'MISS'}  wheelsets on (0.25 ms) >= 15 "
-      f"simulated s per wall s ({wheelset_run.speed_ratio:.1f})")
+print(f"{'PASS' if wheelset_run.real_time_factor >= 15.0 else 'MISS'}  wheelsets on (0.25 ms) >= 15 "
+      f"simulated s per wall s ({wheelset_run.real_time_factor:.1f})")
 print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 record.finish()

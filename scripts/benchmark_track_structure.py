@@ -36,7 +36,7 @@ with performance_section(__file__, "Lumped track under the wheelsets: cost again
     print("| track | CPU s per simulated s | simulated s per wall s | Newton it. per step |")
     print("|---|---|---|---|")
     for name, (result, cpu) in best.items():
-        print(f"| {name} | {cpu / result.simulated_time_s:.3f} | {result.speed_ratio:.2f} | "
+        print(f"| {name} | {cpu / result.simulated_time_s:.3f} | {result.real_time_factor:.2f} | "
               f"{result.newton_iterations / max(result.steps, 1):.2f} |")
     ratio = best["p2-reference"][1] / best["rigid"][1]
     print(f"\nlumped / rigid CPU time: {ratio:.2f} (target <= 1.3)")

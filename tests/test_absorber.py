@@ -88,17 +88,17 @@ def test_optimal_damping_minimises_the_peak(mu):
     t = absorber.tune(mu)
     peak = t.peak_amplification
     assert peak == pytest.approx(absorber.peak_amplification(mu, t.frequency_ratio,
-                                                             t.damping_ratio), rel=1e-12)
+                                                             t.zeta_main), rel=1e-12)
     for factor in (0.97, 0.995, 1.005, 1.03):
         assert absorber.peak_amplification(mu, t.frequency_ratio,
-                                           factor * t.damping_ratio) > peak * (1 + 1e-7)
+                                           factor * t.zeta_main) > peak * (1 + 1e-7)
     zeta_p, zeta_q = absorber.fixed_point_damping_ratios(mu)
-    assert zeta_p < t.damping_ratio < zeta_q
+    assert zeta_p < t.zeta_main < zeta_q
     # no curve can be below the fixed points
     assert absorber.fixed_point_height(mu) < peak < 1.1 * absorber.fixed_point_height(mu)
     # the peak found is the true maximum of a dense grid (and not above it)
     lam = np.linspace(0.5, 1.5, 200001)
-    grid_max = absorber.amplification(lam, mu, t.frequency_ratio, t.damping_ratio).max()
+    grid_max = absorber.amplification(lam, mu, t.frequency_ratio, t.zeta_main).max()
     assert grid_max <= peak * (1 + 1e-12)
     assert grid_max == pytest.approx(peak, rel=1e-8)
 
@@ -114,10 +114,10 @@ def test_closed_form_damping_is_close_to_numerical_minimax():
 def test_reference_tunings():
     # Reference results (2025, this module; backed by the tests above):
     t = absorber.tune(MU_PAPER)
-    assert (t.frequency_ratio, t.damping_ratio, t.peak_amplification) == pytest.approx(
+    assert (t.frequency_ratio, t.zeta_main, t.peak_amplification) == pytest.approx(
         (0.9534626, 0.1800832, 4.323291), rel=1e-6)
     t = absorber.tune(MU_VEHICLE)
-    assert (t.frequency_ratio, t.damping_ratio, t.peak_amplification) == pytest.approx(
+    assert (t.frequency_ratio, t.zeta_main, t.peak_amplification) == pytest.approx(
         (0.9309493, 0.2154412, 3.428031), rel=1e-6)
 
 
@@ -125,7 +125,7 @@ def test_small_mass_ratio_limits():
     mu = 1e-4
     t = absorber.tune(mu)
     assert t.frequency_ratio == pytest.approx(1.0, abs=1e-4)
-    assert t.damping_ratio == pytest.approx(math.sqrt(3 * mu / 8), rel=1e-3)
+    assert t.zeta_main == pytest.approx(math.sqrt(3 * mu / 8), rel=1e-3)
     assert t.peak_amplification == pytest.approx(math.sqrt(2 / mu), rel=1e-3)
 
 
@@ -173,7 +173,7 @@ def test_bounce_suspension_realises_the_tuning():
     assert s.absorber_mass_or_inertia == pytest.approx(m_a)
     assert math.sqrt(s.stiffness / m_a) / (2 * math.pi) == pytest.approx(
         t.frequency_ratio * f_main, rel=1e-12)
-    assert s.damping / (2 * m_a * 2 * math.pi * f_main) == pytest.approx(t.damping_ratio,
+    assert s.damping / (2 * m_a * 2 * math.pi * f_main) == pytest.approx(t.zeta_main,
                                                                          rel=1e-12)
     assert s.stiffness_per_support * 2 == pytest.approx(s.stiffness)
     assert s.damping_per_support * 2 == pytest.approx(s.damping)
@@ -188,7 +188,7 @@ def test_pitch_suspension_uses_the_papers_damping_definition():
     # two supports k, c at ±l_e: k_θ = 2 k l_e², and ζ = c l_e²/(J_a ω_main)
     assert 2 * s.stiffness_per_support * l_e**2 == pytest.approx(47000.0 * (t.frequency_ratio
                                                                             * omega) ** 2)
-    assert s.damping_per_support * l_e**2 / (47000.0 * omega) == pytest.approx(t.damping_ratio)
+    assert s.damping_per_support * l_e**2 / (47000.0 * omega) == pytest.approx(t.zeta_main)
     assert absorber.support_half_span_for_pitch(s.stiffness, s.stiffness_per_support) == (
         pytest.approx(l_e))
 

@@ -113,7 +113,7 @@ def test_a_pure_line_gives_the_classic_single_frequency_values():
     r = ride_indices(psd=np.zeros_like(f), f_hz=f, lines=[(f_line, amplitude)])
     classic = (100 * amplitude * sperling_weighting(f_line)) ** 0.3
     assert r.sperling == pytest.approx(classic, rel=1e-12)
-    assert r.sperling_cubic == pytest.approx(classic, rel=1e-12)   # the line's own bin
+    assert r.sperling_lines == pytest.approx(classic, rel=1e-12)   # the line's own bin
     assert r.sperling == pytest.approx(sperling_from_sigma(amplitude * sperling_weighting(
         f_line) / math.sqrt(2)), rel=1e-12)
     assert r.nmv_z == pytest.approx(6 * r.wb_rms)

@@ -83,7 +83,7 @@ def test_retuned_absorber_has_the_fixed_point_frequency_ratios(vehicle):
     assert f_abs_bounce / f_b == pytest.approx(optimal_frequency_ratio(mu_m), rel=1e-9)
     assert f_abs_pitch / f_p == pytest.approx(optimal_frequency_ratio(mu_J), rel=1e-9)
     zeta = 2 * ab.damping_per_side / (2 * ab.mass * 2 * np.pi * f_b)
-    assert zeta == pytest.approx(tune(mu_m).damping_ratio, rel=1e-9)
+    assert zeta == pytest.approx(tune(mu_m).zeta_main, rel=1e-9)
 
 
 def test_main_system_frequency_is_the_six_dof_car_body_bounce(vehicle):

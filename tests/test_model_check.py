@@ -131,7 +131,7 @@ def test_cli_absorber_tune_model_gives_physical_k_c_l(run_cli):
         (2 * math.pi * f_opt) ** 2 * ab.mass / 2, rel=1e-9)
     assert doc["stiffness_per_mount_n_per_m"] == pytest.approx(
         (2 * math.pi * f_opt) ** 2 * ab.mass / ab.mounts, rel=1e-9)
-    zeta = tune(mu_m).damping_ratio
+    zeta = tune(mu_m).zeta_main
     assert doc["damping_per_side_n_s_per_m"] == pytest.approx(
         2 * zeta * ab.mass * 2 * math.pi * f_b / 2, rel=1e-9)
     # pitch tuned by the span: 2 k_e l_e² = J_e (2π f_p / √(1+μ_J))²

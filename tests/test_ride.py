@@ -279,12 +279,13 @@ def test_ride_indices_from_psd_and_time_history_agree_for_sinusoid():
     f, g = narrow_rectangle_psd(F_SINE, A_SINE**2 / 2)
     from_psd = ride.ride_indices(psd=g, f_hz=f)
     from_th = ride.ride_indices(acceleration=sine(A_SINE, F_SINE, 65.0), fs_hz=FS, discard_s=5.0)
-    assert from_psd.source == "psd" and from_psd.sperling_cubic_std is None
+    assert from_psd.source == "psd" and from_psd.sperling_lines_std is None
     assert from_th.source == "time history"
-    for name in ("sperling", "sperling_cubic", "sperling_gbt5599", "wb_rms", "nmv_z"):
+    for name in ("sperling", "sperling_lines", "sperling_gbt5599", "wb_rms", "nmv_z"):
         assert getattr(from_th, name) == pytest.approx(getattr(from_psd, name), rel=1e-4), name
     assert from_psd.sperling == pytest.approx(W_SINE, rel=1e-5)
-    assert set(from_th.to_dict()) == {"sperling", "sperling_cubic", "sperling_cubic_std",
+    assert set(from_th.to_dict()) == {"sperling", "sperling_lines", "sperling_lines_std",
+                                      "sperling_cubic", "sperling_cubic_std",
                                       "wb_rms", "nmv_z", "source", "window_s",
                                       "sperling_gbt5599", "sperling_gbt5599_std",
                                       "nmv_z_values", "nmv_note", "f_band_hz"}

@@ -35,7 +35,7 @@ def plot_fig2(mass_ratio=0.1, lam_max=2.0, y_max=None):
     lam = np.linspace(0.0, lam_max, 4001)
     fig, ax = new_figure(width=7.0, height=4.5)
     curves = [(0.0, "ζ = 0", "C0", "--"), (np.inf, "ζ = ∞", "C1", "-."),
-              (tuning.damping_ratio, f"ζ_opt = {tuning.damping_ratio:.4f}", "C3", "-")]
+              (tuning.zeta_main, f"ζ_opt = {tuning.zeta_main:.4f}", "C3", "-")]
     for zeta, label, colour, style in curves:
         ax.plot(lam, absorber.amplification(lam, mu, beta, zeta), style, color=colour,
                 label=label, lw=1.6)

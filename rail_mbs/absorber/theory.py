@@ -326,21 +326,25 @@ class AbsorberTuning:
         μ.
     frequency_ratio : float
         β = ω_absorber/ω_main.
-    damping_ratio : float
-        ζ = c/(2 m_a ω_main) (referred to the main frequency, docs/theory.md §5).
+    zeta_main : float
+        ζ_main = c/(2 m_a ω_main), the damping ratio referred to the main system's frequency
+        (docs/theory.md §5); not the absorber's own, ζ_own = c/(2 m_a ω_a) = ζ_main/β.
     peak_amplification : float
         Peak over λ of ``|A/θ_st|`` (amplitude, not squared) with this tuning.
     """
 
     mass_ratio: float
     frequency_ratio: float
-    damping_ratio: float
+    zeta_main: float
     peak_amplification: float
 
     def to_json(self) -> dict:
         """JSON-ready dict with exactly the keys ``mass_ratio, frequency_ratio,
         damping_ratio, peak_amplification`` (the ``absorber tune --json`` contract)."""
-        return {k: float(v) for k, v in asdict(self).items()}
+        return {"mass_ratio": float(self.mass_ratio),
+                "frequency_ratio": float(self.frequency_ratio),
+                "damping_ratio": float(self.zeta_main),
+                "peak_amplification": float(self.peak_amplification)}
 
 
 def tune(mass_ratio) -> AbsorberTuning:
@@ -361,13 +365,13 @@ def tune(mass_ratio) -> AbsorberTuning:
     Examples
     --------
     >>> t = tune(0.1)
-    >>> round(t.frequency_ratio, 6), round(t.damping_ratio, 4)
+    >>> round(t.frequency_ratio, 6), round(t.zeta_main, 4)
     (0.953463, 0.1801)
     """
     mu = _positive("mass_ratio", mass_ratio)
     zeta, peak = _optimal_damping(mu)
     return AbsorberTuning(mass_ratio=mu, frequency_ratio=optimal_frequency_ratio(mu),
-                          damping_ratio=zeta, peak_amplification=peak)
+                          zeta_main=zeta, peak_amplification=peak)
 
 
 # ------------------------------------------------------------------------------------------
@@ -473,7 +477,7 @@ def _h2_optimum(mu, response):
         return math.log(h2_variance(mu, math.exp(v[0]), math.exp(v[1]), response))
 
     res = scipy_optimize().minimize(
-        objective, x0=[math.log(start.frequency_ratio), math.log(start.damping_ratio)],
+        objective, x0=[math.log(start.frequency_ratio), math.log(start.zeta_main)],
         method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14, "maxiter": 4000})
     beta, zeta = (math.exp(v) for v in res.x)
     return beta, zeta, h2_variance(mu, beta, zeta, response)
@@ -637,7 +641,7 @@ def absorber_suspension(main_mass_or_inertia, main_frequency_hz, mass_ratio, tun
     elif not math.isclose(float(tuning.mass_ratio), mu, rel_tol=1e-9):
         raise InputError(f"tuning is for mass_ratio {tuning.mass_ratio!r}, "
                          f"not {mass_ratio!r}")
-    beta, zeta = float(tuning.frequency_ratio), float(tuning.damping_ratio)
+    beta, zeta = float(tuning.frequency_ratio), float(tuning.zeta_main)
     omega = 2.0 * math.pi * f_main
     absorber = mu * main
     stiffness = absorber * (beta * omega) ** 2

@@ -67,7 +67,7 @@ def _tune(args) -> int:
     rows = [
         ("mass ratio mu", f"{mu:.6g}", "m_a/m_main"),
         ("frequency ratio beta", f"{tuning.frequency_ratio:.6f}", "1/sqrt(1+mu)"),
-        ("damping ratio zeta", f"{tuning.damping_ratio:.6f}",
+        ("damping ratio zeta", f"{tuning.zeta_main:.6f}",
          "c/(2 m_a omega_main), numerical minimax"),
         ("  closed form", f"{absorber.optimal_damping_ratio_closed_form(mu):.6f}",
          "sqrt(3 mu/(4 (1+mu)(2+mu)))"),
@@ -90,10 +90,10 @@ def _tune_vehicle(args) -> int:
     print(f"{tuning.vehicle}: absorber tuned for its own mass and inertia ratios")
     print(f"bounce: mu = m_e/m_b = {b.mass_ratio:.5g}, car body {tuning.main_bounce_hz:.4f} Hz, "
           f"beta {b.frequency_ratio:.5f} -> absorber {b.frequency_ratio * tuning.main_bounce_hz:.4f}"
-          f" Hz, zeta {b.damping_ratio:.5f}")
+          f" Hz, zeta {b.zeta_main:.5f}")
     print(f"pitch:  mu = J_e/J_b = {p.mass_ratio:.5g}, car body {tuning.main_pitch_hz:.4f} Hz, "
           f"beta {p.frequency_ratio:.5f} -> absorber {p.frequency_ratio * tuning.main_pitch_hz:.4f}"
-          f" Hz (zeta {p.damping_ratio:.4f} optimal, {tuning.pitch_damping_ratio:.4f} from c_e)")
+          f" Hz (zeta {p.zeta_main:.4f} optimal, {tuning.pitch_damping_ratio:.4f} from c_e)")
     rows = [("k_e per support", tuning.stiffness_per_side_n_per_m,
              f["stiffness_per_side_n_per_m"], "N/m"),
             (f"  per mount ({tuning.mounts} mounts)", tuning.stiffness_per_mount_n_per_m,

@@ -66,7 +66,7 @@ def run(args) -> int:
         for point in POINTS:
             r = ride[point]
             rows.append({"run": label, "folder": str(run_dir), "point": point,
-                         "sperling": r.sperling, "sperling_cubic": r.sperling_cubic,
+                         "sperling": r.sperling, "sperling_cubic": r.sperling_lines,
                          "wb_rms_m_s2": r.wb_rms, "nmv_z": r.nmv_z})
     figures = plot_runs(results, labels, t_max=args.t_max)
     lines = [",".join(RIDE_CSV_HEADER)]

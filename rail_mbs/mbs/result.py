@@ -166,7 +166,7 @@ class SimulationResult:
         return round(float(self.time_s[-1] - self.time_s[0]), 9) if self.time_s.size else 0.0
 
     @property
-    def speed_ratio(self) -> float:
+    def real_time_factor(self) -> float:
         """Simulated seconds per wall-clock second of the integration."""
         return self.simulated_time_s / self.integration_wall_time_s \
             if self.integration_wall_time_s > 0 else math.inf
@@ -324,8 +324,9 @@ class SimulationResult:
                 missing.setdefault(name, reason)
         return missing
 
-    def rms(self, discard_s: float | None = None) -> dict:
-        """RMS (about the mean) of the five outputs after the run-in, m/s² (pitch rad/s²)."""
+    def std(self, discard_s: float | None = None) -> dict:
+        """Standard deviation (RMS about the mean) of the five outputs after the run-in, m/s²
+        (pitch rad/s²); summary.json keeps it under ``rms_outputs``."""
         out = {}
         for output, signal in OUTPUT_SIGNALS.items():
             x = self._after(signal, discard_s)
@@ -484,7 +485,8 @@ class SimulationResult:
             "simulated_time_s": self.simulated_time_s,
             "wall_time_s": self.wall_time_s,
             "integration_wall_time_s": self.integration_wall_time_s,
-            "simulated_s_per_wall_s": self.speed_ratio,
+            "simulated_s_per_wall_s": self.real_time_factor,
+            "real_time_factor": self.real_time_factor,
             "time_step_s": sc.dt_s,
             "output_rate_hz": self.fs_hz,
             "steps": self.steps,
@@ -506,7 +508,7 @@ class SimulationResult:
             "interrupted": self.interrupted,
             "discard_s": discard,
         }
-        rms = self.rms(discard)
+        rms = self.std(discard)
         out["rms_acceleration"] = {p: rms[p] for p in POINTS}
         out["rms_outputs"] = rms
         try:
@@ -518,7 +520,8 @@ class SimulationResult:
                 return {p: _finite_or_none(getattr(ride[p], name)) for p in POINTS}
 
             out["sperling"] = values("sperling")
-            out["sperling_cubic"] = values("sperling_cubic")
+            out["sperling_lines"] = values("sperling_lines")
+            out["sperling_cubic"] = out["sperling_lines"]   # its former name (deprecated)
             out["sperling_cubic_window_s"] = ride["centre"].window_s
             out["sperling_gbt5599"] = values("sperling_gbt5599")
             out["sperling_gbt5599_window_s"] = ride["centre"].window_s

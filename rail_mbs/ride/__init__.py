@@ -24,6 +24,7 @@ _HOME = {
     "nmv_z_from_time_history": "en12299",
     # indices
     "RIDE_KINDS": "indices",
+    "RIDE_KIND_FIELDS": "indices",
     "point_ride_indices": "indices",
     "RideIndices": "indices",
     "ride_indices": "indices",

@@ -90,6 +90,7 @@ from .weighting import (SPERLING_LINE_PREFACTOR_SI, SPERLING_PREFACTOR, WB_PARAM
 
 __all__ = [
     "RIDE_KINDS",
+    "RIDE_KIND_FIELDS",
     "point_ride_indices",
     "SPERLING_PREFACTOR",
     "SPERLING_LINE_PREFACTOR_SI",
@@ -143,10 +144,11 @@ class RideIndices:
     ----------
     sperling : float
         W_z by the RMS route (the default: it does not depend on a resolution).
-    sperling_cubic : float
-        W_z by the frequency-line method with ``window_s`` windows (mean over windows for a
-        time history).
-    sperling_cubic_std : float or None
+    sperling_lines : float
+        W_z by the frequency-line method (Garg–Dukkipati weighting) with ``window_s`` windows
+        (mean over windows for a time history). In JSON also under its former name
+        ``sperling_cubic`` (deprecated).
+    sperling_lines_std : float or None
         Spread (ddof = 0) of the per-window values; ``None`` for a PSD.
     wb_rms : float
         W_b-weighted RMS in m/s².
@@ -174,8 +176,8 @@ class RideIndices:
     """
 
     sperling: float
-    sperling_cubic: float
-    sperling_cubic_std: float | None
+    sperling_lines: float
+    sperling_lines_std: float | None
     wb_rms: float
     nmv_z: float
     source: str
@@ -198,8 +200,12 @@ class RideIndices:
         return nmv_grade(self.nmv_z)
 
     def to_dict(self) -> dict:
-        """Plain dict of the fields (JSON-ready); ``missing`` only when an index is missing."""
+        """Plain dict of the fields (JSON-ready), with the frequency-line values also under
+        their former keys ``sperling_cubic``/``sperling_cubic_std`` (deprecated; kept for one
+        release); ``missing`` only when an index is missing."""
         out = asdict(self)
+        out["sperling_cubic"] = out["sperling_lines"]
+        out["sperling_cubic_std"] = out["sperling_lines_std"]
         if not out["missing"]:
             del out["missing"]
         return out
@@ -266,8 +272,8 @@ def _psd_indices(f_hz, psd, window_s, f_min, f_max, harmonic=()) -> RideIndices:
         sperling, wb = sperling_from_psd(f_hz, psd), wb_rms_from_psd(f_hz, psd)
     return RideIndices(
         sperling=sperling,
-        sperling_cubic=float(cubic_line_sum(*bins)),
-        sperling_cubic_std=None,
+        sperling_lines=float(cubic_line_sum(*bins)),
+        sperling_lines_std=None,
         wb_rms=wb,
         nmv_z=nmv_z_from_psd(f_hz, psd) if not harmonic else 6.0 * wb,
         source="psd",
@@ -296,9 +302,10 @@ def _time_history_indices(acceleration, fs_hz, window_s, discard_s, f_min, f_max
             return empty
 
     nan_lines = (np.array([math.nan]), np.array([math.nan]))
-    cubic, gbt = index(("sperling_cubic", "sperling_cubic_std", "sperling_gbt5599",
-                        "sperling_gbt5599_std"), lambda: line_sums(
-        x, fs, window_s, discard_s, f_min, f_max), nan_lines)
+    # missing: JSON names (the frequency-line route also under its former name)
+    cubic, gbt = index(("sperling_cubic", "sperling_cubic_std", "sperling_lines",
+                        "sperling_lines_std", "sperling_gbt5599", "sperling_gbt5599_std"),
+                       lambda: line_sums(x, fs, window_s, discard_s, f_min, f_max), nan_lines)
     wb = weighted_signal(x, fs, "wb")  # filtered once for W_b RMS and N_MV
     comfort = index(("nmv_z", "nmv_z_values"), lambda: comfort_index_from_weighted(
         after_run_in(wb, fs, discard_s, need_s=EN12299_WINDOW_S,
@@ -306,8 +313,8 @@ def _time_history_indices(acceleration, fs_hz, window_s, discard_s, f_min, f_max
     return RideIndices(
         sperling=index(("sperling",), lambda: sperling_from_time_history(
             x, fs, discard_s=discard_s), math.nan),
-        sperling_cubic=float(np.mean(cubic)),
-        sperling_cubic_std=float(np.std(cubic)),
+        sperling_lines=float(np.mean(cubic)),
+        sperling_lines_std=float(np.std(cubic)),
         wb_rms=index(("wb_rms",), lambda: rms_after_run_in(wb, fs, discard_s), math.nan),
         nmv_z=max(comfort.nmv_z) if comfort is not None else math.nan,
         source="time history",
@@ -321,8 +328,13 @@ def _time_history_indices(acceleration, fs_hz, window_s, discard_s, f_min, f_max
     )
 
 
-#: The ride indices a PSD route reports per point (fields of :class:`RideIndices`).
+#: The ride indices a PSD route reports per point, by their metric and JSON names
+#: (``sperling_cubic``: the frequency-line route, field ``sperling_lines`` of
+#: :class:`RideIndices`; :data:`RIDE_KIND_FIELDS`).
 RIDE_KINDS = ("sperling", "sperling_cubic", "sperling_gbt5599", "wb_rms", "nmv_z")
+#: The :class:`RideIndices` field of each of :data:`RIDE_KINDS`.
+RIDE_KIND_FIELDS = {kind: {"sperling_cubic": "sperling_lines"}.get(kind, kind)
+                    for kind in RIDE_KINDS}
 
 
 def point_ride_indices(result, window_s: float, points) -> dict:
@@ -334,5 +346,5 @@ def point_ride_indices(result, window_s: float, points) -> dict:
         indices = ride_indices(f_hz=result.f_hz, psd=result[point], window_s=window_s,
                                lines=line_pairs(point) if line_pairs else ())
         for kind in RIDE_KINDS:
-            out[kind][point] = float(getattr(indices, kind))
+            out[kind][point] = float(getattr(indices, RIDE_KIND_FIELDS[kind]))
     return out

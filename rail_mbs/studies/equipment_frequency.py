@@ -64,7 +64,7 @@ class EquipmentFrequencyStudy:
 
     frequencies_hz: list
     speed_kmh: float
-    damping_ratio: float
+    zeta_own: float            # the equipment's damping ratio against its own frequency
     sperling: dict            # "rigid"/"flexible" -> point -> [W_z]
     best: dict                # body -> {"frequency_hz", "grid_frequency_hz", "sperling"}
     design: dict              # body -> {"frequency_hz", "sperling"}
@@ -88,13 +88,14 @@ class EquipmentFrequencyStudy:
             ax.set_title(f"{body} car body", fontsize=9)
             ax.legend(fontsize=7)
         fig.suptitle(f"Equipment suspension frequency, {self.speed_kmh:g} km/h, damping ratio "
-                     f"{self.damping_ratio:.3f}", fontsize=10)
+                     f"{self.zeta_own:.3f}", fontsize=10)
         fig.tight_layout()
         return fig
 
     def to_json(self) -> dict:
         return {"speed_kmh": self.speed_kmh, "frequencies_hz": self.frequencies_hz,
-                "damping_ratio": self.damping_ratio, "sperling": self.sperling,
+                "zeta_own": self.zeta_own, "damping_ratio": self.zeta_own,
+                "sperling": self.sperling,
                 "best": self.best, "design": self.design,
                 "status": {body: r.status() for body, r in zip(("rigid", "flexible"),
                                                                self.results)}}

@@ -48,7 +48,8 @@ class RideTable:
     def to_json(self) -> dict:
         """The core of the ``rail-mbs ride --json`` document (see :func:`ride_report`)."""
         return {"speeds_kmh": list(map(float, self.speeds_kmh)),
-                "sperling": self.sperling, "sperling_cubic": self.sperling_cubic,
+                "sperling": self.sperling, "sperling_lines": self.sperling_cubic,
+                "sperling_cubic": self.sperling_cubic,
                 "sperling_cubic_window_s": self.window_s,
                 "sperling_gbt5599": self.sperling_gbt5599,
                 "sperling_gbt5599_window_s": self.window_s,

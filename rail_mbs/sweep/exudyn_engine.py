@@ -65,10 +65,10 @@ def evaluate_case(params: dict) -> dict:
     window = float(params.get("window_s", 5.0))
     ride = result.ride(window_s=window, missing_ok=True)   # short event runs: NaN, not a failure
     psd = result.welch()
-    rms = result.rms()
+    rms = result.std()
     out = {
         "sperling": {p: float(ride[p].sperling) for p in POINTS},
-        "sperling_cubic": {p: float(ride[p].sperling_cubic) for p in POINTS},
+        "sperling_cubic": {p: float(ride[p].sperling_lines) for p in POINTS},
         "sperling_gbt5599": {p: float(ride[p].sperling_gbt5599) for p in POINTS},
         "wb_rms": {p: float(ride[p].wb_rms) for p in POINTS},
         "nmv_z": {p: float(ride[p].nmv_z) for p in POINTS},

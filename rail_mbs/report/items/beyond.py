@@ -86,7 +86,7 @@ def equipment_frequency(ctx, out):
     out.how(f"`rail_mbs.studies.equipment_frequency_study`: {2 * len(freqs)} linear cases "
             f"(PEM, 350 km/h), the equipment's bounce frequency √(2k_e/m_e)/2π from "
             f"{freqs[0]:g} to {freqs[-1]:g} Hz at the vehicle file's damping ratio "
-            f"{study.damping_ratio:.3f}, on `{rigid}` and `{flexible}`; best = smallest "
+            f"{study.zeta_own:.3f}, on `{rigid}` and `{flexible}`; best = smallest "
             f"worst-point W_z. The vehicle file's 0.63 Hz is the paper's soft (HSLDS) design "
             f"for the rigid modes; on the flexible body a suspension near the bending "
             f"frequency acts as the classic bending absorber.")

@@ -39,7 +39,7 @@ def fig02(ctx, out):
     zeta_cf = float(absorber.optimal_damping_ratio_closed_form(mu))
     out.table(markdown_table(["μ", "β_opt = 1/√(1+μ)", "ζ_opt (minimax)", "ζ closed form",
                               "peak |A/θ_st|", "P: λ, height", "Q: λ, height"],
-                             [[mu, fmt(t.frequency_ratio, 6), fmt(t.damping_ratio, 5),
+                             [[mu, fmt(t.frequency_ratio, 6), fmt(t.zeta_main, 5),
                                fmt(zeta_cf, 5), fmt(t.peak_amplification, 5),
                                f"{lam_p:.4f}, {h_p:.4f}", f"{lam_q:.4f}, {h_q:.4f}"]]))
     out.numbers.update(t.to_json())

@@ -40,7 +40,7 @@ from .vehicle.definition import Vehicle
 #: Names imported on first use (their modules pull in the sweep machinery, the isolator design
 #: or every study; a command that needs none of them does not pay for them).
 _LAZY = {
-    "load_simulation": "rail_mbs.mbs.result",
+    "load_simulation": "rail_mbs.mbs.run_folder",
     "compare_with_pem": "rail_mbs.mbs.analysis",
     "run_sweep": "rail_mbs.sweep.run",
     "load_sweep": "rail_mbs.sweep.definition",

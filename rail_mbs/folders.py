@@ -11,7 +11,8 @@ folder written by               files                                  loader
 ``rail-mbs ride --out``,        ride.csv                               :func:`load_ride_table`
 ``rail-mbs plot``
 ``rail-mbs reproduce``          results.json, report.md                :func:`load_report`
-``rail-mbs sweep``              results.csv, cases/                    :func:`load_sweep_table`
+``rail-mbs sweep``              sweep.json, results.csv, cases/        :meth:`SweepResult.load`,
+                                                                       :func:`load_sweep_table`
 ==============================  =====================================  =========================
 
 :func:`load_folder` picks the loader from the files present. Every loader raises
@@ -32,6 +33,7 @@ from .io import save_npz
 from .mbs.analysis import PemComparison
 from .mbs.simulation import load_simulation
 from .ride.psd import PSDResult, read_psd_csv
+from .sweep.run import SWEEP_FILE, SweepResult
 
 __all__ = ["load_simulation", "load_comparison", "save_comparison_psds", "load_psd",
            "load_psd_variants", "load_ride_table", "load_report", "load_sweep_table",
@@ -94,8 +96,10 @@ def load_comparison(directory) -> PemComparison:
 
 
 def load_psd(directory) -> PSDResult:
-    """The PSDs of a ``rail-mbs psd`` folder (``psd.csv``; the first vehicle)."""
-    return read_psd_csv(_file(directory, "psd.csv"))
+    """The PSDs of a ``rail-mbs psd`` folder (``psd.csv`` and ``psd.json``; the first
+    vehicle): :meth:`PSDResult.load`."""
+    _file(directory, "psd.csv")
+    return PSDResult.load(directory)
 
 
 def load_psd_variants(directory) -> dict:
@@ -142,15 +146,17 @@ def load_sweep_table(directory) -> list[dict]:
 
 
 def load_folder(directory):
-    """Whatever a CLI folder holds, by its files: a SimulationResult (simulate), a
-    PemComparison (compare), a dict (reproduce), rows (sweep, ride, plot) or a PSDResult
-    (psd), in that order of precedence."""
+    """What a CLI folder holds, as the class that wrote it, by its files: a SimulationResult
+    (simulate), a PemComparison (compare), the results dict (reproduce), a SweepResult (sweep;
+    the rows of results.csv for a folder without sweep.json), rows (ride, plot) or a
+    PSDResult (psd), in that order of precedence."""
     directory = Path(directory)
     if not directory.is_dir():
         raise InputError(f"{directory}: no such folder")
     for name, loader in (("history.npz", load_simulation),
                          (COMPARISON_PSD_FILE, load_comparison),
-                         ("results.json", load_report), ("results.csv", load_sweep_table),
+                         ("results.json", load_report), (SWEEP_FILE, SweepResult.load),
+                         ("results.csv", load_sweep_table),
                          ("ride.csv", load_ride_table), ("psd.csv", load_psd)):
         if (directory / name).is_file():
             return loader(directory)

@@ -19,8 +19,8 @@ __all__ = ["add_model_args", "vehicle_variants", "add_spectrum_arg", "number", "
 TOOL_FILES = {
     "simulate": ("summary.json", "psd.csv", "history.npz", "simulation.png"),
     "compare": ("comparison.json", "comparison_psd.npz", "comparison.png"),
-    "psd": ("psd.csv", "psd.png", "psd_variant_*.csv", "psd_comparison.csv", "psd_lines.csv",
-            "psd_units.csv", "psd_units_variant_*.csv"),
+    "psd": ("psd.csv", "psd.json", "psd.png", "psd_variant_*.csv", "psd_comparison.csv",
+            "psd_lines.csv", "psd_units.csv", "psd_units_variant_*.csv"),
     "ride": ("ride.csv", "ride.png"),
     "plot": ("psd.png", "time_history.png", "ride.png", "ride.csv"),
 }

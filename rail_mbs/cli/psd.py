@@ -79,9 +79,8 @@ def _write(args, variants, spectrum, results, folder) -> None:
     psd_variant_N.csv and psd_comparison.csv, into the staging folder; then swapped in whole."""
     outputs = tuple(LinearModel.from_vehicle(variants[0][1], points=args.points).outputs)
     first = results[0][2]
-    first.to_csv(folder.path("psd.csv"))
+    first.save(folder.path("psd.csv").parent)   # psd.csv, psd.json (what it is), psd_lines.csv
     if first.lines:   # deterministic lines beside the PSD, never spread into a bin
-        first.lines_to_csv(folder.path("psd_lines.csv"))
         for line in first.lines:
             print(f"harmonic line of {line.source} at {line.frequency_hz:g} Hz beside the PSD: "
                   "amplitude " + ", ".join(f"{o} {line.amplitude[o]:.4g}" for o in outputs

@@ -18,6 +18,13 @@ _HOME = {
     "weighted_variance": "covariance",
     "sperling_covariance": "covariance",
     "harmonic_line_variances": "covariance",
+    # equipment
+    "UNIT_QUANTITIES": "equipment",
+    "unit_output_names": "equipment",
+    "unit_psd": "equipment",
+    "unit_summary": "equipment",
+    "support_element_vector": "equipment",
+    "support_stiffness": "equipment",
     # modal
     "Mode": "modal",
     "Relaxation": "modal",

@@ -93,6 +93,12 @@ _HOME = {
     "simulate": "simulation",
     "track_inputs": "simulation",
     "NO_SPECTRUM": "simulation",
+    # sources
+    "add_unit_sources": "sources",
+    "add_source_sensors": "sources",
+    "source_acceleration_channel": "sources",
+    "harmonic_amplitude": "sources",
+    "transmitted_force_amplitudes": "sources",
     # statics
     "small_angle_equilibrium": "statics",
     "static_contact_deflections": "statics",

@@ -659,6 +659,12 @@ class SimulationResult:
 
         return plot_simulation(self, t_max=t_max)
 
+    def to_dict(self, discard_s: float | None = None, segment_s: float | None = None) -> dict:
+        """The run's document (:meth:`summary`, as in ``summary.json``); the history itself is
+        :meth:`history_arrays`, and :func:`rail_mbs.mbs.run_folder.load_simulation` reads a
+        saved run back."""
+        return self.summary(discard_s, segment_s)
+
     def to_json(self, discard_s: float | None = None, segment_s: float | None = None) -> dict:
         """The summary document (:meth:`summary`, as in ``summary.json``; the Welch segment
         by default :meth:`default_segment_s`)."""

@@ -37,6 +37,8 @@ _HOME = {
     "HarmonicLine": "psd",
     "CSV_HEADER": "psd",
     "LINES_CSV_HEADER": "psd",
+    "PSD_FILE": "psd",
+    "PSD_SIDECAR": "psd",
     "read_psd_csv": "psd",
     "band_rms": "psd",
     "energy_band_limits": "psd",

@@ -6,19 +6,27 @@ return, so CSV files, plots and ride indices are written once for both.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from ..io import write_csv, write_text
+from ..errors import InputError
+from ..io import write_csv, write_json, write_text
+from ..tables import markdown_table
 from ..plotting import new_figure
-from ..vehicle.outputs import OUTPUT_TITLES, OUTPUTS, output_unit
+from ..vehicle.outputs import BANDS_HZ, OUTPUT_TITLES, OUTPUTS, band_label, output_unit
 from .spectral import band_rms_from_psd
 
-__all__ = ["PSDResult", "HarmonicLine", "CSV_HEADER", "LINES_CSV_HEADER", "read_psd_csv",
+__all__ = ["PSDResult", "HarmonicLine", "CSV_HEADER", "LINES_CSV_HEADER", "PSD_FILE",
+           "PSD_SIDECAR", "read_psd_csv",
            "band_rms", "energy_band_limits"]
 
 CSV_HEADER = ("frequency_hz",) + OUTPUTS
+#: Files of a saved PSD (:meth:`PSDResult.save`): the spectra, and what they are beside them.
+PSD_FILE = "psd.csv"
+PSD_SIDECAR = "psd.json"
 #: Columns of the harmonic lines' file beside a PSD: then one amplitude column per output.
 LINES_CSV_HEADER = ("source", "frequency_hz")
 
@@ -65,6 +73,71 @@ class PSDResult:
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.psd[name]
+
+    # ---------------------------------------------------------------- the result protocol
+    def to_dict(self) -> dict:
+        """Every field, JSON-ready (arrays as lists)."""
+        return {"f_hz": np.asarray(self.f_hz, dtype=float).tolist(),
+                "psd": {o: np.asarray(self.psd[o], dtype=float).tolist() for o in self.outputs},
+                **self._description()}
+
+    def _description(self) -> dict:
+        return {"speed_kmh": self.speed_kmh, "spectrum": self.spectrum, "label": self.label,
+                "meta": dict(self.meta), "outputs": list(self.outputs),
+                "lines": [asdict(line) for line in self.lines]}
+
+    def summary(self) -> dict:
+        """The short document: what the PSD is, its grid and the band RMS of each output in
+        each band (m/s², pitch rad/s²; harmonic lines included)."""
+        f = np.asarray(self.f_hz, dtype=float)
+        return {"label": self.label, "speed_kmh": self.speed_kmh, "spectrum": self.spectrum,
+                "meta": dict(self.meta), "f_range_hz": [float(f[0]), float(f[-1])],
+                "frequencies": int(f.size),
+                "band_rms": {o: {band_label(lo, hi): self.band_rms(o, lo, hi)
+                                 for lo, hi in BANDS_HZ} for o in self.outputs},
+                "lines": [asdict(line) for line in self.lines]}
+
+    def table_markdown(self) -> str:
+        """Band RMS of each output per band, as a Markdown table."""
+        return markdown_table(
+            ["output"] + [f"RMS {band_label(lo, hi)}" for lo, hi in BANDS_HZ],
+            [[OUTPUT_TITLES.get(o, o)] + [f"{self.band_rms(o, lo, hi):.4g} {output_unit(o)}"
+                                          for lo, hi in BANDS_HZ] for o in self.outputs])
+
+    def save(self, directory) -> Path:
+        """Write ``psd.csv`` (every digit), ``psd.json`` (speed, spectrum, label, meta, the
+        harmonic lines) and, with lines, ``psd_lines.csv`` into ``directory`` (created);
+        :meth:`load` reads them back field for field."""
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        names = self.outputs
+        write_csv(directory / PSD_FILE, ("frequency_hz",) + names,
+                  [self.f_hz] + [self.psd[o] for o in names], fmt="%.17g")
+        if self.lines:
+            self.lines_to_csv(directory / "psd_lines.csv")
+        write_json(directory / PSD_SIDECAR, self._description())
+        return directory
+
+    @classmethod
+    def load(cls, directory) -> "PSDResult":
+        """The PSD of a folder written by :meth:`save` (or ``rail-mbs psd``): ``psd.csv``, and
+        what it is from ``psd.json`` when the folder has one."""
+        directory = Path(directory)
+        path = directory / PSD_FILE
+        if not path.is_file():
+            raise InputError(f"{path}: missing (not a folder with a saved PSD)")
+        result = read_psd_csv(path)
+        sidecar = directory / PSD_SIDECAR
+        if sidecar.is_file():
+            try:
+                doc = json.loads(sidecar.read_text())
+                result.speed_kmh = doc["speed_kmh"]
+                result.spectrum, result.label = doc["spectrum"], doc["label"]
+                result.meta = dict(doc["meta"])
+                result.lines = tuple(HarmonicLine(**line) for line in doc["lines"])
+            except (ValueError, KeyError, TypeError) as exc:
+                raise InputError(f"{sidecar}: not a PSD description ({exc})") from None
+        return result
 
     def to_csv(self, path) -> None:
         """Write ``frequency_hz,bounce,pitch,centre,leading,trailing`` (then any extra floor

@@ -47,6 +47,9 @@ _HOME = {
     "METRICS": "exudyn_engine",
     "CASE_KEYS": "exudyn_engine",
     "evaluate_case": "exudyn_engine",
+    # linear_engine
+    "UNIT_METRICS": "linear_engine",
+    "unit_metrics": "linear_engine",
     # pem_engine
     "PEM_METRICS": "pem_engine",
     "WELCH_KEEP_MAX_HZ": "pem_engine",
@@ -57,6 +60,8 @@ _HOME = {
     "check_x_key": "plots",
     # run
     "SweepResult": "run",
+    "SWEEP_FILE": "run",
+    "sweep_document": "run",
     "SweepInterrupted": "run",
     "run_sweep": "run",
 }

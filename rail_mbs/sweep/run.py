@@ -72,6 +72,7 @@ from pathlib import Path
 from ..errors import InputError, RunError, Terminated, closest
 from ..io import folder_lock, json_default, save_figure, write_text
 from ..progress import Progress
+from ..tables import markdown_table
 
 # The sweep's parts live in their own modules (definition, engines, executors, plots); their
 # public names are importable from here too.
@@ -95,6 +96,8 @@ __all__ = [
     "Sweep",
     "Case",
     "SweepResult",
+    "SWEEP_FILE",
+    "sweep_document",
     "SweepInterrupted",
     "CaseFailed",
     "CaseInterrupted",
@@ -166,6 +169,57 @@ class SweepResult:
     def plot(self, x_key: str | None = None):
         """The sweep's figure (:func:`plot_sweep`), against ``x_key`` if given."""
         return plot_sweep(self, x_key=x_key)
+
+    # ---------------------------------------------------------------- the result protocol
+    def to_dict(self) -> dict:
+        """The definition, each case's parameters and its record (JSON-ready)."""
+        return {"sweep": sweep_document(self.sweep),
+                "cases": [{"index": c.index, "key": c.key, "params": c.params}
+                          for c in self.cases],
+                "records": self.records}
+
+    def summary(self) -> dict:
+        """The short document: engine, model, how many cases finished and failed."""
+        return {"engine": self.sweep.engine, "model": self.sweep.model,
+                "metrics": list(self.sweep.metrics), "cases": len(self.cases),
+                "finished": self.n_finished, "failed": self.n_failed,
+                "interrupted": self.interrupted}
+
+    def table_markdown(self) -> str:
+        """The finished cases as a Markdown table (the columns of ``results.csv``)."""
+        rows = list(csv.reader(io.StringIO(self.csv_text())))
+        return markdown_table(rows[0], rows[1:])
+
+    def save(self, directory) -> Path:
+        """Write ``sweep.json``, ``cases/<key>.json`` and ``results.csv`` into ``directory``;
+        :meth:`load` reads them back."""
+        directory = Path(directory)
+        (directory / "cases").mkdir(parents=True, exist_ok=True)
+        for case, record in zip(self.cases, self.records):
+            if record is not None:
+                _write_record(directory / "cases" / f"{case.key}.json", record)
+        write_text(directory / SWEEP_FILE, json.dumps(sweep_document(self.sweep), indent=2,
+                                                      default=json_default) + "\n")
+        write_text(directory / "results.csv", self.csv_text())
+        return directory
+
+    @classmethod
+    def load(cls, directory) -> "SweepResult":
+        """The sweep run into ``directory``: its definition (``sweep.json``) and every case
+        record found under ``cases/`` (``None`` for a case that did not run)."""
+        directory = Path(directory)
+        path = directory / SWEEP_FILE
+        if not path.is_file():
+            raise InputError(f"{path}: missing (not a sweep folder of this version)")
+        try:
+            doc = json.loads(path.read_text())
+            sweep = Sweep(**{k: doc[k] for k in SWEEP_DOCUMENT_KEYS if k in doc})
+        except (ValueError, TypeError) as exc:
+            raise InputError(f"{path}: not a sweep definition ({exc})") from None
+        sweep.metrics = tuple(sweep.metrics)
+        cases = sweep.expand()
+        records = [_read_record(directory / "cases", case) for case in cases]
+        return cls(sweep, cases, records, out_dir=directory)
 
 
 def run_sweep(sweep: Sweep, out_dir=None, *, workers: int | None = None,
@@ -407,8 +461,22 @@ def _csv_text(sweep: Sweep, cases, records) -> str:
     return buffer.getvalue()
 
 
-def _write_outputs(result: SweepResult, plot: bool) -> None:
+#: The definition of a sweep beside its results (:meth:`SweepResult.load` reads it).
+SWEEP_FILE = "sweep.json"
+SWEEP_DOCUMENT_KEYS = ("engine", "model", "metrics", "base", "grid", "cases", "origin", "meta",
+                       "written")
 
+
+def sweep_document(sweep: Sweep) -> dict:
+    """The definition as JSON-ready data (the fields :meth:`SweepResult.load` rebuilds it
+    from)."""
+    return {k: (list(getattr(sweep, k)) if k == "metrics" else getattr(sweep, k))
+            for k in SWEEP_DOCUMENT_KEYS}
+
+
+def _write_outputs(result: SweepResult, plot: bool) -> None:
+    write_text(result.out_dir / SWEEP_FILE, json.dumps(sweep_document(result.sweep), indent=2,
+                                                       default=json_default) + "\n")
     write_text(result.out_dir / "results.csv", result.csv_text())
     if plot and len(result.sweep.shape()) in (1, 2) and result.n_finished:
         fig = plot_sweep(result)

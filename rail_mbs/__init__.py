@@ -25,8 +25,7 @@ SI units throughout; the physics is in docs/theory.md.
 
 __version__ = "0.1.0"
 
-import importlib
-
+from .lazy import lazy_exports
 from .linear.modal import modal_analysis
 from .linear.model import LinearModel
 from .linear.pem import pem_psd
@@ -55,13 +54,4 @@ __all__ = [
     *_LAZY,
 ]
 
-
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'rail_mbs' has no attribute '{name}'")
-    return getattr(importlib.import_module(module), name)
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)

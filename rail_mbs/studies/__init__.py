@@ -29,7 +29,7 @@ does not import the others (nor scipy.optimize, Exudyn or matplotlib).
 
 from __future__ import annotations
 
-import importlib
+from ..lazy import lazy_exports
 
 #: Public name -> the module of this package that defines it.
 _HOME = {
@@ -122,31 +122,33 @@ _HOME = {
     "amplitude_study": "amplitude",
     "AmplitudeStudy": "amplitude",
     "plot_amplitude_study": "amplitude",
-    # isolation
-    "IsolationStudy": "isolation",
-    "isolation_study": "isolation",
-    "isolation_designs": "isolation",
-    # mount_optimisation
-    "MountLimits": "mount_optimisation",
-    "MountOptimum": "mount_optimisation",
-    "OptimisationFailed": "mount_optimisation",
-    "optimise_mounts": "mount_optimisation",
     # model_check
     "ModelCheck": "model_check",
     "check_model": "model_check",
     "static_equilibrium": "model_check",
     "LEVEL_NAMES": "model_check",
+    # isolation
+    "IsolationStudy": "isolation",
+    "isolation_study": "isolation",
+    "isolation_designs": "isolation",
+    "three_element_damping": "isolation",
+    "ISOLATION_MODEL": "isolation",
+    "ISOLATION_UNIT": "isolation",
+    "SERIES_STIFFNESS_RATIO": "isolation",
+    # mount_optimisation
+    "MountLimits": "mount_optimisation",
+    "MountDesign": "mount_optimisation",
+    "MountOptimum": "mount_optimisation",
+    "OptimisationFailed": "mount_optimisation",
+    "worst_point_sperling": "mount_optimisation",
+    "support_travel_3sigma": "mount_optimisation",
+    "evaluate_design": "mount_optimisation",
+    "optimise_mounts": "mount_optimisation",
+    "apply_design": "mount_optimisation",
+    "write_vehicle_file": "mount_optimisation",
+    "PENALTY_PER_RANGE": "mount_optimisation",
 }
 
 __all__ = sorted(_HOME)
 
-
-def __getattr__(name: str):
-    module = _HOME.get(name)
-    if module is None:
-        raise AttributeError(f"module 'rail_mbs.studies' has no attribute '{name}'")
-    return getattr(importlib.import_module(f"{__name__}.{module}"), name)
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_HOME))
+__getattr__, __dir__ = lazy_exports(__name__, _HOME)

@@ -39,6 +39,9 @@ _HOME = {
     "main_system_frequencies": "tuning",
     "retune_absorber": "tuning",
     "zeta_own": "tuning",
+    "UnitTuning": "tuning",
+    "tune_unit": "tuning",
+    "car_body_modes": "tuning",
 }
 
 __all__ = sorted(_HOME)

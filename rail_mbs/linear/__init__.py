@@ -22,9 +22,13 @@ _HOME = {
     "UNIT_QUANTITIES": "equipment",
     "unit_output_names": "equipment",
     "unit_psd": "equipment",
+    "unit_psd_speeds": "equipment",
+    "unit_receptance": "equipment",
     "unit_summary": "equipment",
     "support_element_vector": "equipment",
     "support_stiffness": "equipment",
+    "predicted_travel": "equipment",
+    "DEFAULT_CHECK_SPEED_KMH": "equipment",
     # modal
     "Mode": "modal",
     "Relaxation": "modal",

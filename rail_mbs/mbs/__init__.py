@@ -1,6 +1,7 @@
 """The nonlinear Exudyn multibody model: assembly (model, build, user_functions, statics,
-sensors, track_forces), runs (simulation, integrate, result), modes and the PEM comparison (analysis), the
-solve_ivp reference (ode_reference) and the figures (plots).
+sensors, track_forces, sources), runs (simulation, integrate, result, run_folder), modes and
+the PEM comparison (analysis), the solve_ivp reference (ode_reference) and the figures
+(plots).
 
 Every public name of these modules is importable from here; a module is imported on first use
 of one of its names (importing the package costs nothing).
@@ -30,6 +31,7 @@ _HOME = {
     "tabulate_wheel_inputs": "integrate",
     "RunRecord": "integrate",
     "RunMonitor": "integrate",
+    "StepRecorder": "integrate",
     "InterruptWatch": "integrate",
     "wheel_input_pre_step_function": "integrate",
     "INPUT_ROWS_PER_CHUNK": "integrate",
@@ -37,6 +39,7 @@ _HOME = {
     "derived_channels": "integrate",
     "first_bad_sample": "integrate",
     "held_rows": "integrate",
+    "wheel_rail_force": "integrate",
     "stop_force_signals": "integrate",
     "ABSURD_ACCELERATION_M_S2": "integrate",
     "ABSURD_WHEELSET_ACCELERATION_M_S2": "integrate",
@@ -53,6 +56,8 @@ _HOME = {
     "quiet_console": "model",
     "solver_settings": "model",
     "zero_wheel_forces": "model",
+    "longitudinal_stiffness": "model",
+    "LONGITUDINAL_FREQUENCY_HZ": "model",
     "wheel_input_vector": "model",
     "wheel_input_index": "model",
     "WHEEL_INPUT_VECTOR": "model",
@@ -74,13 +79,15 @@ _HOME = {
     "distinct_labels": "plots",
     # result
     "SimulationResult": "result",
-    "load_simulation": "result",
     "DEFAULT_DISCARD_S": "result",
     "DEFAULT_SEGMENT_S": "result",
     "SETTLING_FRACTION": "result",
     "WHEEL_RAIL_METRICS": "result",
     "PSD_CSV_MAX_HZ": "result",
     "HISTORY_FORMAT": "result",
+    "STEP_PREFIX": "result",
+    # run_folder
+    "load_simulation": "run_folder",
     # sensors
     "add_sensors": "sensors",
     # signals
@@ -99,6 +106,7 @@ _HOME = {
     "source_acceleration_channel": "sources",
     "harmonic_amplitude": "sources",
     "transmitted_force_amplitudes": "sources",
+    "add_series_branch": "sources",
     # statics
     "small_angle_equilibrium": "statics",
     "static_contact_deflections": "statics",
@@ -109,6 +117,7 @@ _HOME = {
     "LOWPASS_ORDER": "track_forces",
     "TRACK_FORCE_METRICS": "track_forces",
     "lowpass": "track_forces",
+    "lowpassed_force_signals": "track_forces",
     "track_force_metrics": "track_forces",
     "p2_formula_of_events": "track_forces",
     # user_functions

@@ -147,6 +147,16 @@ _HOME = {
     "apply_design": "mount_optimisation",
     "write_vehicle_file": "mount_optimisation",
     "PENALTY_PER_RANGE": "mount_optimisation",
+    # layout
+    "LAYOUT_MODEL": "layout",
+    "LAYOUTS": "layout",
+    "layout_overrides": "layout",
+    "layout_sweep": "layout",
+    # placement
+    "PLACEMENT_MODEL": "placement",
+    "PLACEMENT_UNIT": "placement",
+    "placement_positions": "placement",
+    "bending_nodes_m": "placement",
 }
 
 __all__ = sorted(_HOME)

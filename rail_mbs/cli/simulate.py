@@ -187,7 +187,7 @@ def _say_done(args, result) -> None:
                  f" kN, contact lost {100 * wheel_rail['contact_loss_fraction']:.2f} % of "
                  "the time")
     print(f"simulated {result.simulated_time_s:g} s in {result.integration_wall_time_s:.2f} s "
-          f"({result.speed_ratio:.0f} simulated s per s), {result.isolator} isolators; "
+          f"({result.real_time_factor:.0f} simulated s per s), {result.isolator} isolators; "
           f"{text}; wrote {args.out}", file=sys.stderr)
 
 

@@ -1,7 +1,6 @@
 """The nonlinear Exudyn multibody model: assembly (model, build, user_functions, statics,
-sensors, track_forces, sources), runs (simulation, integrate, result, run_folder), modes and
-the PEM comparison (analysis), the solve_ivp reference (ode_reference) and the figures
-(plots).
+sensors, track_forces), runs (simulation, integrate, result), modes and the PEM comparison (analysis), the
+solve_ivp reference (ode_reference) and the figures (plots).
 
 Every public name of these modules is importable from here; a module is imported on first use
 of one of its names (importing the package costs nothing).
@@ -23,6 +22,9 @@ _HOME = {
     "compare_with_pem": "analysis",
     "band_ratios": "analysis",
     "pooled_comparison": "analysis",
+    "check_pem_reference": "analysis",
+    "shortest_comparison_duration_s": "analysis",
+    "COMPARISON_CYCLES": "analysis",
     # build
     "build_exudyn_vehicle": "build",
     "build_exudyn_system": "build",
@@ -71,6 +73,11 @@ _HOME = {
     "RAIL_HEIGHT_VARIABLES": "model",
     # ode_reference
     "solve_ivp_reference": "ode_reference",
+    # outcome
+    "track_spectrum": "outcome",
+    "track_label": "outcome",
+    "run_warnings": "outcome",
+    "settling_note": "outcome",
     # plots
     "plot_pem_comparison": "plots",
     "plot_time_history": "plots",

@@ -65,6 +65,7 @@ _HOME = {
     "select_items": "run",
     "run_item": "run",
     "missing_module": "run",
+    "earlier_report_files": "run",
     # settings
     "PAPER_ITEMS": "settings",
     "Settings": "settings",

@@ -29,6 +29,9 @@ _HOME = {
     "event_from_dict": "events",
     "events_from_list": "events",
     "evaluate_events": "events",
+    "check_events_met": "events",
+    "PLAUSIBLE_EVENT_SIZE_M": "events",
+    "event_warnings": "events",
     # profile
     "TrackProfile": "profile",
     "synthesize_profile": "profile",

@@ -11,6 +11,12 @@ from ..lazy import lazy_exports
 
 #: Public name -> the module of this package that defines it.
 _HOME = {
+    # checks
+    "available_models": "checks",
+    "resolve_model_path": "checks",
+    "PLAUSIBLE_FIRST_BENDING_HZ": "checks",
+    "check_first_bending": "checks",
+    "check_overrides": "checks",
     # definition
     "GRAVITY": "definition",
     "MAX_BENDING_MODES": "definition",
@@ -27,8 +33,6 @@ _HOME = {
     "DEFAULT_WHEEL_RADIUS": "definition",
     "hertz_coefficient": "definition",
     "PLAUSIBLE_RANGES": "definition",
-    "available_models": "definition",
-    "resolve_model_path": "definition",
     # elements
     "Body": "elements",
     "BeamBending": "elements",

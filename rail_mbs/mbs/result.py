@@ -325,8 +325,7 @@ class SimulationResult:
         return missing
 
     def std(self, discard_s: float | None = None) -> dict:
-        """Standard deviation (RMS about the mean) of the five outputs after the run-in, m/s²
-        (pitch rad/s²); summary.json keeps it under ``rms_outputs``."""
+        """Standard deviation of the five outputs after the run-in, m/s² (pitch rad/s²)."""
         out = {}
         for output, signal in OUTPUT_SIGNALS.items():
             x = self._after(signal, discard_s)
@@ -520,8 +519,7 @@ class SimulationResult:
                 return {p: _finite_or_none(getattr(ride[p], name)) for p in POINTS}
 
             out["sperling"] = values("sperling")
-            out["sperling_lines"] = values("sperling_lines")
-            out["sperling_cubic"] = out["sperling_lines"]   # its former name (deprecated)
+            out["sperling_lines"] = out["sperling_cubic"] = values("sperling_lines")  # (former)
             out["sperling_cubic_window_s"] = ride["centre"].window_s
             out["sperling_gbt5599"] = values("sperling_gbt5599")
             out["sperling_gbt5599_window_s"] = ride["centre"].window_s
@@ -660,15 +658,10 @@ class SimulationResult:
         return plot_simulation(self, t_max=t_max)
 
     def to_dict(self, discard_s: float | None = None, segment_s: float | None = None) -> dict:
-        """The run's document (:meth:`summary`, as in ``summary.json``); the history itself is
-        :meth:`history_arrays`, and :func:`rail_mbs.mbs.run_folder.load_simulation` reads a
-        saved run back."""
+        """The run's document (:meth:`summary`, as in ``summary.json``)."""
         return self.summary(discard_s, segment_s)
 
-    def to_json(self, discard_s: float | None = None, segment_s: float | None = None) -> dict:
-        """The summary document (:meth:`summary`, as in ``summary.json``; the Welch segment
-        by default :meth:`default_segment_s`)."""
-        return self.summary(discard_s, segment_s)
+    to_json = to_dict   # its earlier name
 
     def ride_table(self, discard_s: float | None = None) -> list[dict]:
         """Ride indices per car-body point, one row each (what ``.to_csv`` writes)."""

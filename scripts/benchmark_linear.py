@@ -2,7 +2,7 @@
 
 4 000 frequencies x 5 speeds x both variants (with / without absorber): PSDs of the five outputs
 and the Sperling index at three points. Prints both timings and the ratio. Then the same
-batched PEM on the flexible car body (3 bending modes) against the rigid one, side by side.
+batched PEM on the flexible car body (3 bending modes) against the rigid one, interleaved.
 Usage: python scripts/benchmark_linear.py (writes its section of docs/performance.md)
 """
 
@@ -72,8 +72,11 @@ def main():
     flexible = Vehicle.load("crh-trailer-flexible")
     flex_models = [LinearModel.from_vehicle(flexible),
                    LinearModel.from_vehicle(flexible.without_absorber())]
-    t_rigid, _ = best_of(batched, models, spectrum, repeat=9)
-    t_flex, _ = best_of(batched, flex_models, spectrum, repeat=9)
+    rigid, flex = [], []
+    for _ in range(9):     # interleaved: a change of machine load hits both alike
+        rigid.append(best_of(batched, models, spectrum, repeat=1)[0])
+        flex.append(best_of(batched, flex_models, spectrum, repeat=1)[0])
+    t_rigid, t_flex = min(rigid), min(flex)
     print(f"| batched PEM, rigid car body | {t_rigid:.4f} |\n"
           f"| batched PEM, flexible car body (3 bending modes) | {t_flex:.4f} |")
     print(f"flexible / rigid: {t_flex / t_rigid:.2f}x (target <= 2x: "

@@ -63,14 +63,17 @@ def versions() -> str:
     return ", ".join(parts)
 
 
-def commit() -> str:
-    """The checkout's commit, with ``+ local changes`` when the tree differs from it."""
+def commit(record: Path = PERFORMANCE_MD) -> str:
+    """The checkout's commit, with ``+ local changes`` when the tree differs from it (the
+    record itself aside: the benchmarks run one after the other write into it)."""
     def git(*args):
         return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True,
                               text=True).stdout.strip()
     try:
         head = git("rev-parse", "--short", "HEAD")
-        dirty = git("status", "--porcelain", "--untracked-files=no")
+        path = Path(record).resolve()
+        aside = [f":(top,exclude){path.relative_to(ROOT)}"] if path.is_relative_to(ROOT) else []
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", ":/", *aside)
     except OSError:
         return "unknown"
     return (head or "unknown") + (" + local changes" if dirty else "")
@@ -147,7 +150,8 @@ class performance_section:
         section = (f"## {self.title}\n\n"
                    f"`{command}` on {self.start:%Y-%m-%d %H:%M} UTC, {minutes:.1f} min; "
                    f"{machine()}, load average {self.load_start:.2f} at the start, "
-                   f"{os.getloadavg()[0]:.2f} at the end; {versions()}; commit {commit()}.\n\n"
+                   f"{os.getloadavg()[0]:.2f} at the end; {versions()}; "
+                   f"commit {commit(target)}.\n\n"
                    f"```text\n{self.tee.copy.getvalue().rstrip()}\n```\n")
         if self.notes:
             section += f"\n{self.notes.strip()}\n"

@@ -486,9 +486,9 @@ def test_optimiser_does_not_do_worse_than_the_paper_design():
 
     opt = optimise_absorber(speeds_kmh=(250.0, 350.0), max_evaluations=25)
     d = opt.designs
-    assert d["optimised"]["worst_sperling"] <= d["vehicle file (paper)"]["worst_sperling"]
+    assert d["optimised"]["worst_sperling"] <= d["vehicle file"]["worst_sperling"]
     assert d["optimised"]["worst_sperling"] <= d["fixed-point re-tune"]["worst_sperling"]
-    assert d["without absorber"]["worst_sperling"] > d["vehicle file (paper)"]["worst_sperling"]
+    assert d["without absorber"]["worst_sperling"] > d["vehicle file"]["worst_sperling"]
     lo, hi = opt.bounds["half_support_span"]
     assert lo <= d["optimised"]["half_support_span"] <= hi
     # the optimiser moves (25 evaluations gain about 0.02 in W_z here), and the design it

@@ -6,6 +6,7 @@ import shlex
 import sys
 
 from ..report.build import reproduce
+from ._common import speed_list
 from .sweep import add_executor_args, check_workers
 
 
@@ -30,6 +31,10 @@ def register(sub) -> None:
     add_executor_args(p, "the sweep-based items")
     p.add_argument("--resume", action="store_true",
                    help="reuse the finished sweep cases of an earlier run in DIR/sweeps")
+    p.add_argument("--speeds", type=speed_list, default=None, metavar="KMH,...",
+                   help="comma-separated speeds in km/h for the items that sweep the ride over "
+                        "speed (Fig. 7, absorber optimisation, layout, joint mount tuning); "
+                        "default each item's own (Fig. 7: 200-400 km/h)")
     p.add_argument("--only", default=None, metavar="ITEM[,ITEM...]",
                    help="run only these items (keys: fig02, table2, fig04, ..., monte_carlo)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -41,7 +46,8 @@ def _command(args) -> str:
     words = ["rail-mbs", "reproduce", "--out", str(args.out)]
     words += ["--quick"] * args.quick + ["--resume"] * args.resume
     for option, value in (("--model", args.model), ("--workers", args.workers),
-                          ("--dask", args.dask), ("--only", args.only)):
+                          ("--dask", args.dask), ("--only", args.only),
+                          ("--speeds", ",".join(f"{v:g}" for v in args.speeds or ()) or None)):
         if value is not None:
             words += [option, str(value)]
     return shlex.join(words)
@@ -53,17 +59,21 @@ def run(args) -> int:
     try:
         report = reproduce(args.out, quick=args.quick, workers=args.workers,
                            dask_address=args.dask, resume=args.resume, only=args.only,
-                           progress=not args.quiet, command=_command(args), model=args.model)
+                           progress=not args.quiet, command=_command(args), model=args.model,
+                           speeds_kmh=args.speeds)
     except KeyboardInterrupt:
         print(f"rail-mbs reproduce: interrupted; {args.out}/report.md holds what finished. Run "
               f"the same command with --resume to reuse the finished sweep cases.",
               file=sys.stderr)
         return 130
-    bad = [o for o in report.outcomes if o.status != "ok"]
+    bad = [o for o in report.outcomes if o.status not in ("ok", "skipped")]
     if not args.quiet:
-        print(f"reproduce: {len(report.outcomes) - len(bad)} of {len(report.outcomes)} items "
-              f"ok in {report.wall_time_s:.1f} s -> {args.out}/report.html, report.md, "
-              f"results.json", file=sys.stderr)
-        for o in bad:
-            print(f"reproduce: {o.key}: {o.status}: {o.error}", file=sys.stderr)
+        skipped = sum(o.status == "skipped" for o in report.outcomes)
+        aside = f", {skipped} skipped (not for this vehicle)" if skipped else ""
+        print(f"reproduce: {len(report.outcomes) - len(bad) - skipped} of "
+              f"{len(report.outcomes)} items ok{aside} in {report.wall_time_s:.1f} s -> "
+              f"{args.out}/report.html, report.md, results.json", file=sys.stderr)
+        for o in report.outcomes:
+            if o.status != "ok":
+                print(f"reproduce: {o.key}: {o.status}: {o.error}", file=sys.stderr)
     return report.status

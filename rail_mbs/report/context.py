@@ -18,7 +18,12 @@ from ..vehicle.definition import Vehicle
 from . import paper
 from .settings import REPORT_DPI, Settings
 
-__all__ = ["ItemOutput", "Item", "ItemOutcome", "ReportContext", "paper_rows", "fmt"]
+__all__ = ["ItemSkipped", "ItemOutput", "Item", "ItemOutcome", "ReportContext", "paper_rows", "fmt"]
+
+
+class ItemSkipped(Exception):
+    """An item that does not apply to the report's vehicle (the message says why): its outcome
+    is ``skipped`` with that reason, not a failure."""
 
 
 @dataclass
@@ -66,7 +71,7 @@ class ItemOutcome:
     title: str
     spec: str | None
     shows: str
-    status: str = "not run"   # "ok", "failed", "missing", "interrupted", "not run"
+    status: str = "not run"   # "ok", "failed", "missing", "interrupted", "not run", "skipped"
     error: str = ""
     wall_time_s: float = 0.0
     figures: list = field(default_factory=list)

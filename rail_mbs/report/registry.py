@@ -11,7 +11,8 @@ __all__ = ["ITEMS"]
 ITEMS = (
     Item("fig02", "Fig. 2 — absorber amplification and fixed points", "Fig. 2",
          "acceleration amplification of the main system vs λ for ζ = 0, ∞ and the optimum, "
-         "μ = 0.1, with P and Q marked", paper_linear.fig02),
+         "with P and Q marked, at the μ of the item's table (the paper's 0.1 for its vehicle, "
+         "else the vehicle's own m_e/m_b)", paper_linear.fig02),
     Item("table2", "Table 2/3 (linear) — modes of the linear model", "Table 2/3 (linear)",
          "modal frequencies and damping ratios without (and with) absorber", paper_linear.table2),
     Item("fig04", "Fig. 4 — track spectrum", "Fig. 4",

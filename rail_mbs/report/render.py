@@ -36,7 +36,8 @@ class Report:
     @property
     def status(self) -> int:
         """0 when every item ran, 1 otherwise."""
-        return 0 if all(o.status == "ok" for o in self.outcomes) else 1
+        # a skipped item (it does not apply to the vehicle, the reason given) is no failure
+        return 0 if all(o.status in ("ok", "skipped") for o in self.outcomes) else 1
 
     def results(self) -> dict:
         shared = self._shared
@@ -108,7 +109,8 @@ def clean(obj):
 
 def status_cell(o: ItemOutcome) -> str:
     return {"ok": "ok", "failed": "**FAILED**", "missing": "**missing**",
-            "interrupted": "interrupted", "not run": "not run"}.get(o.status, o.status)
+            "interrupted": "interrupted", "not run": "not run",
+            "skipped": "skipped"}.get(o.status, o.status)
 
 
 def report_blocks(report: Report) -> list:

@@ -4,6 +4,7 @@ recorded, the run goes on), the report rewritten after each.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 import time
@@ -12,8 +13,9 @@ from pathlib import Path
 
 from ..errors import InputError, closest
 from ..io import remove_files, write_text
+from ..scenario import check_speed_kmh
 from . import paper
-from .context import ItemOutcome, ItemOutput, ReportContext
+from .context import ItemOutcome, ItemOutput, ItemSkipped, ReportContext
 from .provenance import run_provenance
 from .registry import ITEMS
 from .render import Report
@@ -34,7 +36,8 @@ def missing_module(exc: BaseException) -> str | None:
 
 def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None = None,
               dask_address: str | None = None, resume: bool = False, only=None,
-              progress: bool = True, stream=None, command: str = "", model=None) -> Report:
+              progress: bool = True, stream=None, command: str = "", model=None,
+              speeds_kmh=None) -> Report:
     """Run every item of :data:`ITEMS` (or those named in ``only``) into ``out_dir``.
 
     Parameters
@@ -51,6 +54,9 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
         (its HSLDS mounts designed for it, sweeps around its own values) and the report is
         titled with its name; the paper's published numbers stand beside ours only when the
         vehicle has the paper's content (:func:`rail_mbs.report.paper.is_paper_vehicle`).
+    speeds_kmh : the speeds (km/h, each 0 < v <= 1000) of the items that sweep the ride over
+        speed (Fig. 7, the absorber optimisation, the layout, the joint mount tuning); default
+        each item's own.
 
     Returns
     -------
@@ -59,6 +65,11 @@ def reproduce(out_dir="out/report", quick: bool = False, *, workers: int | None 
     """
     stream = sys.stderr if stream is None else stream
     settings = QUICK if quick else FULL
+    if speeds_kmh is not None:
+        speeds = tuple(sorted({check_speed_kmh(v, "speeds_kmh") for v in speeds_kmh}))
+        if not speeds:
+            raise InputError("speeds_kmh: give at least one speed (km/h)")
+        settings = dataclasses.replace(settings, speeds_kmh=speeds)
     out_dir = Path(out_dir)
     items = select_items(only)
     # the vehicle first: a bad --model is an input error before anything is written
@@ -125,7 +136,7 @@ def _remove_stale(out_dir, earlier: set, report) -> None:
     """An earlier report's figures and logs this one did not write are removed: the folder
     holds one report (its other files stay)."""
     written = {f for o in report.outcomes for f in o.figures}
-    written |= {f"logs/{o.key}.txt" for o in report.outcomes if o.status != "ok"}
+    written |= {f"logs/{o.key}.txt" for o in report.outcomes if o.status not in ("ok", "skipped")}
     remove_files(out_dir, sorted(earlier - written))
 
 
@@ -155,6 +166,8 @@ def run_item(item, outcome: ItemOutcome, ctx: ReportContext) -> None:
     except KeyboardInterrupt:
         outcome.status = "interrupted"
         raise
+    except ItemSkipped as exc:
+        outcome.status, outcome.error = "skipped", " ".join(str(exc).split())
     except Exception as exc:  # noqa: BLE001 - one item must not end the report
         missing = missing_module(exc)
         outcome.status = "missing" if missing else "failed"

@@ -38,6 +38,14 @@ class Settings:
     hslds_tolerance_duration_s: float
     wheel_rail_duration_s: float
     p2_speeds_kmh: tuple
+    #: The user's speed range (``--speeds``, km/h) for the items that sweep the ride over
+    #: speed (Fig. 7, the absorber optimisation, the layout, the joint mount tuning); None:
+    #: each item's own.
+    speeds_kmh: tuple | None = None
+
+    def speeds(self, own) -> tuple:
+        """The speeds of an item that sweeps the ride over speed: the user's, else ``own``."""
+        return tuple(float(v) for v in (own if self.speeds_kmh is None else self.speeds_kmh))
 
 FULL = Settings("full", fig15_duration_s=600.0, fig15_seed=1, fig16_check_duration_s=120.0,
                 amplitude_duration_s=120.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
@@ -52,7 +60,7 @@ QUICK = Settings("quick", fig15_duration_s=60.0, fig15_seed=1, fig16_check_durat
                  amplitude_duration_s=40.0, amplitude_scales=(0.5, 1.0, 2.0, 4.0),
                  sweep16_per_mount=(12e3, 18e3, 23.5e3, 32e3, 45e3), sweep16_duration_s=40.0,
                  monte_carlo_seeds=(1, 2, 3, 4), monte_carlo_duration_s=40.0,
-                 optimise_speeds_kmh=(200.0, 300.0, 400.0), optimise_evaluations=60,
+                 optimise_speeds_kmh=(200.0, 300.0, 400.0), optimise_evaluations=150,
                  speed_step_kmh=25.0, hslds_tolerance_duration_s=20.0,
                  wheel_rail_duration_s=2.0, p2_speeds_kmh=(200.0,))
 

@@ -45,8 +45,8 @@ class AbsorberOptimum:
 
     ``designs``: name -> ``{"stiffness_per_side", "damping_per_side", "half_support_span",
     "pitch_stiffness_n_m_per_rad", "worst_sperling", "sperling": {point: [per speed]}}``
-    (SI; pitch stiffness 2 k_e l_e²). Names: "without absorber", "vehicle file (paper)",
-    "fixed-point re-tune", "optimised".
+    (SI; pitch stiffness 2 k_e l_e²). Names, in this order: "without absorber", the vehicle
+    file's design (``file_label``), "fixed-point re-tune", "optimised".
     """
 
     speeds_kmh: list
@@ -65,11 +65,10 @@ class AbsorberOptimum:
     def plot(self):
 
         fig, axes = new_figure(1, 3, width=13, height=4.0, sharey=True)
-        styles = {"without absorber": ("k", "--"), "vehicle file (paper)": ("tab:blue", "-"),
-                  "fixed-point re-tune": ("tab:green", ":"), "optimised": ("tab:red", "-")}
+        # by position: the vehicle file's design is named by the caller
+        styles = (("k", "--"), ("tab:blue", "-"), ("tab:green", ":"), ("tab:red", "-"))
         for ax, p in zip(np.asarray(axes).ravel(), POINTS):
-            for name, d in self.designs.items():
-                color, ls = styles.get(name, (None, "-"))
+            for (name, d), (color, ls) in zip(self.designs.items(), styles):
                 ax.plot(self.speeds_kmh, d["sperling"][p], ls, color=color, marker="o", ms=3,
                         label=f"{name} (worst {d['worst_sperling']:.3f})")
             ax.set_title(POINT_TITLES[p], fontsize=9)
@@ -99,7 +98,8 @@ class AbsorberOptimum:
                          f"{d['worst_sperling']:.4f}"])
         table = markdown_table(["design", "k_e per support (kN/m)", "c_e per support (kN s/m)",
                                 "l_e (m)", "pitch stiffness 2k_e l_e² (kN m/rad)",
-                                "worst W_z 200–400 km/h"], rows)
+                                f"worst W_z {self.speeds_kmh[0]:g}–{self.speeds_kmh[-1]:g} km/h"],
+                               rows)
         at_bound = self.optimum.get("at_bound")
         if at_bound:
             b = "; ".join(f"{n} in [{self.bounds[n][0]:.4g}, {self.bounds[n][1]:.4g}]"
@@ -112,7 +112,8 @@ class AbsorberOptimum:
 def optimise_absorber(model: str = "crh-trailer", spectrum: str = "german-high",
                       speeds_kmh=OPTIMISATION_SPEEDS_KMH, *, max_evaluations: int = 300,
                       span_bounds_m=(0.5, 4.0), stiffness_factor=(0.2, 5.0),
-                      damping_factor=(0.05, 20.0), start: str = "both") -> AbsorberOptimum:
+                      damping_factor=(0.05, 20.0), start: str = "both",
+                      file_label: str = "vehicle file") -> AbsorberOptimum:
     """Minimise the worst Sperling index over ``speeds_kmh`` and the three car-body points by
     the absorber's support stiffness k_e, damping c_e and support half-span l_e (which sets
     the pitch stiffness 2 k_e l_e² with k_e).
@@ -123,7 +124,8 @@ def optimise_absorber(model: str = "crh-trailer", spectrum: str = "german-high",
     within ``stiffness_factor``/``damping_factor`` times the vehicle's values, l_e within
     ``span_bounds_m`` (the under-frame space; 4 m is about the equipment's length).
     The objective is a maximum, so not smooth: the result is a good design, not a certified
-    global optimum; the report gives the evaluations used.
+    global optimum; the report gives the evaluations used. ``file_label`` names the vehicle
+    file's design in ``designs`` (the report says "vehicle file (paper)" for the paper's car).
     """
     from scipy.optimize import minimize
 
@@ -172,7 +174,7 @@ def optimise_absorber(model: str = "crh-trailer", spectrum: str = "german-high",
                                       "fatol": 1e-5, "initial_simplex": _simplex(x0, lo, hi)}))
     res = min(runs, key=lambda r: r.fun)
     designs = {"without absorber": design(vehicle.without_absorber()),
-               "vehicle file (paper)": design(vehicle),
+               file_label: design(vehicle),
                "fixed-point re-tune": design(fixed),
                "optimised": design(with_x(res.x))}
     names = ("stiffness_per_side", "damping_per_side", "half_support_span")

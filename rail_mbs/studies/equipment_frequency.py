@@ -20,7 +20,7 @@ from ..vehicle.outputs import POINT_TITLES, POINTS
 from .common import SPERLING_METRICS, parabolic_minimum, run_study_sweep
 from .linear import ride_vs_speed
 
-__all__ = ["EQUIPMENT_FREQUENCIES_HZ", "equipment_frequency_sweeps", "EquipmentFrequencyStudy",
+__all__ = ["EQUIPMENT_FREQUENCIES_HZ", "RIGID_LIMIT", "equipment_frequency_sweeps", "EquipmentFrequencyStudy",
            "equipment_frequency_study"]
 
 EQUIPMENT_FREQUENCIES_HZ = tuple(float(f) for f in np.geomspace(0.5, 15.0, 31))
@@ -39,19 +39,33 @@ def _equipment_cases(vehicle: Vehicle, frequencies_hz) -> list:
     return cases
 
 
+#: The overrides that make a flexible body its own rigid limit (EI -> infinity).
+RIGID_LIMIT = {"car_body.bending_modes": 0}
+
+
+def _body(model, flexible_model) -> Vehicle:
+    """The vehicle of one body: ``model``, or (None) the flexible model's own rigid limit."""
+    if model is None:
+        return Vehicle.load(flexible_model).with_overrides(RIGID_LIMIT)
+    return Vehicle.load(model)
+
+
 def equipment_frequency_sweeps(rigid_model: str = "crh-trailer",
                                flexible_model: str = "crh-trailer-flexible",
                                spectrum: str = "german-high", speed_kmh: float = 350.0,
                                frequencies_hz=EQUIPMENT_FREQUENCIES_HZ):
     """The equipment-suspension-frequency study as two sweeps (rigid, flexible body; linear
     engine): one case per frequency f (Hz), the absorber's bounce frequency √(2 k_e/m_e)
-    = 2π f with its damping ratio kept at the vehicle file's (see :func:`_equipment_cases`)."""
+    = 2π f with its damping ratio kept at the vehicle file's (see :func:`_equipment_cases`).
+    ``rigid_model = None``: the flexible model's own body with ``car_body.bending_modes = 0``."""
     out = []
     for label, model in (("rigid", rigid_model), ("flexible", flexible_model)):
-        vehicle = Vehicle.load(model)
+        vehicle = _body(model, flexible_model)
+        base = {"spectrum": spectrum, "speed_kmh": float(speed_kmh), "absorber": True}
         out.append(sweep_from_dict({
-            "engine": "linear", "model": model, "metrics": list(SPERLING_METRICS),
-            "base": {"spectrum": spectrum, "speed_kmh": float(speed_kmh), "absorber": True},
+            "engine": "linear", "model": model or flexible_model,
+            "metrics": list(SPERLING_METRICS),
+            "base": base if model else base | RIGID_LIMIT,
             "cases": _equipment_cases(vehicle, frequencies_hz),
         }, origin=f"equipment_frequency_{label}.toml"))
     return out
@@ -72,7 +86,7 @@ class EquipmentFrequencyStudy:
 
     def plot(self):
 
-        fig, axes = new_figure(1, 2, width=12, height=4.3)
+        fig, axes = new_figure(1, 2, width=12, height=5.2)
         for ax, body in zip(np.atleast_1d(axes).ravel(), ("rigid", "flexible")):
             for p in POINTS:
                 ax.plot(self.frequencies_hz, self.sperling[body][p], "o-", ms=3,
@@ -86,7 +100,8 @@ class EquipmentFrequencyStudy:
             ax.set_xlabel("equipment suspension frequency √(2k_e/m_e)/2π (Hz)")
             ax.set_ylabel("Sperling W_z")
             ax.set_title(f"{body} car body", fontsize=9)
-            ax.legend(fontsize=7)
+            # below the axes: the curves fill the panel's corners
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
         fig.suptitle(f"Equipment suspension frequency, {self.speed_kmh:g} km/h, damping ratio "
                      f"{self.zeta_own:.3f}", fontsize=10)
         fig.tight_layout()
@@ -133,7 +148,7 @@ def equipment_frequency_study(rigid_model: str = "crh-trailer",
         sperling[body] = {p: [float(x) for x in result.values(f"sperling.{p}")] for p in POINTS}
         worst = np.max([sperling[body][p] for p in POINTS], axis=0)
         f_best, f_grid = parabolic_minimum(freqs, worst)
-        vehicle = Vehicle.load(model)
+        vehicle = _body(model, flexible_model)
         tuned = vehicle.with_overrides(_equipment_cases(vehicle, [f_best])[0])
         table = ride_vs_speed(tuned, load_spectrum(spectrum), [float(speed_kmh)])
         at_best = {p: float(table.sperling[p][0]) for p in POINTS}
@@ -147,7 +162,7 @@ def equipment_frequency_study(rigid_model: str = "crh-trailer",
         design[body] = {"frequency_hz": math.sqrt(2 * ab.stiffness_per_side / ab.mass)
                         / (2 * math.pi),
                         "sperling": {p: float(own.sperling[p][0]) for p in POINTS}}
-    ab = Vehicle.load(rigid_model).absorber
+    ab = _body(rigid_model, flexible_model).absorber
     zeta = zeta_own(ab)
     return EquipmentFrequencyStudy(freqs, float(speed_kmh), zeta, sperling, best, design,
                                    results)

@@ -213,7 +213,7 @@ class EquipmentStiffnessStudy:
                                   f"criterion: {STIFFNESS_CRITERIA[self.criterion_name]}"], [
             ["optimum", f"{self.optimum_per_mount / 1e3:.2f}", f"{self.optimum_criterion:.4g}"],
             ["grid minimum", f"{self.grid_optimum_per_mount / 1e3:.2f}", ""],
-            ["vehicle file (paper design)", f"{self.design_per_mount / 1e3:.2f}",
+            ["vehicle file", f"{self.design_per_mount / 1e3:.2f}",
              f"{self.file_criterion:.4g}" if math.isfinite(self.file_criterion) else "–"],
             ["fixed-point tuning (docs/theory.md §5)", f"{self.fixed_point_per_mount / 1e3:.2f}",
              ""],

@@ -16,10 +16,10 @@ from ...studies.hslds_tolerance import hslds_tolerance_study
 from ...studies.monte_carlo import monte_carlo_study
 from ...studies.p2_force import p2_study
 from ...studies.wheel_rail import wheel_rail_study
-from ...vehicle.definition import Vehicle
+from ..context import ItemSkipped
 from ..labels import readable_range
 
-__all__ = ["optimisation", "flexible_models", "bending", "equipment_frequency", "monte_carlo",
+__all__ = ["optimisation", "PAPER_VEHICLE_FLEXIBLE", "flexible_models", "bending", "equipment_frequency", "monte_carlo",
            "PAPER_VEHICLE_FROZEN_MOUNT", "tolerance_model", "wheel_rail", "hslds_tolerance",
            "tolerance_findings", "p2_forces"]
 
@@ -27,10 +27,12 @@ __all__ = ["optimisation", "flexible_models", "bending", "equipment_frequency", 
 def optimisation(ctx, out):
 
     st = ctx.settings
-    opt = optimise_absorber(ctx.model, speeds_kmh=st.optimise_speeds_kmh,
-                            max_evaluations=st.optimise_evaluations)
+    opt = optimise_absorber(ctx.model, speeds_kmh=st.speeds(st.optimise_speeds_kmh),
+                            max_evaluations=st.optimise_evaluations,
+                            file_label="vehicle file (paper)" if ctx.is_paper else "vehicle file")
+    design = "the paper's design" if ctx.is_paper else "the vehicle file's design"
     out.figure(opt.plot(), "absorber_optimisation.png",
-               "Sperling index vs speed: optimised absorber beside the paper's design")
+               f"Sperling index vs speed: optimised absorber beside {design}")
     out.table(opt.table_markdown())
     out.numbers.update(opt.to_json())
     out.how(f"`rail_mbs.studies.optimise_absorber`: bounded Nelder–Mead (scipy.optimize) in "
@@ -40,15 +42,29 @@ def optimisation(ctx, out):
             f"from the vehicle file's design and from the fixed-point re-tune ({opt.message}). "
             f"Bounds: " + ", ".join(readable_range(n, a, b) for n, (a, b) in opt.bounds.items())
             + ".")
+    if not opt.success:
+        # a search stopped by its budget found no optimum: the item says so by failing
+        raise RuntimeError(f"the absorber optimisation did not converge in "
+                           f"{st.optimise_evaluations} evaluations per start ({opt.message})")
 
 
-def flexible_models(ctx) -> tuple[str, str]:
-    """(rigid, flexible) vehicles of the flexible-body items: the report's vehicle beside the
-    shipped crh-trailer-flexible, or crh-trailer beside the report's if that is flexible."""
+#: The paper's vehicle with a flexible car body (shipped): the flexible-body items of its report.
+PAPER_VEHICLE_FLEXIBLE = "crh-trailer-flexible"
 
-    if Vehicle.load(ctx.model).car_body.is_flexible:
-        return "crh-trailer", ctx.model
-    return ctx.model, "crh-trailer-flexible"
+
+def flexible_models(ctx) -> tuple[str | None, str]:
+    """(rigid, flexible) vehicles of the flexible-body items. A flexible report vehicle: its
+    own body, rigid = None (the same body with ``car_body.bending_modes = 0``); the paper's
+    (rigid) vehicle: itself beside its shipped flexible-body copy; another rigid vehicle has
+    no body to bend: the item is skipped with the reason."""
+
+    if ctx.vehicle.car_body.is_flexible:
+        return None, ctx.model
+    if ctx.is_paper:
+        return ctx.model, PAPER_VEHICLE_FLEXIBLE
+    raise ItemSkipped(f"the car body of {ctx.vehicle.name} is rigid (car_body.bending_modes = "
+                      f"0 or no bending_stiffness): a flexible-body item needs the vehicle's "
+                      f"own beam (car_body.length, bending_stiffness, bending_modes)")
 
 
 def bending(ctx, out):
@@ -82,14 +98,17 @@ def equipment_frequency(ctx, out):
                "Sperling index vs equipment suspension frequency, rigid and flexible car body")
     out.table(study.table_markdown())
     out.numbers.update(study.to_json())
-    out.provenance.update({"models": [rigid, flexible], "frequencies": len(freqs)})
+    rigid_name = rigid or f"{flexible} with car_body.bending_modes = 0"
+    out.provenance.update({"models": [rigid_name, flexible], "frequencies": len(freqs)})
     out.how(f"`rail_mbs.studies.equipment_frequency_study`: {2 * len(freqs)} linear cases "
             f"(PEM, 350 km/h), the equipment's bounce frequency √(2k_e/m_e)/2π from "
             f"{freqs[0]:g} to {freqs[-1]:g} Hz at the vehicle file's damping ratio "
-            f"{study.zeta_own:.3f}, on `{rigid}` and `{flexible}`; best = smallest "
-            f"worst-point W_z. The vehicle file's 0.63 Hz is the paper's soft (HSLDS) design "
-            f"for the rigid modes; on the flexible body a suspension near the bending "
-            f"frequency acts as the classic bending absorber.")
+            f"{study.zeta_own:.3f}, on `{rigid_name}` and `{flexible}`; best = smallest "
+            f"worst-point W_z. The vehicle file's "
+            f"{study.design['rigid']['frequency_hz']:.2f} Hz is "
+            + ("the paper's soft (HSLDS) design" if ctx.is_paper else "its own design")
+            + " for the rigid modes; on the flexible body a suspension near the bending "
+              "frequency acts as the classic bending absorber.")
 
 
 def monte_carlo(ctx, out):

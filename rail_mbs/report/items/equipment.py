@@ -53,8 +53,8 @@ def layout(ctx, out):
 
     vehicle = Vehicle.load(ctx.model)
     model = ctx.model if vehicle.equipment and not vehicle.is_short_form else LAYOUT_MODEL
-    speeds = (250.0, 350.0) if ctx.settings.name == "quick" else (200.0, 250.0, 300.0, 350.0,
-                                                                  400.0)
+    speeds = ctx.settings.speeds((250.0, 350.0) if ctx.settings.name == "quick" else
+                                 (200.0, 250.0, 300.0, 350.0, 400.0))
     study = layout_study(model, speeds, **ctx.sweep_options())
     out.figure(study.plot(), "equipment_layout.png",
                "Sperling index at the three car-body points over speed for each layout")

@@ -116,7 +116,8 @@ def fig16(ctx, out):
     k = study.optimum_stiffness_n_per_m
     rows = [["optimum (minimum of the criterion)", f"{k / 1e3:.2f}",
              fmt(study.optimum_criterion)],
-            ["vehicle file (paper design)", f"{study.file_stiffness_n_per_m / 1e3:.2f}",
+            ["vehicle file (paper design)" if ctx.is_paper else "vehicle file",
+             f"{study.file_stiffness_n_per_m / 1e3:.2f}",
              fmt(study.file_criterion)],
             ["without absorber", "–", fmt(study.no_absorber_criterion)]]
     out.table(markdown_table(["design", "stiffness per mount (kN/m)",

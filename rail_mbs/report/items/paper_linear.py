@@ -134,11 +134,11 @@ def fig06(ctx, out):
 def fig07(ctx, out):
 
     step = ctx.settings.speed_step_kmh
-    speeds = [200.0 + step * i for i in range(int(round(200 / step)) + 1)]
+    speeds = list(ctx.settings.speeds([200.0 + step * i for i in range(int(round(200 / step)) + 1)]))
     study = speed_study(ctx.model, speeds_kmh=speeds, **ctx.sweep_options())
     out.figure(study.plot(), "fig07_sperling_speed.png",
                "Sperling index vs speed, with and without absorber")
-    every = max(1, int(round(50 / step)))
+    every = max(1, int(round(50 / step))) if ctx.settings.speeds_kmh is None else 1
     out.table(study.table_markdown(every=every), "Sperling index W_z (RMS route)")
     # cross-check: the sweep against ride_vs_speed (what scripts/fig07_sperling_speed.py calls)
     check = ride_vs_speed(ctx.vehicle, ctx.spectrum, DEFAULT_SPEEDS_KMH)

@@ -37,7 +37,7 @@ def isolation(ctx, out):
 def mount_joint(ctx, out):
 
     quick = ctx.settings.name == "quick"
-    speeds = (300.0, 350.0) if quick else (250.0, 300.0, 350.0, 400.0)
+    speeds = ctx.settings.speeds((300.0, 350.0) if quick else (250.0, 300.0, 350.0, 400.0))
     limits = MountLimits()
     result = optimise_mounts(Vehicle.load(ISOLATION_MODEL), load_spectrum("german-high"),
                              JOINT_UNITS, speeds, limits=limits,

@@ -284,7 +284,7 @@ def tune_unit(vehicle: Vehicle, name: str, mode: str | None = None) -> UnitTunin
         vehicle=vehicle.name, unit=name, target_mode=target.name,
         target_frequency_hz=target.natural_frequency_hz, effective_mass_kg=effective, tuning=tuning, unit_frequency_hz=own_hz,
         stiffness_per_support_n_per_m=unit.mass * tuned ** 2 / 2,
-        damping_per_support_n_s_per_m=tuning.damping_ratio * unit.mass * omega,
+        damping_per_support_n_s_per_m=tuning.zeta_main * unit.mass * omega,
         mounts=unit.mounts,
         file={"stiffness_per_support_n_per_m": unit.stiffness_per_support,
               "damping_per_support_n_s_per_m": unit.damping_per_support},

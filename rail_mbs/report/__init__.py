@@ -15,6 +15,7 @@ _HOME = {
     "ItemOutput": "context",
     "Item": "context",
     "ItemOutcome": "context",
+    "ItemSkipped": "context",
     "ReportContext": "context",
     "paper_rows": "context",
     "fmt": "context",

@@ -92,6 +92,7 @@ _HOME = {
     "placement_sweep": "placement",
     # equipment_frequency
     "EQUIPMENT_FREQUENCIES_HZ": "equipment_frequency",
+    "RIGID_LIMIT": "equipment_frequency",
     "equipment_frequency_sweeps": "equipment_frequency",
     "EquipmentFrequencyStudy": "equipment_frequency",
     "equipment_frequency_study": "equipment_frequency",

@@ -181,10 +181,11 @@ SCENARIO_KEYS = (
                 "vehicle definition: a name in models/ or a TOML path (default crh-trailer)",
                 flag="--model"),
     ScenarioKey("absorber", None, "bool", "", "", True,
-                "keep the under-frame absorber (false: the 6-DOF vehicle without it)"),
+                "keep the under-frame equipment (false: the 6-DOF vehicle without any unit)"),
     ScenarioKey("isolator", None, "choice", "", "", None,
-                "absorber isolators: built-in linear spring-dampers or nonlinear HSLDS mounts "
-                "(default: the vehicle file's)", flag="--isolator", choices=("linear", "hslds")),
+                "isolators of every equipment unit: built-in linear spring-dampers or nonlinear "
+                "HSLDS mounts (default: each unit's own in the vehicle file)", flag="--isolator",
+                choices=("linear", "hslds")),
     ScenarioKey("speed_kmh", "speed_kmh", "number", "speed", "km/h", 350.0,
                 "vehicle speed", flag="--speed", aliases=("speed",), required=True),
     ScenarioKey("spectrum", "spectrum", "text", "", "", "german-high",

@@ -325,12 +325,13 @@ def test_result_save_and_welch_outputs(vehicle, tmp_path):
 
 def test_sweep_engine_case(vehicle):
     from rail_mbs.mbs.simulation import WHEEL_RAIL_METRICS
-    from rail_mbs.sweep.exudyn_engine import METRICS, evaluate_case
+    from rail_mbs.sweep.exudyn_engine import METRICS, UNIT_METRICS, evaluate_case
     from rail_mbs.sweep.engines import flatten_metrics
 
     out = flatten_metrics(evaluate_case({"speed_kmh": 300.0, "duration": 25.0,
                                           "isolator": "hslds", "seed": 1}))
-    assert set(METRICS) == set(out)
+    # the fixed metrics, and per unit (the short form's one unit, "absorber") its own
+    assert set(METRICS) | {f"equipment.absorber.{q}" for q in UNIT_METRICS} == set(out)
     from rail_mbs.mbs.track_forces import TRACK_FORCE_METRICS
 
     wheel_rail = set(WHEEL_RAIL_METRICS) | set(TRACK_FORCE_METRICS)   # null: no wheelset bodies

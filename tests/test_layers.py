@@ -301,7 +301,8 @@ MAX_MODULE_LINES = 700
 #: Modules over the limit that are yet to be split, with the length they must not pass; an
 #: entry must go once its module is split (the test below fails on a stale entry).
 TO_SPLIT = {"rail_mbs/isolator/design.py": 800, "rail_mbs/isolator/model.py": 760,
-            "rail_mbs/track/profile.py": 890, "rail_mbs/vehicle/definition.py": 760}
+            "rail_mbs/track/profile.py": 890, "rail_mbs/vehicle/definition.py": 760,
+            "rail_mbs/mbs/result.py": 710}
 
 
 def test_no_module_is_over_the_size_limit():

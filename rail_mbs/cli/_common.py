@@ -142,8 +142,8 @@ def add_model_args(parser: argparse.ArgumentParser, multiple: bool = False) -> N
                             help="vehicle definition: a name in models/ or a path to a TOML "
                                  "file (default: crh-trailer)")
     parser.add_argument("--no-absorber", action="store_true",
-                        help="remove the under-frame absorber and its suspension (6-DOF vehicle; "
-                             "its mass is not added to the car body)")
+                        help="remove every under-frame equipment unit and its suspension "
+                             "(6-DOF vehicle; their mass is not added to the car body)")
 
 
 def add_spectrum_arg(parser: argparse.ArgumentParser) -> None:

@@ -44,7 +44,8 @@ def _add_run_args(p: argparse.ArgumentParser) -> None:
             continue
         p.add_argument(key.flag, **scenario_option(key))
     p.add_argument("--no-absorber", action="store_true",
-                   help="remove the under-frame absorber and its suspension (6-DOF vehicle)")
+                   help="remove every under-frame equipment unit and its suspension "
+                        "(6-DOF vehicle)")
     p.add_argument("--scenario", default=None, metavar="FILE.toml",
                    help="scenario file with the same keys as these options (speed, spectrum, "
                         "seed, duration, dt, scale, fade_in, profile, profile_columns, "

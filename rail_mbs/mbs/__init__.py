@@ -1,5 +1,5 @@
-"""The nonlinear Exudyn multibody model: assembly (model, build, user_functions, statics,
-sensors, track_forces), runs (simulation, integrate, result), modes and the PEM comparison (analysis), the
+"""The nonlinear Exudyn multibody model: assembly (model, build, equipment, user_functions,
+statics, sensors, track_forces), runs (simulation, integrate, result), modes and the PEM comparison (analysis), the
 solve_ivp reference (ode_reference) and the figures (plots).
 
 Every public name of these modules is importable from here; a module is imported on first use
@@ -28,6 +28,15 @@ _HOME = {
     # build
     "build_exudyn_vehicle": "build",
     "build_exudyn_system": "build",
+    # equipment
+    "unit_isolator_kinds": "equipment",
+    "unit_mounts": "equipment",
+    "model_isolator_kind": "equipment",
+    "support_channel": "equipment",
+    "secant_stiffness": "equipment",
+    "channel_of_support": "equipment",
+    "equipment_motion": "equipment",
+    "MIXED_ISOLATORS": "equipment",
     # integrate
     "integrate_model": "integrate",
     "tabulate_wheel_inputs": "integrate",
@@ -103,6 +112,8 @@ _HOME = {
     "HISTORY_CHANNEL_UNITS": "signals",
     "RENAMED_CHANNELS": "signals",
     "current_channel_name": "signals",
+    "signal_unit": "signals",
+    "UNIT_CHANNEL_SUFFIXES": "signals",
     # simulation
     "simulate": "simulation",
     "track_inputs": "simulation",

@@ -60,7 +60,8 @@ class ExudynLinearization:
     ----------
     M, C, K : ndarray
         Mass (kg, kg m²), damping (N s/m ...) and stiffness (N/m ...) matrices, DOF order
-        ``[z_b, θ_b, z_t1, θ_t1, z_t2, θ_t2(, z_e, θ_e)]``, θ nose-down (θ = −φ).
+        ``[z_b, θ_b, z_t1, θ_t1, z_t2, θ_t2]``, then ``z_<unit>, θ_<unit>`` per equipment unit
+        (``z_e, θ_e`` for the short form), then the bending coordinates; θ nose-down (θ = −φ).
     dofs : list of str
     eigenvalues : ndarray of complex
         Exudyn's complex eigenvalues of the constrained damped system
@@ -88,9 +89,10 @@ def exudyn_linearization(vehicle: Vehicle | None = None, isolator: str = "linear
     ----------
     vehicle : Vehicle, optional
         Default the paper's vehicle.
-    isolator : {"linear", "hslds"}
-        Absorber isolators; HSLDS mounts are linearised by Exudyn at their operating point
-        (numerical tangent of the user function).
+    isolator : {"linear", "hslds"} or None
+        Isolators of every equipment unit (None: each unit's own); HSLDS mounts are
+        linearised by Exudyn at their operating point (numerical tangent of the user
+        function).
     user_function : {"symbolic", "python"}
     wheelsets : bool
         Wheelset bodies on their Hertz contacts (linearised at the static compression); their
@@ -374,9 +376,9 @@ def _result_vehicle(result: SimulationResult, vehicle: Vehicle | None) -> Vehicl
             raise InputError(f"compare_with_pem: the result is of vehicle "
                              f"'{result.vehicle_name}', not '{vehicle.name}'")
         return vehicle
-    # the isolator kind may differ: an HSLDS mount linearises to the file's stiffness by design
-    kind = vehicle.absorber.isolator if vehicle is not None and vehicle.absorber else None
-    same = vehicle is None or (own.with_isolator(kind) if kind else own).digest == vehicle.digest
+    # the isolator kinds may differ: an HSLDS mount linearises to the file's stiffness by design
+    same = vehicle is None or own.with_isolator("linear").digest == \
+        vehicle.with_isolator("linear").digest
     if not same:
         raise InputError(f"compare_with_pem: the result was computed for vehicle '{own.name}' "
                          f"(digest {own.digest[:12]}), not for the vehicle passed "

@@ -39,16 +39,24 @@ One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehi
   than four ``SetLoadParameter`` calls). The variables are global to the process: they are
   zeroed when a model is built, before its static solve and when it is closed, and only the
   running model's pre-step function writes them (runs in one process are sequential).
-* **HSLDS isolators** (``isolator="hslds"``): each absorber support (an element of stage
-  ``"absorber"``) is replaced by ``mounts/2`` identical HSLDS mounts in parallel, designed by
-  :func:`rail_mbs.isolator.model.design_isolator` with the target tangent
-  ``absorber.stiffness_per_side / (mounts/2)`` per mount, so the tangent of the support at its
-  static equilibrium equals the vehicle file's k_e. The mounts of one support sit at the same
+* **Equipment units**: one rigid body per unit of ``vehicle.equipment`` (named as the unit,
+  centred at its ``position``) on its own two supports at ``position ± half_support_span``
+  on the rigid or the flexible car body (the supports attach to the body point or its floor
+  node like every element). Which isolator each unit carries and its mount come from
+  :mod:`rail_mbs.mbs.equipment` (the unit's own ``isolator``, or ``isolator`` for every
+  unit).
+* **HSLDS isolators** (a unit with ``isolator="hslds"``): each of the unit's supports (an
+  element of stage ``"absorber"``) is replaced by ``mounts/2`` identical HSLDS mounts in
+  parallel, designed per unit by :func:`rail_mbs.isolator.design.design_hslds_mounts` from
+  the unit's own static load ``m_i g/2`` per support with the target tangent
+  ``stiffness_per_support / (mounts/2)`` per mount, so the tangent of the support at its
+  static equilibrium equals the vehicle file's k_i (or built from the unit's
+  ``[hslds_mounts.<name>]`` hardware). The mounts of one support sit at the same
   point of the planar model and see the same compression, so they are one
-  ``CartesianSpringDamper`` whose spring force is ``(mounts/2) F(u) + c_e u̇``: F is
+  ``CartesianSpringDamper`` whose spring force is ``(mounts/2) F(u) + c_i u̇``: F is
   :meth:`HSLDSIsolator.force_law` compiled into an Exudyn *symbolic* user function (C++ speed)
   or, with ``user_function="python"``, called as a Python user function (fallback, slower),
-  and c_e the vehicle's absorber damping per support (c_e/(mounts/2) per mount, linear
+  and c_i the unit's damping per support (c_i/(mounts/2) per mount, linear
   viscous). u is the elongation defined above: the mount's compression from its installed
   state, the configuration in which the model is assembled.
 * **Wheelsets** (``wheelsets=True``): each wheel end becomes a wheelset body, a ``Node1D`` +
@@ -71,7 +79,7 @@ One :class:`ExudynVehicle` wraps one ``exudyn.SystemContainer`` holding the vehi
 
 Static equilibrium (:meth:`ExudynVehicle.solve_static`): the initial state is set to the
 exact equilibrium of the small-angle equations (linear model with each HSLDS support replaced
-by its secant stiffness ``(m_e g/2)/u_eq``, which carries the same force there), then
+by its secant stiffness ``(m_i g/2)/u_eq``, which carries the same force there), then
 ``SolveStatic(updateInitialValues=True)`` runs with the track input off. Every HSLDS support
 must then sit at the isolator's own ``static_equilibrium`` and have a positive tangent there,
 else :class:`rail_mbs.errors.SnapThroughError`.
@@ -89,13 +97,14 @@ from ..checks import check_choice
 from ..errors import InputError
 from ..isolator.design import design_hslds_mounts
 from ..track.structure import RIGID, load_track_structure
-from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
+from ..vehicle.definition import GRAVITY, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 from .model import (NEWTON_ABSOLUTE_TOLERANCE, longitudinal_stiffness, RAIL_HEIGHT_VARIABLES,
                     STATIC_POSITION_TOLERANCE_M, USER_FUNCTION_KINDS,
                     WHEEL_FORCE_VARIABLES, WHEELSET_NEWTON_ABSOLUTE_TOLERANCE, ExudynVehicle,
                     IsolatorSupport, WheelsetContact, exudyn_module, quiet_console,
                     solver_settings, zero_wheel_forces)
+from .equipment import model_isolator_kind, support_channel, unit_isolator_kinds, unit_mounts
 from .sensors import add_sensors
 from .sources import add_series_branch, add_source_sensors, add_unit_sources
 from .statics import (small_angle_equilibrium, static_contact_deflections, static_track_deflections,
@@ -137,15 +146,16 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
     vehicle : Vehicle
         The vehicle definition; its element list drives the model.
     isolator : {"linear", "hslds"}, optional
-        Absorber isolators; default the vehicle file's ``absorber.isolator``. Ignored without
-        an absorber.
+        The isolators of every equipment unit's supports (``--isolator``); default each
+        unit's own ``isolator``. Ignored without equipment.
     user_function : {"symbolic", "python"}
         How the HSLDS force law runs: compiled symbolic user function (default) or a Python
         callback (fallback; ~1.5x slower).
     isolator_model : object, optional
         Use this mount instead of designing one: anything with ``force_law(u)`` (plain
         arithmetic), ``tangent_stiffness(u)`` and ``static_equilibrium(load_n)`` like
-        :class:`rail_mbs.isolator.model.HSLDSIsolator`. Implies ``isolator="hslds"``.
+        :class:`rail_mbs.isolator.model.HSLDSIsolator`, for every unit (implies
+        ``isolator="hslds"``); or a mapping unit name -> mount (those units HSLDS).
     with_sensors : bool
         Add the output sensors (car body, absorber, supports); off for modal analysis.
     wheelsets : bool
@@ -168,33 +178,25 @@ def build_exudyn_vehicle(vehicle: Vehicle, isolator: str | None = None, *,
     rail_mbs.errors.IsolatorDesignError
         No HSLDS mount meets the vehicle's absorber stiffness.
     """
-    if isolator_model is not None:
+    if isolator_model is not None and not isinstance(isolator_model, dict):
         isolator = "hslds"
-    kind = isolator or (vehicle.absorber.isolator if vehicle.absorber is not None else "linear")
-    if kind == "three-element":   # linear elements with their series branch (below)
-        kind = "linear"
-    check_choice("isolator", kind, ISOLATOR_KINDS)
+    kinds = unit_isolator_kinds(vehicle, isolator)
+    if isinstance(isolator_model, dict):
+        kinds.update({name: "hslds" for name in isolator_model if name in kinds})
     check_choice("user_function", user_function, USER_FUNCTION_KINDS)
-    if vehicle.absorber is None:
-        kind = "none"
     track = load_track_structure(track_structure if track_structure is not None else RIGID)
     if not track.is_rigid and not wheelsets:
         raise InputError(f"track_structure = {track.name!r}: a track structure carries wheelset "
                          "bodies; build with wheelsets=True or the rigid track")
-
-    design = None
-    mount = None
-    if kind == "hslds":
-        if isolator_model is None:
-            design = design_hslds_mounts(vehicle)
-            mount = design.isolator
-        else:
-            mount = isolator_model
-
-    return _build(bodies(vehicle), force_elements(vehicle), vehicle=vehicle, isolator=kind,
-                  user_function=user_function, mount=mount, design=design,
-                  with_sensors=with_sensors, wheelsets=bool(wheelsets),
-                  track=None if track.is_rigid else track)
+    mounts, designs = unit_mounts(vehicle, kinds, isolator_model)
+    # the design single-unit code reads: the absorber's (the only unit, or the heaviest)
+    design = designs.get(vehicle.absorber.name) if vehicle.absorber is not None else None
+    model = _build(bodies(vehicle), force_elements(vehicle), vehicle=vehicle,
+                   isolator=model_isolator_kind(kinds), user_function=user_function,
+                   mounts=mounts, design=design, with_sensors=with_sensors,
+                   wheelsets=bool(wheelsets), track=None if track.is_rigid else track)
+    model.designs = designs
+    return model
 
 
 def build_exudyn_system(body_list, element_list, *, with_sensors: bool = True) -> ExudynVehicle:
@@ -218,10 +220,10 @@ def build_exudyn_system(body_list, element_list, *, with_sensors: bool = True) -
     ExudynVehicle
     """
     return _build(list(body_list), list(element_list), vehicle=None, isolator="none",
-                  user_function="symbolic", mount=None, design=None, with_sensors=with_sensors)
+                  user_function="symbolic", mounts={}, design=None, with_sensors=with_sensors)
 
 
-def _build(body_list, element_list, *, vehicle, isolator, user_function, mount, design,
+def _build(body_list, element_list, *, vehicle, isolator, user_function, mounts, design,
            with_sensors, wheelsets=False, track=None) -> ExudynVehicle:
     exu = exudyn_module()
     from exudyn import itemInterface as ii
@@ -234,14 +236,14 @@ def _build(body_list, element_list, *, vehicle, isolator, user_function, mount, 
                           system_container=sc, mbs=mbs, nodes={}, objects={}, supports=[],
                           wheel_loads=[], design=design, track=track)
     try:
-        _assemble(model, ii, exu, mount, with_sensors, wheelsets)
+        _assemble(model, ii, exu, mounts, with_sensors, wheelsets)
     except BaseException:
         model.close()
         raise
     return model
 
 
-def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool,
+def _assemble(model: ExudynVehicle, ii, exu, mounts: dict, with_sensors: bool,
               wheelsets: bool = False) -> None:
     """Add ground, bodies, force elements (wheelsets, supports) and sensors, in that order
     (the item order fixes the coordinate order), then ``Assemble``."""
@@ -249,10 +251,10 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool,
     ground = mbs.AddObject(ii.ObjectGround())
     ground_node = mbs.AddNode(ii.NodePointGround())
     ground_x = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
-    initial, wheel_heights = _initial_state(model, mount, wheelsets)
+    initial, wheel_heights = _initial_state(model, mounts, wheelsets)
     reference = _add_bodies(model, ii, ground_x, initial)
     add_unit_sources(model, ii)
-    wheel_loads = _add_force_elements(model, ii, ground, mount, reference, initial,
+    wheel_loads = _add_force_elements(model, ii, ground, mounts, reference, initial,
                                       wheel_heights)
     _order_wheels(model, wheel_loads)
     if with_sensors:
@@ -261,11 +263,11 @@ def _assemble(model: ExudynVehicle, ii, exu, mount, with_sensors: bool,
     mbs.Assemble()
 
 
-def _initial_state(model: ExudynVehicle, mount, wheelsets: bool):
+def _initial_state(model: ExudynVehicle, mounts: dict, wheelsets: bool):
     """The small-angle equilibrium the model starts from (project DOFs) and, with wheelsets,
     their heights on the compressed contacts (m, wheel order; None without)."""
     vehicle = model.vehicle
-    initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mount)
+    initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mounts)
     if not wheelsets:
         return initial, None
     if vehicle is None:
@@ -276,7 +278,7 @@ def _initial_state(model: ExudynVehicle, mount, wheelsets: bool):
         model.track_heights = -static_track_deflections(
             model.body_list, model.element_list, initial, vehicle.wheelset, model.track)
         wheel_heights = wheel_heights + model.track_heights
-    initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mount,
+    initial = small_angle_equilibrium(model.body_list, model.element_list, vehicle, mounts,
                                       wheel_z=wheel_heights)
     return initial, wheel_heights
 
@@ -310,11 +312,12 @@ def _add_bodies(model: ExudynVehicle, ii, ground_x: int, initial) -> dict:
     return reference
 
 
-def _add_force_elements(model: ExudynVehicle, ii, ground: int, mount, reference, initial,
-                        wheel_heights) -> dict:
+def _add_force_elements(model: ExudynVehicle, ii, ground: int, mounts: dict, reference,
+                        initial, wheel_heights) -> dict:
     """One ``CartesianSpringDamper`` per element (a wheel end: on a wheelset body when
-    ``wheel_heights`` is given, else on the ground with a wheel-input load); returns the
-    wheel loads, wheel -> (load index, k, c)."""
+    ``wheel_heights`` is given, else on the ground with a wheel-input load; an equipment
+    support with its unit's HSLDS mount from ``mounts``, unit name -> mount, when it has
+    one); returns the wheel loads, wheel -> (load index, k, c)."""
     mbs = model.mbs
     wheel_loads = {}
     for element in model.element_list:
@@ -339,7 +342,7 @@ def _add_force_elements(model: ExudynVehicle, ii, ground: int, mount, reference,
             lower_marker = _point_marker(model, ii, lo.body, lo.x_m, reference, initial)
             lower_ref = (reference[lo.body][0] + lo.x_m, reference[lo.body][1])
         offset = [upper_ref[0] - lower_ref[0], upper_ref[1] - lower_ref[1], 0.0]
-        hslds = element.stage == "absorber" and mount is not None
+        hslds = element.stage == "absorber" and element.unit in mounts
         connector = mbs.AddObject(ii.CartesianSpringDamper(
             markerNumbers=[lower_marker, upper_marker],
             stiffness=[0.0, 0.0 if hslds else element.stiffness, 0.0],
@@ -351,21 +354,24 @@ def _add_force_elements(model: ExudynVehicle, ii, ground: int, mount, reference,
                               lower_ref, float(start))
         if element.stage == "absorber" and model.vehicle is not None \
                 and model.vehicle.absorber is not None:
-            _add_support(model, element, connector, mount if hslds else None)
+            _add_support(model, element, connector, mounts[element.unit] if hslds else None)
     return wheel_loads
 
 
 def _add_support(model: ExudynVehicle, element, connector: int, mount) -> None:
-    """The absorber support of ``element`` (its connector ``connector``): HSLDS mounts with
-    their force law when ``mount`` is given, else the linear element."""
-    ab = model.vehicle.absorber
+    """The support ``element`` of an equipment unit (its connector ``connector``): the unit's
+    HSLDS mounts with their force law when ``mount`` is given, else the linear element. Each
+    support carries m_i g/2 (the unit's centre of mass is midway between its supports)."""
+    ab = model.vehicle.unit(element.unit)
     load_n = ab.mass * GRAVITY / 2.0
     hslds = mount is not None
     support = IsolatorSupport(name=element.name, x_m=element.upper.x_m, connector=connector,
                               kind="hslds" if hslds else "linear",
                               mounts=ab.mounts // 2 if hslds else 1,
                               static_load_n=load_n,
-                              damping_n_s_per_m=element.damping)
+                              damping_n_s_per_m=element.damping, unit=ab.name,
+                              channel=support_channel(ab, element.name.split()[-1]),
+                              unit_mounts=ab.mounts)
     if hslds:
         per_mount = load_n / support.mounts
         support.isolator = mount

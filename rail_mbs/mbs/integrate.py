@@ -76,18 +76,18 @@ PROGRESS_MIN_STEPS = 100_000   # a bar for runs of more than ~2 s wall time
 
 
 def stop_force_signals(model, signals: dict, dt_s: float) -> dict:
-    """``isolator_<side>_stop_force`` (N): the stops' share of each HSLDS support's force,
-    from its deflection history and the mounts' full-travel law (the stop damping from the
-    deflection rate by central differences). Empty for supports without stops."""
+    """``<unit>_<side>_stop_force`` (N; the short form's ``isolator_<side>_stop_force``): the
+    stops' share of each HSLDS support's force, from its deflection history and the mounts'
+    full-travel law (the stop damping from the deflection rate by central differences).
+    Empty for supports without stops."""
     out = {}
     for support in model.supports:
         stops = getattr(support.isolator, "stops", None)
-        side = support.name.split()[-1]
-        u = signals.get(f"isolator_{side}_deflection")
+        u = signals.get(f"{support.channel}_deflection")
         if stops is None or u is None:
             continue
         rate = np.gradient(u, dt_s) if stops.damped and u.size > 1 else np.zeros_like(u)
-        out[f"isolator_{side}_stop_force"] = support.mounts * (
+        out[f"{support.channel}_stop_force"] = support.mounts * (
             stops.elastic_force(u) + stops.damping_force(u, rate))
     return out
 
@@ -116,8 +116,8 @@ class RunRecord:
     step_signals : dict of name -> ndarray
         With ``output_stride`` > 1: the channels the force metrics need at every step
         (``wheel_rail_force_w<i>``, ``track_force_w<i>`` on a lumped track,
-        ``isolator_<side>_deflection`` of supports with stops),
-        from t = 0; empty otherwise (``signals`` hold every step).
+        ``<unit>_<side>_deflection``, the short form's ``isolator_<side>_deflection``, of
+        supports with stops), from t = 0; empty otherwise (``signals`` hold every step).
     """
 
     time_s: np.ndarray
@@ -485,7 +485,7 @@ class StepRecorder:
         self.tracks = [ws for ws in self.wheelsets if ws.track_node is not None
                        and f"track_force_w{ws.wheel + 1}" in model.sensors]
         # connector outputs: (channel, connector, output) with the channel's own sensor
-        self.outputs = [(f"isolator_{s.name.split()[-1]}_deflection", s.connector,
+        self.outputs = [(f"{s.channel}_deflection", s.connector,
                          out.Displacement) for s in model.supports
                         if getattr(s.isolator, "stops", None) is not None]
         # whole coordinate rows: one copy per step is cheaper than picking entries
@@ -527,7 +527,8 @@ class StepRecorder:
 
     def signals(self, model, wheel_z) -> dict:
         """The channels at every step: ``wheel_rail_force_w<i>`` (N), ``track_force_w<i>``
-        (N) on a lumped track and ``isolator_<side>_deflection`` (m) of supports with stops."""
+        (N) on a lumped track and ``<unit>_<side>_deflection`` (m; the short form's
+        ``isolator_<side>_deflection``) of supports with stops."""
         out = {}
         for j, (name, _, _) in enumerate(self.outputs):
             sensor = model.sensors[name]
@@ -587,6 +588,8 @@ def derived_channels(model, n: int, wheel_z, wheel_forces, rows=None) -> dict:
     The planar elements lump both sides of the vehicle: one side (secondary) or one axle box
     (primary) carries half; a support's mounts share its force equally (same compression).
     ``rows``: the step of each sample when the sensors store every n-th step (None: every).
+    Each equipment unit's ``<unit>_car_body_force`` is the sum of its two support forces: what
+    it puts into the car body (N, downward on the body, m_i g at rest).
     """
     out = {}
     wheel_z, wheel_forces = np.asarray(wheel_z), np.asarray(wheel_forces)
@@ -624,17 +627,19 @@ def derived_channels(model, n: int, wheel_z, wheel_forces, rows=None) -> dict:
         elif element.stage == "secondary":
             side = element.name.split()[-1]
             out[f"secondary_{side}_side_force"] = -0.5 * connector_force   # upward on the car
-    ab = model.vehicle.absorber if model.vehicle is not None else None
+    unit_force = {}
     for support in model.supports:
-        side = support.name.split()[-1]
-        whole = model.sensors.get(f"isolator_{side}_force")
+        whole = model.sensors.get(f"{support.channel}_force")
         if whole is None:
             continue
-        # a linear element lumps the vehicle's mounts of one support; HSLDS counts its own
-        mounts = support.mounts if support.kind == "hslds" or ab is None else ab.mounts // 2
-        _, force = model.read_sensor(f"isolator_{side}_force")
+        # a linear element lumps the unit's mounts of one support; HSLDS counts its own
+        mounts = support.mounts if support.kind == "hslds" else support.unit_mounts // 2
+        _, force = model.read_sensor(f"{support.channel}_force")
         if force.size >= n:
-            out[f"isolator_{side}_mount_force"] = force[:n] / max(mounts, 1)
+            out[f"{support.channel}_mount_force"] = force[:n] / max(mounts, 1)
+            unit_force[support.unit] = unit_force.get(support.unit, 0.0) + force[:n]
+    for unit, force in unit_force.items():
+        out[f"{unit}_car_body_force"] = force
     return out
 
 

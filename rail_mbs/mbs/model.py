@@ -179,12 +179,12 @@ def zero_wheel_forces() -> None:
 
 @dataclass
 class IsolatorSupport:
-    """One absorber support of the Exudyn model (linear element or a set of HSLDS mounts).
+    """One equipment support of the Exudyn model (linear element or a set of HSLDS mounts).
 
     Attributes
     ----------
     name : str
-        Element name, e.g. ``"absorber front"``.
+        Element name, ``"<unit> front"`` or ``"<unit> rear"``, e.g. ``"absorber front"``.
     x_m : float
         Support position in the car-body and absorber frames, m.
     connector : int
@@ -194,7 +194,7 @@ class IsolatorSupport:
     mounts : int
         Mounts at this support (HSLDS), 1 for a linear element (which lumps them).
     static_load_n : float
-        Static load of the support, N (m_e g / 2 for the symmetric absorber).
+        Static load of the support, N (m_i g / 2: a unit sits midway between its supports).
     isolator : object or None
         The :class:`rail_mbs.isolator.model.HSLDSIsolator` of one mount (HSLDS only).
     design_deflection_m : float
@@ -208,6 +208,13 @@ class IsolatorSupport:
     working_interval_m : (float, float) or None
         Compression interval (m) over which one mount's tangent stays within ±20 % of its
         value at equilibrium (HSLDS only).
+    unit : str
+        Name of the equipment unit it carries.
+    channel : str
+        Prefix of its history channels (``<unit>_front``, the short form's
+        ``isolator_front``: :func:`rail_mbs.mbs.equipment.support_channel`).
+    unit_mounts : int
+        Isolators of the whole unit (both supports), as in the vehicle file.
     """
 
     name: str
@@ -222,9 +229,13 @@ class IsolatorSupport:
     static_deflection_m: float = math.nan
     tangent_stiffness_n_per_m: float = math.nan
     working_interval_m: tuple | None = None
+    unit: str = ""
+    channel: str = ""
+    unit_mounts: int = 0
 
     def to_json(self) -> dict:
-        out = {"name": self.name, "x_m": self.x_m, "kind": self.kind, "mounts": self.mounts,
+        out = {"name": self.name, "unit": self.unit, "channel": self.channel,
+               "x_m": self.x_m, "kind": self.kind, "mounts": self.mounts,
                "static_load_n": self.static_load_n,
                "design_deflection_m": self.design_deflection_m,
                "static_deflection_m": self.static_deflection_m,
@@ -341,13 +352,18 @@ class ExudynVehicle:
         The :class:`rail_mbs.vehicle.elements.Body` and :class:`rail_mbs.vehicle.elements.SpringDamper` items
         the model was built from (DOF order = body order).
     isolator : str
-        ``"linear"`` or ``"hslds"`` (``"none"`` without absorber).
+        ``"linear"`` or ``"hslds"`` when every unit carries that kind, ``"mixed"`` when they
+        differ, ``"none"`` without equipment.
     user_function : str
         ``"symbolic"`` or ``"python"`` (HSLDS force law).
     supports : list of IsolatorSupport
-        Absorber supports, front first (empty without absorber).
+        Equipment supports, unit after unit in file order, front first (empty without
+        equipment).
     design : IsolatorDesign or None
-        The HSLDS design used (None if an isolator was passed in or for linear isolators).
+        The HSLDS design of the absorber unit (:attr:`Vehicle.absorber`; None if a mount was
+        passed in or for linear isolators).
+    designs : dict
+        Unit name -> HSLDS design of every unit whose mount was designed here.
     wheel_loads : list of (int, float, float)
         (load index, k, c) of the primary element of each wheelset, front to back (empty
         with wheelsets).
@@ -378,6 +394,7 @@ class ExudynVehicle:
     wheelsets: list = field(default_factory=list)
     track: object = None
     track_heights: np.ndarray | None = None   # the track masses' start heights, m (lumped)
+    designs: dict = field(default_factory=dict)
     symbolic_functions: list = field(default_factory=list, repr=False)
     python_functions: list = field(default_factory=list, repr=False)
 

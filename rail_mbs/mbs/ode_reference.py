@@ -9,8 +9,9 @@ flexible car body)::
 
 q: displacements from the assembled configuration (so v_s·q is the compression u of support
 s from the installed state); ``K_lin`` and ``C`` from every element except the HSLDS spring
-part (the support damping c_e stays in C). With wheelsets (``scenario.wheelsets``) their
-heights z_w join q (after the bodies' DOFs), the primary elements end on them instead of on the
+part (the support damping c_i stays in C). Each equipment unit's supports carry the unit's own
+mount and count (n_s = mounts/2; :mod:`rail_mbs.mbs.equipment`). With wheelsets
+(``scenario.wheelsets``) their heights z_w join q (after the bodies' DOFs), the primary elements end on them instead of on the
 rail, and each wheelset carries m_w and stands on the rail through its two Hertz contacts,
 ``2 C_H max(z_r − z_w, 0)^{3/2}`` upward (z_w = 0 where the contact just touches). Used by ``scripts/benchmark_exudyn.py`` for the
 speed comparison and as an independent check of the Exudyn results (the two differ only by
@@ -31,6 +32,7 @@ from ..track.structure import load_track_structure
 from ..vehicle.definition import GRAVITY, ISOLATOR_KINDS, Vehicle
 from ..vehicle.elements import bodies, dof_slices, force_elements, point_gradient
 from .result import SimulationResult
+from .equipment import model_isolator_kind, support_channel, unit_isolator_kinds, unit_mounts
 from .simulation import track_inputs
 from .statics import (small_angle_equilibrium, static_contact_deflections, static_track_deflections,
                       static_wheel_loads)
@@ -39,12 +41,14 @@ from .track_forces import lowpassed_force_signals
 __all__ = ["solve_ivp_reference"]
 
 
-def _matrices(vehicle: Vehicle, hslds: bool, wheelsets: bool = False, track=None):
+def _matrices(vehicle: Vehicle, hslds_units, wheelsets: bool = False, track=None):
     """M, K, C, K_w, C_w in the public DOFs (a flexible car body's modal coordinates last,
     its forces through the mode shapes; with ``wheelsets`` the four wheelset heights after
     them, K_w = C_w = 0, and on a lumped ``track`` the four track masses' heights after those,
-    each 2 M_t on 2 K_t, 2 C_t to ground), the HSLDS supports' rows v_s, gravity, and the rows
-    v of every absorber support (its compression v·q)."""
+    each 2 M_t on 2 K_t, 2 C_t to ground), the HSLDS supports' rows v_s per unit
+    (``hslds_units``: the names of the units on HSLDS mounts; unit name -> array of rows),
+    gravity, and the rows v of every equipment support (its compression v·q), element name ->
+    row."""
     body_list = bodies(vehicle)
     slices = dof_slices(body_list)
     n_bodies = sum(2 + b.n_bending for b in body_list)
@@ -67,7 +71,7 @@ def _matrices(vehicle: Vehicle, hslds: bool, wheelsets: bool = False, track=None
             M[i, i], K[i, i], C[i, i] = 2 * track.mass, 2 * track.stiffness, 2 * track.damping
             gravity[i] = -GRAVITY * 2 * track.mass
     Kw, Cw = np.zeros((n, 4)), np.zeros((n, 4))
-    supports, absorber_rows = [], []
+    supports, absorber_rows = {}, {}
     for element in force_elements(vehicle):
         v, w = np.zeros(n), np.zeros(4)
         for attachment, sign in ((element.upper, 1.0), (element.lower, -1.0)):
@@ -80,13 +84,14 @@ def _matrices(vehicle: Vehicle, hslds: bool, wheelsets: bool = False, track=None
         C += element.damping * np.outer(v, v)
         Cw += element.damping * np.outer(v, w)
         if element.stage == "absorber":
-            absorber_rows.append(v)
-            if hslds:
-                supports.append(v)
+            absorber_rows[element.name] = v
+            if element.unit in hslds_units:
+                supports.setdefault(element.unit, []).append(v)
                 continue
         K += element.stiffness * np.outer(v, v)
         Kw += element.stiffness * np.outer(v, w)
-    return (body_list, M, K, C, Kw, Cw, np.array(supports).reshape(-1, n), gravity,
+    return (body_list, M, K, C, Kw, Cw,
+            {unit: np.array(rows).reshape(-1, n) for unit, rows in supports.items()}, gravity,
             absorber_rows, n_bodies)
 
 
@@ -100,7 +105,7 @@ def _mount_force(mount, u, u_rate):
 
 
 def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *,
-                        isolator: str = "hslds", method: str = "RK45", rtol: float = 1e-6,
+                        isolator: str | None = "hslds", method: str = "RK45", rtol: float = 1e-6,
                         atol: float = 1e-9, isolator_model=None) -> SimulationResult:
     """Integrate the vehicle's equations with ``scipy.integrate.solve_ivp``.
 
@@ -110,19 +115,22 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         Default the paper's vehicle.
     scenario : Scenario, optional
         Track, speed, duration; ``dt_s`` is the output sampling step, s.
-    isolator : {"hslds", "linear"}
-        HSLDS mounts (designed as in the Exudyn model) or linear supports.
+    isolator : {"hslds", "linear"} or None
+        HSLDS mounts (designed as in the Exudyn model) or linear supports for every
+        equipment unit; None: each unit's own ``isolator``.
     method, rtol, atol
         Passed to ``solve_ivp`` (atol in m and m/s).
     isolator_model : object, optional
         The mount to use instead of the designed one (as in
-        :func:`rail_mbs.simulation.simulate`); implies ``isolator="hslds"``.
+        :func:`rail_mbs.simulation.simulate`), for every unit (implies ``isolator="hslds"``)
+        or a mapping unit name -> mount.
 
     Returns
     -------
     SimulationResult
         Car-body signals (``car_body_acc_*``) and the support deflections
-        (``isolator_*_deflection``, compression from the installed state); wall times as
+        (``<unit>_<side>_deflection``, the short form's ``isolator_<side>_deflection``:
+        compression from the installed state); wall times as
         measured; ``user_function`` is ``"solve_ivp <method>"``; ``newton_iterations`` holds
         the number of right-hand-side evaluations (there is no Newton iteration).
 
@@ -133,28 +141,30 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     """
     from scipy.integrate import solve_ivp
 
-    check_choice("isolator", isolator, ISOLATOR_KINDS)
-    if isolator_model is not None:
+    if isolator is not None:
+        check_choice("isolator", isolator, ISOLATOR_KINDS)
+    if isolator_model is not None and not isinstance(isolator_model, dict):
         isolator = "hslds"
     vehicle = Vehicle.load() if vehicle is None else vehicle
     scenario = Scenario() if scenario is None else scenario
     started = time.perf_counter()
-    hslds = isolator == "hslds" and vehicle.absorber is not None
+    kinds = unit_isolator_kinds(vehicle, isolator)
+    if isinstance(isolator_model, dict):
+        kinds.update({name: "hslds" for name in isolator_model if name in kinds})
+    mounts, _ = unit_mounts(vehicle, kinds, isolator_model)
     wheelsets = bool(scenario.wheelsets)
     track = load_track_structure(scenario.track_structure)
     track = None if track.is_rigid else track
     body_list, M, K, C, Kw, Cw, V, gravity, absorber_rows, n_bodies = _matrices(
-        vehicle, hslds, wheelsets, track)
+        vehicle, mounts, wheelsets, track)
     n = M.shape[0]
     contact = 2.0 * vehicle.wheelset.hertz_coefficient   # both wheels of a wheelset
-    mount, count = None, 0.0
-    if hslds:
-        mount = design_hslds_mounts(vehicle).isolator if isolator_model is None \
-            else isolator_model
-        count = float(vehicle.absorber.mounts // 2)
+    # per HSLDS unit: its mount, the mounts at each support, its supports' rows
+    groups = [(mounts[unit.name], float(unit.mounts // 2), V[unit.name])
+              for unit in vehicle.equipment if unit.name in mounts]
     inputs = track_inputs(vehicle, scenario)
     elements = force_elements(vehicle)
-    q0 = small_angle_equilibrium(body_list, elements, vehicle, mount)
+    q0 = small_angle_equilibrium(body_list, elements, vehicle, mounts)
     if wheelsets:   # on the compressed contacts: δ₀ = (W/C_H)^{2/3} under each wheel's load W
         wheel_load = static_wheel_loads(body_list, elements, q0, vehicle.wheelset.mass)
         delta0 = static_contact_deflections(body_list, elements, q0, vehicle.wheelset)
@@ -163,7 +173,7 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
         if track is not None:   # on the track masses, sunk by (W + M_t g)/K_t
             z_t0 = -static_track_deflections(body_list, elements, q0, vehicle.wheelset, track)
             z_w0 = z_w0 + z_t0
-        q0 = np.concatenate([small_angle_equilibrium(body_list, elements, vehicle, mount,
+        q0 = np.concatenate([small_angle_equilibrium(body_list, elements, vehicle, mounts,
                                                      wheel_z=z_w0), z_w0, z_t0])
     m_inv = 1.0 / np.diag(M)
     evaluate = inputs.evaluate_scalar
@@ -179,8 +189,8 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     def generalized_force(t, q, qd):
         z, zd = evaluate(t)
         f = gravity - K @ q - C @ qd + Kw @ np.asarray(z) + Cw @ np.asarray(zd)
-        if hslds:
-            f = f - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
+        for mount, count, rows in groups:
+            f = f - rows.T @ (count * _mount_force(mount, rows @ q, rows @ qd))
         if wheelsets:
             contact_now = contact_force(z, q)
             f[wheelset_rows] += contact_now
@@ -203,8 +213,8 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     q, qd = solution.y[:n], solution.y[n:]
     z, zd = inputs.evaluate(t_eval)
     force = (gravity[:, None] - K @ q - C @ qd + Kw @ z.T + Cw @ zd.T)
-    if hslds:
-        force = force - V.T @ (count * _mount_force(mount, V @ q, V @ qd))
+    for mount, count, rows in groups:
+        force = force - rows.T @ (count * _mount_force(mount, rows @ q, rows @ qd))
     if wheelsets:
         wheel_rail = np.stack([contact_force(z[j], q[:, j]) for j in range(q.shape[1])], 1)
         force[wheelset_rows] += wheel_rail
@@ -217,9 +227,9 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     signals = {"car_body_acc_centre": floor["centre"], "car_body_acc_bounce": qdd[0],
                "car_body_acc_pitch": qdd[1], "car_body_acc_leading": floor["leading"],
                "car_body_acc_trailing": floor["trailing"]}
-    if vehicle.absorber is not None:   # support compression (front, rear) = v . q
-        for side, v in zip(("front", "rear"), absorber_rows):
-            signals[f"isolator_{side}_deflection"] = v @ q
+    for unit in vehicle.equipment:   # each unit's support compression (front, rear) = v . q
+        for side, name in zip(("front", "rear"), unit.support_names):
+            signals[f"{support_channel(unit, side)}_deflection"] = absorber_rows[name] @ q
     if wheelsets:   # one wheel's force on the rail, and the heights from equilibrium
         for i in range(4):
             signals[f"wheel_rail_force_w{i + 1}"] = 0.5 * wheel_rail[i]
@@ -233,7 +243,8 @@ def solve_ivp_reference(vehicle: Vehicle | None = None, scenario: Scenario | Non
     return SimulationResult(
         time_s=t_eval, signals={k: np.ascontiguousarray(v) for k, v in signals.items()},
         fs_hz=1.0 / dt, scenario=scenario, vehicle_name=vehicle.name, vehicle=vehicle,
-        isolator="hslds" if hslds else ("linear" if vehicle.absorber else "none"),
+        isolator=model_isolator_kind({name: "hslds" if name in mounts else "linear"
+                                      for name in kinds}),
         user_function=f"solve_ivp {method}", wall_time_s=time.perf_counter() - started,
         integration_wall_time_s=wall, steps=int(solution.t.size - 1),
         newton_iterations=int(solution.nfev), track_source=inputs.profile.source,

@@ -11,7 +11,8 @@ import numpy as np
 from ..errors import InputError
 from ..plotting import new_figure
 from ..vehicle.outputs import OUTPUT_TITLES, OUTPUT_UNITS, OUTPUTS, POINTS
-from .signals import SIGNAL_UNITS
+from .equipment import channel_of_support
+from .signals import signal_unit
 from .track_forces import LOWPASS_CUTOFF_HZ, lowpass
 
 __all__ = ["plot_pem_comparison", "plot_time_history", "plot_simulation", "plot_runs",
@@ -94,7 +95,7 @@ def plot_time_history(result, signals=("car_body_acc_centre", "isolator_front_de
     keep = slice(None) if t_max is None else t <= t_max
     for ax, name in zip(axes, present):
         ax.plot(t[keep], result.signals[name][keep], lw=0.6)
-        ax.set_ylabel(f"{name}\n({SIGNAL_UNITS.get(name, '')})", fontsize=8)
+        ax.set_ylabel(f"{name}\n({signal_unit(name)})", fontsize=8)
     axes[-1].set_xlabel("time (s)")
     fig.tight_layout()
     return fig
@@ -168,13 +169,15 @@ def plot_simulation(result, t_max: float | None = None):
     # isolator travel
     ax = axes[1, 0]
     drawn = False
+    several = len({s.get("unit", "") for s in result.supports}) > 1
     for support in result.supports:
         side = support["name"].split()[-1]
-        name = f"isolator_{side}_deflection"
+        name = f"{channel_of_support(support)}_deflection"
         if name not in sig:
             continue
         u0 = support["static_deflection_m"]
-        ax.plot(t[keep], 1e3 * (sig[name][keep] - u0), lw=0.6, label=f"{side} support")
+        ax.plot(t[keep], 1e3 * (sig[name][keep] - u0), lw=0.6,
+                label=support["name"] if several else f"{side} support")
         interval = support.get("working_interval_m")
         if interval is not None and not drawn:
             for edge in interval:
@@ -183,7 +186,7 @@ def plot_simulation(result, t_max: float | None = None):
         drawn = True
     if drawn:
         ax.set_ylabel("isolator travel about\nequilibrium (mm)")
-        ax.set_title("absorber isolators: travel")
+        ax.set_title("equipment isolators: travel" if several else "absorber isolators: travel")
         ax.legend(fontsize=8, loc="upper right")
     else:
         _no_data(ax, "no absorber")
@@ -227,14 +230,16 @@ def plot_simulation(result, t_max: float | None = None):
         axes[3, 0].set_xlabel("time (s)")
     # isolator force per mount
     ax = axes[1, 1]
-    forces = [(name.split("_")[1], sig[name]) for name in
-              ("isolator_front_mount_force", "isolator_rear_mount_force") if name in sig]
+    forces = [(support["name"] if several else support["name"].split()[-1],
+               sig[f"{channel_of_support(support)}_mount_force"]) for support in result.supports
+              if f"{channel_of_support(support)}_mount_force" in sig]
     for side, force in forces:
         ax.plot(t[keep], force[keep] / 1e3, lw=0.6, label=f"{side}, one mount")
     if forces:
         ax.set_xlabel("time (s)")
         ax.set_ylabel("isolator mount force (kN)")
-        ax.set_title("absorber isolators: force of one mount")
+        ax.set_title("equipment isolators: force of one mount" if several
+                     else "absorber isolators: force of one mount")
         ax.legend(fontsize=8, loc="upper right")
         if discard > 0:
             ax.axvspan(t[0], discard, color="0.92", zorder=0)
@@ -364,9 +369,11 @@ def plot_runs(results, labels=None, t_max: float | None = 10.0):
         t = result.time_s
         keep = (t >= start) & ((t <= start + t_max) if t_max is not None else True)
         axes[0].plot(t[keep], result.signals["car_body_acc_centre"][keep], lw=0.6, label=label)
-        if result.supports and "isolator_front_deflection" in result.signals:
+        front = f"{channel_of_support(result.supports[0])}_deflection" \
+            if result.supports else ""   # the first unit's front support
+        if front in result.signals:
             u0 = result.supports[0]["static_deflection_m"]
-            axes[1].plot(t[keep], 1e3 * (result.signals["isolator_front_deflection"][keep] - u0),
+            axes[1].plot(t[keep], 1e3 * (result.signals[front][keep] - u0),
                          lw=0.6, label=label)
     axes[0].set_ylabel("car body centre\nacceleration (m/s$^2$)")
     axes[1].set_ylabel("front isolator travel\nabout equilibrium (mm)")

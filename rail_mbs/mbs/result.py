@@ -27,9 +27,10 @@ from ..tables import markdown_table
 from ..track.structure import TrackStructure
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
+from .equipment import channel_of_support, equipment_motion
 from .outcome import run_warnings, settling_note, track_label, track_spectrum
 from .plots import plot_simulation
-from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS
+from .signals import OUTPUT_SIGNALS, SIGNAL_UNITS, signal_unit
 from .sources import transmitted_force_amplitudes
 from .track_forces import TRACK_FORCE_METRICS, track_force_metrics
 
@@ -90,9 +91,11 @@ class SimulationResult:
     newton_iterations, jacobian_updates : int
         Solver statistics.
     supports : list of dict
-        Absorber supports at the static equilibrium (:meth:`IsolatorSupport.to_json`).
+        Equipment supports at equilibrium, unit by unit (:meth:`IsolatorSupport.to_json`).
     design : dict or None
-        The HSLDS mount design (:meth:`IsolatorDesign.to_json`).
+        The HSLDS mount design of the absorber unit (:meth:`IsolatorDesign.to_json`).
+    designs : dict
+        Unit name -> HSLDS design of every designed unit (empty for the short form).
     completed : bool
         False for the partial history of a run that failed or was interrupted.
     failure : str
@@ -123,7 +126,7 @@ class SimulationResult:
     step_signals : dict of name -> ndarray
         With an output rate below the step rate: the force metrics' channels at every step,
         from t = 0 (``wheel_rail_force_w<i>``, ``track_force_w<i>`` on a lumped track;
-        ``isolator_<side>_deflection`` and ``_stop_force`` of supports with stops), from which
+        ``<channel>_deflection`` and ``_stop_force`` of supports with stops), from which
         :meth:`wheel_rail`, :meth:`track_forces` and the stop metrics are computed; empty when
         ``signals`` hold every step.
     """
@@ -153,6 +156,7 @@ class SimulationResult:
     warnings: list = field(default_factory=list)
     track_structure: dict | None = None
     step_signals: dict = field(default_factory=dict, repr=False)
+    designs: dict = field(default_factory=dict)
 
     @property
     def vehicle_digest(self) -> str:
@@ -333,13 +337,14 @@ class SimulationResult:
         return out
 
     def isolator_motion(self, discard_s: float | None = None) -> list:
-        """Per absorber support: deflection statistics after the run-in against its ranges.
+        """Per equipment support: deflection statistics after the run-in against its ranges.
 
         Returns
         -------
         list of dict
-            ``name``, ``static_deflection_m`` (u at equilibrium), ``min_deflection_m``,
-            ``max_deflection_m``, ``amplitude_m`` (largest |u − u_static|), ``rms_m`` (of
+            ``name`` (``<unit> front``/``<unit> rear``), ``unit``, ``static_deflection_m`` (u
+            at equilibrium), ``min_deflection_m``, ``max_deflection_m``, ``amplitude_m``
+            (largest |u − u_static|), ``rms_m`` (of
             u − u_static), and for HSLDS ``working_interval_m``, ``working_range_used``
             (amplitude over the smaller half-width of the working interval),
             ``fraction_outside_working_range`` and ``left_loaded_branch`` (u < 0 reached
@@ -350,8 +355,8 @@ class SimulationResult:
         """
         out = []
         for support in self.supports:
-            side = support["name"].split()[-1]
-            key = f"isolator_{side}_deflection"
+            channel = channel_of_support(support)
+            key = f"{channel}_deflection"
             if key not in self.signals:
                 continue
             u = self._after(key, discard_s)
@@ -359,11 +364,12 @@ class SimulationResult:
             if u.size == 0:
                 continue
             d = u - u0
-            item = {"name": support["name"], "kind": support["kind"],
+            item = {"name": support["name"], "unit": support.get("unit", ""),
+                    "kind": support["kind"],
                     "static_deflection_m": u0, "min_deflection_m": float(u.min()),
                     "max_deflection_m": float(u.max()),
                     "amplitude_m": float(np.max(np.abs(d))), "rms_m": float(np.std(d))}
-            item.update(self._stop_metrics(side, u0, discard_s, support.get("stops")))
+            item.update(self._stop_metrics(channel, u0, discard_s, support.get("stops")))
             interval = support.get("working_interval_m")
             if interval is not None:
                 lo, hi = interval
@@ -378,23 +384,23 @@ class SimulationResult:
             out.append(item)
         return out
 
-    def _stop_metrics(self, side: str, u0: float, discard_s, stops: dict | None = None) -> dict:
+    def _stop_metrics(self, channel: str, u0: float, discard_s, stops: dict | None = None) -> dict:
         """Transient travel and stop contact of one support after :meth:`transient_start_s`.
 
         ``travel_max_m``: largest |u − u_eq|, m. ``stop_contact_fraction``: time share with a
         non-zero stop force, or, for mounts with ``stops`` (:meth:`MountStops.to_json`, whose
         smooth contact law is never exactly zero), with u beyond either stop's clearance;
-        ``stop_force_max_n``: the largest magnitude of the signal ``isolator_<side>_stop_force``
+        ``stop_force_max_n``: the largest magnitude of the signal ``<channel>_stop_force``
         (the stops' share of the support force, N) where the model has stops, else 0 (a mount
-        without stops never touches one).
+        without stops never touches one); ``channel``: ``isolator_front``, ``<unit>_rear``...
         """
-        u = self._transient(f"isolator_{side}_deflection", discard_s)
+        u = self._transient(f"{channel}_deflection", discard_s)
         out = {"travel_max_m": float(np.max(np.abs(u - u0))) if u.size else math.nan,
                "stop_contact_fraction": 0.0, "stop_force_max_n": 0.0}
-        name = f"isolator_{side}_stop_force"
+        name = f"{channel}_stop_force"
         if name in self.signals:
             f, _ = self._force_transient(name, discard_s)
-            u, _ = self._force_transient(f"isolator_{side}_deflection", discard_s)
+            u, _ = self._force_transient(f"{channel}_deflection", discard_s)
             if f.size:
                 contact = MountStops.from_json(stops).in_contact(u) if stops is not None \
                     else f != 0.0
@@ -539,6 +545,7 @@ class SimulationResult:
         out["transient_start_s"] = self.transient_start_s(discard)
         out["isolators"] = self.isolator_motion(discard)
         out["supports"] = self.supports
+        out["equipment"] = equipment_motion(self, discard)   # per unit
         # wheel-rail forces: null when each wheelset followed the rail (no contact modelled)
         out["wheelsets_modelled"] = bool(self.wheelset_contacts)
         wheel_rail = self.wheel_rail(discard)
@@ -571,7 +578,8 @@ class SimulationResult:
                                  for u in sources}
             out["transmitted_force_amplitude_n"] = transmitted_force_amplitudes(
                 self.vehicle, self.time_s, self.signals, discard)
-        out["units"] = dict(SIGNAL_UNITS)
+        out.update({"isolator_designs": self.designs} if self.designs else {})
+        out["units"] = {**SIGNAL_UNITS, **{name: signal_unit(name) for name in self.signals}}
         return out
 
     def save(self, directory, discard_s: float | None = None,
@@ -611,7 +619,7 @@ class SimulationResult:
         ``result_json`` (everything else of the result, so :func:`~rail_mbs.mbs.run_folder.load_simulation` returns it
         exactly)."""
         names = ["time_s"] + list(self.signals)
-        units = ["s"] + [SIGNAL_UNITS.get(name, "") for name in self.signals]
+        units = ["s"] + [signal_unit(name) for name in self.signals]
         out = {"time_s": self.time_s, **self.signals,
                "channels": np.array(names), "units": np.array(units),
                "result_json": np.array(json.dumps(self._metadata()))}

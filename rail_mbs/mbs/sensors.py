@@ -1,6 +1,7 @@
 """The output sensors of the Exudyn vehicle (names -> what; units m/s², rad/s², m, rad, N):
-car-body points and coordinates (rigid or modal), absorber, bogies, the force of every
-primary and secondary element, wheelset heights and the absorber supports."""
+car-body points and coordinates (rigid or modal), each equipment unit's body, bogies, the
+force of every primary and secondary element, wheelset heights and the equipment supports
+(channel names: :mod:`rail_mbs.mbs.equipment`)."""
 
 from __future__ import annotations
 
@@ -32,16 +33,20 @@ def add_sensors(model: ExudynVehicle, ii, exu) -> None:
                                         outputVariableType=exu.OutputVariableType.Coordinates_tt))
         model.sensors["car_body_acc_bounce"] = Sensor(s, 2)
         model.sensors["car_body_acc_pitch"] = Sensor(s, 3, sign=-1.0)
-    if "absorber" in model.nodes:
-        node = model.nodes["absorber"]
+    # each unit's bounce and pitch from the equilibrium and its accelerations; a plain body
+    # list (no vehicle) has them for a body named "absorber"
+    units = [u.name for u in model.vehicle.equipment] if model.vehicle is not None \
+        else [name for name in ("absorber",) if name in model.nodes]
+    for unit in units:
+        node = model.nodes[unit]
         s = mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True,
                                         outputVariableType=exu.OutputVariableType.Coordinates))
-        model.sensors["absorber_z"] = Sensor(s, 2, static_of=("absorber", 1))
-        model.sensors["absorber_theta"] = Sensor(s, 3, sign=-1.0, static_of=("absorber", 2))
+        model.sensors[f"{unit}_z"] = Sensor(s, 2, static_of=(unit, 1))
+        model.sensors[f"{unit}_theta"] = Sensor(s, 3, sign=-1.0, static_of=(unit, 2))
         s = mbs.AddSensor(ii.SensorNode(nodeNumber=node, storeInternal=True,
                                         outputVariableType=exu.OutputVariableType.Coordinates_tt))
-        model.sensors["absorber_acc_z"] = Sensor(s, 2)
-        model.sensors["absorber_acc_theta"] = Sensor(s, 3, sign=-1.0)
+        model.sensors[f"{unit}_acc_z"] = Sensor(s, 2)
+        model.sensors[f"{unit}_acc_theta"] = Sensor(s, 3, sign=-1.0)
     # bogie bounce and pitch (from the equilibrium), for the history and the plots
     for body, position in (("bogie_1", "leading"), ("bogie_2", "trailing")):
         if body in model.nodes:
@@ -77,13 +82,12 @@ def add_sensors(model: ExudynVehicle, ii, exu) -> None:
                                           outputVariableType=exu.OutputVariableType.Force))
         model.sensors[f"track_force_w{ws.wheel + 1}"] = Sensor(
             s, 2, sign=-0.5, subtract=ws.track.mass * GRAVITY)
-    for support in model.supports:
-        side = support.name.split()[-1]   # "front" / "rear"
+    for support in model.supports:   # <unit>_<side>_..., the short form's isolator_<side>_...
         for what, var in (("deflection", exu.OutputVariableType.Displacement),
                           ("force", exu.OutputVariableType.Force)):
             s = mbs.AddSensor(ii.SensorObject(objectNumber=support.connector, storeInternal=True,
                                               outputVariableType=var))
-            model.sensors[f"isolator_{side}_{what}"] = Sensor(s, 2)
+            model.sensors[f"{support.channel}_{what}"] = Sensor(s, 2)
 
 
 def _add_modal_body_sensors(model: ExudynVehicle, ii, exu, body) -> None:

@@ -7,7 +7,7 @@ named and given its unit in one place.
 from __future__ import annotations
 
 __all__ = ["OUTPUT_SIGNALS", "SIGNAL_UNITS", "HISTORY_CHANNEL_UNITS", "RENAMED_CHANNELS",
-           "current_channel_name"]
+           "current_channel_name", "signal_unit", "UNIT_CHANNEL_SUFFIXES"]
 
 #: PSD output name -> signal name.
 OUTPUT_SIGNALS = {"bounce": "car_body_acc_bounce", "pitch": "car_body_acc_pitch",
@@ -44,6 +44,8 @@ SIGNAL_UNITS = {
 #: equilibrium (pitch nose-down positive); wheel inputs are the track under each wheelset.
 HISTORY_CHANNEL_UNITS = {
     "isolator_front_mount_force": "N", "isolator_rear_mount_force": "N",
+    # the force the absorber unit puts into the car body: both supports, N (m_e g at rest)
+    "absorber_car_body_force": "N",
     "secondary_leading_side_force": "N", "secondary_trailing_side_force": "N",
     **{f"primary_w{i}_axle_box_force": "N" for i in range(1, 5)},
     "bogie_leading_z": "m", "bogie_leading_theta": "rad",
@@ -68,3 +70,18 @@ RENAMED_CHANNELS = {
 def current_channel_name(name: str) -> str:
     """Today's name of a channel read from a file (earlier names: :data:`RENAMED_CHANNELS`)."""
     return RENAMED_CHANNELS.get(name, name)
+
+#: The channels of an equipment unit ``<name>`` and of its supports ``<name>_front``,
+#: ``<name>_rear`` (the short form: ``absorber_*`` and ``isolator_<side>_*``, listed above),
+#: by the end of their name -> unit (the longest matching end counts).
+UNIT_CHANNEL_SUFFIXES = {"_acc_z": "m/s^2", "_acc_theta": "rad/s^2", "_z": "m", "_theta": "rad",
+                         "_car_body_force": "N", "_deflection": "m", "_force": "N"}
+
+
+def signal_unit(name: str) -> str:
+    """The unit of channel ``name``: :data:`SIGNAL_UNITS`, else an equipment channel's by the
+    end of its name (:data:`UNIT_CHANNEL_SUFFIXES`), else ""."""
+    if name in SIGNAL_UNITS:
+        return SIGNAL_UNITS[name]
+    ends = [end for end in UNIT_CHANNEL_SUFFIXES if name.endswith(end)]
+    return UNIT_CHANNEL_SUFFIXES[max(ends, key=len)] if ends else ""

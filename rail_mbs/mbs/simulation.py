@@ -124,7 +124,7 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
     scenario : Scenario, optional
         Speed, spectrum, seed, duration, step, scale (default :class:`Scenario`()).
     isolator : {"linear", "hslds"}, optional
-        Absorber isolators (default: the vehicle file's).
+        The isolators of every equipment unit (default: each unit's own).
     user_function : {"symbolic", "python"}
         HSLDS force law as compiled symbolic (default) or Python user function.
     isolator_model : object, optional
@@ -189,6 +189,8 @@ def simulate(vehicle: Vehicle | None = None, scenario: Scenario | None = None, *
         newton_iterations=run.newton_iterations, jacobian_updates=run.jacobian_updates,
         supports=[s.to_json() for s in model.supports],
         design=model.design.to_json() if model.design is not None else None,
+        designs={} if vehicle.is_short_form else {name: design.to_json() for name, design
+                                                  in model.designs.items()},
         completed=not run.failure, failure=run.failure, interrupted=interrupted is not None,
         track_source=inputs.profile.source, profile=inputs.profile.info,
         events=inputs.event_schedule(),

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..vehicle.definition import GRAVITY
 from ..vehicle.elements import dof_slices, point_gradient
+from .equipment import secant_stiffness
 
 __all__ = ["small_angle_equilibrium", "static_contact_deflections", "static_wheel_loads",
            "static_track_deflections"]
@@ -21,11 +22,13 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None,
     ``body_list`` ([z, θ] per body, then the bending coordinates of a flexible body).
 
     ``K Z = F_g`` assembled from the element list (z − xθ kinematics, as the linear model).
-    With HSLDS mounts each absorber support enters with its secant stiffness
-    ``(m_e g/2)/u_eq``, which carries the exact support force at u_eq (the absorber sits
-    symmetrically on its two supports, so each carries m_e g/2 whatever the stiffness). This
-    is only the starting point of ``SolveStatic``. ``wheel_z`` (m, one per wheel): the
-    wheel ends displaced by that much (default 0, on the rail).
+    ``mount``: the HSLDS mount of the equipment supports, one for every unit or a mapping
+    unit name -> mount (:func:`rail_mbs.mbs.equipment.unit_mounts`; units not in it are
+    linear). Each HSLDS support enters with its secant stiffness ``(m_i g/2)/u_eq``
+    (:func:`rail_mbs.mbs.equipment.secant_stiffness`), which carries the exact support force
+    at u_eq (a unit sits symmetrically on its two supports, so each carries m_i g/2 whatever
+    the stiffness). This is only the starting point of ``SolveStatic``. ``wheel_z`` (m, one
+    per wheel): the wheel ends displaced by that much (default 0, on the rail).
     """
     n = sum(2 + b.n_bending for b in body_list)
     K = np.zeros((n, n))
@@ -34,11 +37,7 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None,
         gravity[iz] = -body.mass * GRAVITY   # uniform: no modal force on the bending modes
         if iq:
             K[iq, iq] = body.bending.modal_stiffness()
-    secant = None
-    ab = vehicle.absorber if vehicle is not None else None
-    if mount is not None and ab is not None:
-        u_eq = float(mount.static_equilibrium(ab.mass * GRAVITY / ab.mounts))
-        secant = ab.mass * GRAVITY / 2.0 / u_eq if u_eq > 0.0 else None
+    secants = _support_secants(vehicle, mount)
     force = gravity.copy()
     for element in element_list:
         v = np.zeros(n)
@@ -46,8 +45,9 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None,
             if not attachment.is_wheel:
                 v += sign * point_gradient(body_list, attachment.body, attachment.x_m)
         k = element.stiffness
-        if element.stage == "absorber" and mount is not None:
-            k = secant if secant is not None else element.stiffness
+        if element.stage == "absorber" and element.unit in secants:
+            k = secants[element.unit] if secants[element.unit] is not None \
+                else element.stiffness
         K += k * np.outer(v, v)
         if wheel_z is not None and element.lower.is_wheel:   # elongation v q − z_w
             force += k * float(wheel_z[element.lower.wheel]) * v
@@ -55,6 +55,15 @@ def small_angle_equilibrium(body_list, element_list, vehicle=None, mount=None,
         return np.linalg.solve(K, force)
     except np.linalg.LinAlgError:
         return np.zeros(n)
+
+
+def _support_secants(vehicle, mount) -> dict:
+    """Unit name -> secant stiffness of its HSLDS supports (None: u_eq not positive)."""
+    if mount is None or vehicle is None:
+        return {}
+    mounts = mount if isinstance(mount, dict) else {u.name: mount for u in vehicle.equipment}
+    return {unit.name: secant_stiffness(unit, mounts[unit.name])
+            for unit in vehicle.equipment if unit.name in mounts}
 
 
 def static_contact_deflections(body_list, element_list, equilibrium, wheelset) -> np.ndarray:

@@ -47,9 +47,8 @@ _HOME = {
     "METRICS": "exudyn_engine",
     "CASE_KEYS": "exudyn_engine",
     "evaluate_case": "exudyn_engine",
-    # linear_engine
-    "UNIT_METRICS": "linear_engine",
-    "unit_metrics": "linear_engine",
+    "UNIT_METRICS": "exudyn_engine",   # the linear engine's: rail_mbs.sweep.linear_engine
+    "unit_metrics": "exudyn_engine",
     # pem_engine
     "PEM_METRICS": "pem_engine",
     "WELCH_KEEP_MAX_HZ": "pem_engine",

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 from ..isolator.design import design_hslds_mounts, mount_tolerance_metrics, with_seat_adjusted
+from ..mbs.equipment import equipment_motion
 from ..mbs.simulation import WHEEL_RAIL_METRICS, simulate
 from ..mbs.track_forces import TRACK_FORCE_METRICS
 from ..ride.psd import band_rms
@@ -20,7 +21,7 @@ from ..scenario import key_names, scenario_from_mapping
 from ..vehicle.outputs import BANDS_HZ, OUTPUTS, POINTS
 from .cases import case_vehicle
 
-__all__ = ["METRICS", "CASE_KEYS", "evaluate_case"]
+__all__ = ["METRICS", "UNIT_METRICS", "CASE_KEYS", "evaluate_case", "unit_metrics"]
 
 #: The mount's static numbers (:func:`rail_mbs.isolator.design.mount_tolerance_metrics`).
 _MOUNT_STATIC_KEYS = ("static_deflection_m", "equilibrium_offset_m", "tangent_stiffness_n_per_m",
@@ -34,6 +35,14 @@ METRICS = tuple(f"{kind}.{point}" for kind in ("sperling", "sperling_cubic", "sp
     f"isolator.{key}" for key in ("travel_max_m", "stop_contact_fraction", "stop_force_max_n",
                                   *_MOUNT_STATIC_KEYS)) + tuple(
     f"peak_acceleration.{point}" for point in POINTS) + WHEEL_RAIL_METRICS + TRACK_FORCE_METRICS
+#: Per equipment unit, ``equipment.<unit>.<quantity>`` (SI; after the run-in, the transient
+#: ones from :meth:`rail_mbs.mbs.result.SimulationResult.transient_start_s`): the linear
+#: engine's quantities (RMS of the unit's bounce and pitch acceleration, of each support's
+#: relative travel and force, of the force into the car body), then the largest values of the
+#: record (bounce acceleration, each support's travel, the force into the car body).
+UNIT_METRICS = ("acc_rms", "acc_theta_rms", "travel_rms_front", "travel_rms_rear",
+                "support_force_rms_front", "support_force_rms_rear", "body_force_rms",
+                "acc_peak", "travel_max_front", "travel_max_rear", "body_force_amplitude")
 #: Case keys: the scenario table's, the frequency-line window, the re-tuned absorber ratios and
 #: the HSLDS seat adjustment.
 CASE_KEYS = set(key_names(include_aliases=False)) | {"window_s", "mass_ratio", "inertia_ratio",
@@ -51,8 +60,10 @@ def evaluate_case(params: dict) -> dict:
     ``[hslds_mount]``'s seat for the case's load
     (:func:`rail_mbs.isolator.design.with_seat_adjusted`). Returns nested metrics
     (:data:`METRICS` once flattened; the static ``isolator.*`` numbers of
-    :func:`rail_mbs.isolator.design.mount_tolerance_metrics` are NaN without HSLDS mounts); no
-    timings, so results are identical whatever runs them.
+    :func:`rail_mbs.isolator.design.mount_tolerance_metrics` are NaN without HSLDS mounts;
+    ``isolator.*`` of the motion is the largest over every support of every unit), and for a
+    vehicle with equipment ``{"equipment": {unit: {quantity: value}}}`` (:data:`UNIT_METRICS`);
+    no timings, so results are identical whatever runs them.
     """
 
     vehicle = case_vehicle(params, CASE_KEYS, "exudyn")
@@ -88,6 +99,8 @@ def evaluate_case(params: dict) -> dict:
         if result.isolator == "hslds" else {}
     for key in _MOUNT_STATIC_KEYS:
         out["isolator"][key] = static.get(key, math.nan)
+    if vehicle.equipment:
+        out["equipment"] = unit_metrics(result)
     out["peak_acceleration"] = result.peak_acceleration()     # transient (events)
     wheel_rail = result.wheel_rail() or {}   # NaN when the wheelsets followed the rail
     for key in WHEEL_RAIL_METRICS:
@@ -95,4 +108,25 @@ def evaluate_case(params: dict) -> dict:
     forces = result.track_forces()   # low-passed peaks and the P2 formula (NaN: not modelled)
     for key in TRACK_FORCE_METRICS:
         out[key] = math.nan if forces[key] is None else float(forces[key])
+    return out
+
+
+def unit_metrics(result) -> dict:
+    """:data:`UNIT_METRICS` of every unit of a run
+    (:func:`rail_mbs.mbs.equipment.equipment_motion`)."""
+    out = {}
+    for m in equipment_motion(result):
+        travel, force, peak = m["travel_rms_m"], m["support_force_rms_n"], m["travel_max_m"]
+        out[m["name"]] = {
+            "acc_rms": m["acceleration_rms_m_s2"],
+            "acc_theta_rms": m["pitch_acceleration_rms_rad_s2"],
+            "travel_rms_front": travel.get("front", math.nan),
+            "travel_rms_rear": travel.get("rear", math.nan),
+            "support_force_rms_front": force.get("front", math.nan),
+            "support_force_rms_rear": force.get("rear", math.nan),
+            "body_force_rms": m["body_force_rms_n"],
+            "acc_peak": m["acceleration_peak_m_s2"],
+            "travel_max_front": peak.get("front", math.nan),
+            "travel_max_rear": peak.get("rear", math.nan),
+            "body_force_amplitude": m["body_force_amplitude_n"]}
     return out

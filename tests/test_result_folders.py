@@ -43,7 +43,7 @@ def test_a_run_replaces_every_earlier_result_and_keeps_other_files(run_cli, tmp_
     assert _summary(out)["seed"] == 4 and _no_staging_beside(out)
     # a PEM psd into the run folder replaces the run: no summary beside a PEM psd.csv
     assert run_cli("psd", "--speed", 300, "--out", out)[0] == 0
-    assert _files(out) == ["notes.txt", "psd.csv", "psd.png", "psd_units.csv"]
+    assert _files(out) == ["notes.txt", "psd.csv", "psd.json", "psd.png", "psd_units.csv"]
 
 
 def test_psd_leaves_no_variant_of_an_earlier_call(run_cli, tmp_path):
@@ -51,7 +51,7 @@ def test_psd_leaves_no_variant_of_an_earlier_call(run_cli, tmp_path):
     assert run_cli("psd", "--speed", 300, "--variant", "no-absorber", "--out", out)[0] == 0
     assert len(load_psd_variants(out)) == 2
     assert run_cli("psd", "--speed", 250, "--out", out)[0] == 0
-    assert _files(out) == ["psd.csv", "psd.png", "psd_units.csv"]
+    assert _files(out) == ["psd.csv", "psd.json", "psd.png", "psd_units.csv"]
 
 
 def test_a_full_disk_while_writing_leaves_the_previous_run(run_cli, tmp_path, monkeypatch):

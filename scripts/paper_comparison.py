@@ -10,13 +10,15 @@ shows them.
 import json
 import sys
 
-from rail_mbs.report.paper import STATUSES, comparison_table_markdown, status_counts
+from rail_mbs.report.paper import (EXPLAINED_ANY, STATUSES, comparison_table_markdown,
+                                   status_counts)
 from rail_mbs.tables import markdown_table
 
 rows = json.load(open(sys.argv[1] if len(sys.argv) > 1 else "out/report/results.json"))[
     "paper_comparison"]
 counts = status_counts(rows)
-print(", ".join(f"{n} {s}" for s, n in counts.items()) + f" ({len(rows)} numbers)\n")
+counts.pop(EXPLAINED_ANY)  # both kinds of explained together: the two are printed
+print(", ".join(f"{n} {s}" for s, n in counts.items() if n) + f" ({len(rows)} numbers)\n")
 groups = {}
 for r in rows:
     if r["item"] == "table3":

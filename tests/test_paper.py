@@ -175,7 +175,12 @@ def test_every_comparison_row_is_computed_in_the_run(tmp_path):
     # the Exudyn model (same planar model) agrees with the linear one; SIMPACK's gap explained
     assert all(abs(exu[n]["frequency_hz"] / lin[n]["frequency_hz"] - 1) < 1e-6 for n in lin)
     sim = [r for r in rows if "SIMPACK" in r["quantity"] and r["unit"] == "Hz"]
-    assert len(sim) == 6 and all(r["status"] == paper.EXPLAINED for r in sim)
+    assert len(sim) == 6
+    # the car body's chain holds on routes alone; the bogies' rests on the fitted primary
+    # damping of the linear link, so it is explained by a fitted parameter
+    for r in sim:
+        body = r["quantity"].startswith("car body")
+        assert r["status"] == (paper.EXPLAINED if body else paper.EXPLAINED_BY_FIT), r
     md = (tmp_path / "report.md").read_text()
     assert "Fidelity summary" in md and "f_d paper SIMPACK (Hz)" in md
     assert md.index("Fidelity summary") < md.index("## Summary")

@@ -30,6 +30,12 @@ _HOME = {
     # paper
     "AGREES": "paper",
     "EXPLAINED": "paper",
+    "AGREES_ONE_ROUTE": "paper",
+    "EXPLAINED_BY_FIT": "paper",
+    "EXPLAINED_ANY": "paper",
+    "HEADLINE_KEYS": "paper",
+    "headline_rows": "paper",
+    "grid_tolerance": "paper",
     "OPEN": "paper",
     "STATUSES": "paper",
     "Tolerance": "paper",
@@ -59,6 +65,7 @@ _HOME = {
     "report_blocks": "render",
     "render_markdown": "render",
     "render_report_html": "render",
+    "headline_blocks": "render",
     "key_number_rows": "render",
     "provenance_blocks": "render",
     # run

@@ -49,15 +49,24 @@ from ..studies.linear import peak_reduction
 from ..vehicle.definition import Vehicle
 from ..vehicle.outputs import POINTS
 
-__all__ = ["AGREES", "EXPLAINED", "OPEN", "STATUSES", "Tolerance", "TOLERANCES",
+__all__ = ["AGREES", "AGREES_ONE_ROUTE", "EXPLAINED", "EXPLAINED_BY_FIT", "EXPLAINED_ANY",
+           "OPEN", "STATUSES", "HEADLINE_KEYS", "headline_rows", "grid_tolerance", "Tolerance", "TOLERANCES",
            "load_reference", "vehicle_digest", "is_paper_vehicle", "sperling_routes",
            "peak_reduction_routes", "fit_primary_damping", "compare", "status_counts",
            "comparison_table_markdown", "table3_markdown", "modes_json", "PAPER_VEHICLE"]
 
 AGREES = "agrees within tolerance"
-EXPLAINED = "differs, explained"
+#: On the bound's side by the reproduced route, while most other routes tried are not.
+AGREES_ONE_ROUTE = "agrees by this route only: most routes tried miss the bound"
+#: Another route computed in the run (a Sperling route, a reading of a figure, the chain of
+#: the paper's two models against ours) reproduces the paper's value.
+EXPLAINED = "differs, explained by a route the run shows"
+#: A parameter fitted to the paper's own numbers reproduces them: a reason, weaker than a route.
+EXPLAINED_BY_FIT = "differs, explained by a fitted parameter"
 OPEN = "differs, open"
-STATUSES = (AGREES, EXPLAINED, OPEN)
+STATUSES = (AGREES, AGREES_ONE_ROUTE, EXPLAINED, EXPLAINED_BY_FIT, OPEN)
+#: The summary's count of both kinds of explained (the key earlier reports had).
+EXPLAINED_ANY = "differs, explained"
 #: The shipped vehicle file that is the paper's Table 1.
 PAPER_VEHICLE = "crh-trailer"
 #: Window lengths (s) of the frequency-line Sperling route tried against the paper's numbers.
@@ -93,7 +102,10 @@ TOLERANCES = {
     "frequency": Tolerance("relative", 1e-3, "the paper prints 4 decimals (≤ 0.015 % at "
                            "0.68 Hz); two eigen-solvers of one model agree to 1e-9"),
     "damping": Tolerance("absolute", 0.1, "percentage points; the paper prints 0.01 %"),
-    "peak_frequency": Tolerance("absolute", 0.005, "the PEM grid step below 5 Hz"),
+    "peak_frequency": Tolerance("absolute", 0.01, "two steps of the PEM grid that finds the "
+                                "peak (0.005 Hz below 5 Hz): a grid peak lies up to half a "
+                                "step from the curve's, and the paper's own grid is not "
+                                "stated"),
     "sperling_reduction": Tolerance("absolute", 0.02, "W_z printed to 3 decimals; route "
                                     "details (band edges, grid) move a reduction by < 0.01"),
     "bound": Tolerance("bound", 0.0, "the paper states a bound, not a value: agreement is "
@@ -253,13 +265,15 @@ def fit_primary_damping(vehicle: Vehicle, reference: dict) -> dict:
 # ------------------------------------------------------------------------------ comparison
 def _row(item, quantity, unit, paper, reproduced, tolerance: Tolerance, where, *,
          relation="equals", alternatives=None, explains=None, explained=None,
-         note="") -> dict:
+         note="", fitted=(), kind_of_explained=EXPLAINED) -> dict:
     """One comparison row; the status follows from the tolerance, then from the reasons.
 
     ``alternatives``: ``{label: value}`` computed in the run by other routes, shown in the note.
     One of them within the tolerance of the paper's value explains the difference, if its
     label is in ``explains`` (default: any). ``explained``: ``(bool, text)``, a reason
-    demonstrated otherwise (e.g. a chain of comparisons that each hold).
+    demonstrated otherwise (e.g. a chain of comparisons that each hold), of the kind
+    ``kind_of_explained``. ``fitted``: the labels of ``alternatives`` that are parameters
+    fitted to the paper's numbers (they explain as :data:`EXPLAINED_BY_FIT`).
     """
     reproduced = float(reproduced)
     ok = tolerance.holds(paper, reproduced, relation)
@@ -271,11 +285,11 @@ def _row(item, quantity, unit, paper, reproduced, tolerance: Tolerance, where, *
         hits = {k: v for k, v in alternatives.items()
                 if tolerance.holds(paper, v, relation) and (explains is None or k in explains)}
         if hits:
-            status = EXPLAINED
+            status = EXPLAINED if set(hits) - set(fitted) else EXPLAINED_BY_FIT
             notes.insert(0, "reproduced by " + "; ".join(f"{k}: {v:.4g}"
                                                          for k, v in hits.items()))
         elif explained is not None and explained[0]:
-            status = EXPLAINED
+            status = kind_of_explained
             notes.insert(0, explained[1])
         else:
             status = OPEN
@@ -335,7 +349,7 @@ def _table3_rows(computed: dict, ref: dict) -> list:
                        and not name.startswith("car body") else {})
                 linear_rows[unit] = _row("table3", f"{name}, {what} (linear model)", unit, paper,
                                          scale * ours, tol, f"{where}, linear column",
-                                         alternatives=alt)
+                                         alternatives=alt, fitted=alt)
                 rows.append(linear_rows[unit])
         if name in exu and name in lin:
             for what, paper, paper_lin, ours, ours_lin, tol, scale, unit in (
@@ -356,9 +370,11 @@ def _table3_rows(computed: dict, ref: dict) -> list:
                         f"same planar model, is {our_gap} from our linear model; the paper's "
                         f"linear column against ours: {lin_status}")
                 explained = (tol.holds(ours_lin, ours) and lin_status != OPEN, text)
+                # the chain is as strong as its linear link: a fit there makes it a fit
+                kind = EXPLAINED_BY_FIT if lin_status == EXPLAINED_BY_FIT else EXPLAINED
                 rows.append(_row("table3", f"{name}, {what} (SIMPACK vs Exudyn model)", unit,
                                  paper, ours, tol, f"{where}, SIMPACK column",
-                                 explained=explained))
+                                 explained=explained, kind_of_explained=kind))
     return rows
 
 
@@ -368,8 +384,10 @@ def _statement_rows(computed: dict, ref: dict) -> list:
         key, item, where, rel = s["key"], s["item"], s["where"], s["relation"]
         q, unit, paper = s["quantity"], s["unit"], float(s["value"])
         if key == "bounce_peak_frequency" and "bounce_peak_frequency_hz" in computed:
+            tol = grid_tolerance(TOLERANCES["peak_frequency"],
+                                 computed.get("bounce_peak_grid_step_hz"))
             rows.append(_row(item, q, unit, paper, computed["bounce_peak_frequency_hz"],
-                             TOLERANCES["peak_frequency"], where))
+                             tol, where) | {"grid_step": computed.get("bounce_peak_grid_step_hz")})
         elif key.startswith("sperling_reduction_400_") and "sperling_routes_400" in computed:
             point = key.rsplit("_", 1)[1]
             routes = computed["sperling_routes_400"]
@@ -398,9 +416,11 @@ def _statement_rows(computed: dict, ref: dict) -> list:
                 f"({min(below.values()):.3f} … {max(below.values()):.3f}; Fig. 7's route "
                 f"table lists them)" if below else
                 "; every route tried exceeds it"))
-            rows.append(_row(item, q, unit, paper, ours, TOLERANCES["bound"], where,
-                             relation=rel, alternatives=vals if not ours > paper else None,
-                             note=note))
+            row = _row(item, q, unit, paper, ours, TOLERANCES["bound"], where,
+                       relation=rel, alternatives=vals if not ours > paper else None, note=note)
+            if row["status"] == AGREES and 2 * len(below) > len(vals):
+                row["status"] = AGREES_ONE_ROUTE
+            rows.append(row)
         elif key.startswith(("bounce_peak_reduction", "pitch_peak_reduction")) and \
                 "peak_reduction_routes" in computed:
             output = "bounce" if key.startswith("bounce") else "pitch"
@@ -419,6 +439,10 @@ def _statement_rows(computed: dict, ref: dict) -> list:
             rows.append(_row(item, q, unit, paper, computed["equipment_optimum_n_per_m"],
                              TOLERANCES["optimum_stiffness"], where, alternatives=alts,
                              note="reproduced: minimum of the car body bounce RMS in 0.3–3 Hz"))
+    # each row names its quotation (the headline finds the paper's main claim by it)
+    keys = {(x["item"], x["quantity"]): x["key"] for x in ref.get("statement", [])}
+    for r in rows:
+        r["key"] = keys.get((r["item"], r["quantity"]))
     return rows
 
 
@@ -447,7 +471,8 @@ def compare(computed: dict, reference: dict, items=None) -> list:
         ``relation``, ``tolerance`` and ``tolerance_reason``, ``where`` (table/figure).
         A quotation whose numbers the run did not compute has no row.
     """
-    rows = _table3_rows(computed, reference) + _statement_rows(computed, reference)
+    rows = [r | {"key": None} for r in _table3_rows(computed, reference)]
+    rows += _statement_rows(computed, reference)
     if items is not None:
         keep = set(items)
         rows = [r for r in rows if r["item"] in keep]
@@ -455,8 +480,29 @@ def compare(computed: dict, reference: dict, items=None) -> list:
 
 
 def status_counts(rows) -> dict:
-    """``{status: count}`` over :data:`STATUSES`."""
-    return {s: sum(r["status"] == s for r in rows) for s in STATUSES}
+    """``{status: count}`` over :data:`STATUSES`, and :data:`EXPLAINED_ANY` (both kinds of
+    explained together)."""
+    counts = {s: sum(r["status"] == s for r in rows) for s in STATUSES}
+    return counts | {EXPLAINED_ANY: counts[EXPLAINED] + counts[EXPLAINED_BY_FIT]}
+
+
+def grid_tolerance(tolerance: Tolerance, step) -> Tolerance:
+    """``tolerance``, widened to two steps of the grid that computes the number when it is
+    finer (a number read off a grid is known to no better than its step)."""
+    if step is None or tolerance.kind != "absolute" or tolerance.value >= 2 * float(step):
+        return tolerance
+    return Tolerance("absolute", 2 * float(step), f"two steps of the {float(step):g} grid that "
+                     f"computes it (the stated {tolerance.value:g} is finer than the grid)")
+
+
+#: The paper's main claim, the fidelity summary's first lines: the Sperling reductions by the
+#: absorber at 400 km/h at the three car-body points.
+HEADLINE_KEYS = tuple(f"sperling_reduction_400_{p}" for p in POINTS)
+
+
+def headline_rows(rows) -> list:
+    """The rows of the paper's main claim (:data:`HEADLINE_KEYS`), in the points' order."""
+    return [r for r in rows if r.get("key") in HEADLINE_KEYS]
 
 
 def _num(x, unit) -> str:

@@ -20,7 +20,7 @@ from .settings import Settings
 from .context import ItemOutcome
 
 __all__ = ["Report", "clean", "status_cell", "report_blocks", "render_markdown",
-           "render_report_html", "key_number_rows", "provenance_blocks"]
+           "render_report_html", "headline_blocks", "key_number_rows", "provenance_blocks"]
 
 
 @dataclass
@@ -57,6 +57,8 @@ class Report:
             # the paper's published numbers beside ours (paper's vehicle only, else [])
             "paper_comparison": comparison,
             "paper_comparison_summary": paper.status_counts(comparison),
+            # the paper's main claim (its Sperling reductions at 400 km/h), the summary's top
+            "paper_headline": paper.headline_rows(comparison),
             "items": {o.key: {"title": o.title, "spec_item": o.spec, "status": o.status,
                               "error": o.error, "wall_time_s": o.wall_time_s,
                               "figures": o.figures, "numbers": o.numbers,
@@ -138,15 +140,21 @@ def report_blocks(report: Report) -> list:
     comparison = report.paper_comparison()
     if comparison:
         counts = paper.status_counts(comparison)
-        b += [("h2", "Fidelity summary: the paper beside the reproduction"),
-              ("text", "Every number the paper states that this run computed, with the status "
+        counts.pop(paper.EXPLAINED_ANY)
+        b += [("h2", "Fidelity summary: the paper beside the reproduction")]
+        b += headline_blocks(paper.headline_rows(comparison))
+        b += [("text", "Every number the paper states that this run computed, with the status "
                        "its tolerance gives: " + ", ".join(f"**{n}** {s}"
-                                                           for s, n in counts.items())
-                       + ". *Explained* means the run itself shows the reason (another route or "
-                         "a fitted parameter reproduces the paper's value, or the difference "
-                         "lies between the paper's own two models); *open* means no reason "
-                         "tried reproduces it. Details and the routes tried: each item below; "
-                         "the same rows in `results.json` under `paper_comparison`."),
+                                                           for s, n in counts.items() if n)
+                       + ". *Explained by a route the run shows*: another route computed here "
+                         "(a Sperling route, a reading of the figure, the paper's two models "
+                         "against ours) reproduces the paper's value; *explained by a fitted "
+                         "parameter*: a parameter fitted to the paper's own numbers does, a "
+                         "weaker reason; *open*: no reason tried reproduces it; a bound met by "
+                         "our route while most routes tried miss it says so. No tolerance is "
+                         "finer than the grid that computes the number. Details and the routes "
+                         "tried: each item below; the same rows in `results.json` under "
+                         "`paper_comparison`."),
               ("table", paper.comparison_table_markdown(comparison, with_item=True))]
     b += [("h2", "Summary"),
          ("table", markdown_table(["item", "paper item", "status", "wall time (s)", "figures"],
@@ -170,6 +178,20 @@ def report_blocks(report: Report) -> list:
             b.append(("text", "**Provenance:** " + "; ".join(
                 readable_pair(k, clean(v)) for k, v in o.provenance.items())))
     return b + provenance_blocks(report)
+
+
+def headline_blocks(rows) -> list:
+    """The paper's main claim first: its Sperling reductions at 400 km/h beside ours."""
+    if not rows:
+        return []
+    body = [[r["quantity"].rsplit(", ", 1)[-1], f"{r['paper']:.3f}", f"{r['reproduced']:.3f}",
+             f"{r['deviation']:+.3f}", r["tolerance"], r["status"]] for r in rows]
+    return [("text", "**The paper's main claim.** The absorber lowers the Sperling index at "
+                     "400 km/h by " + "/".join(f"{r['paper']:.3f}" for r in rows) + " (paper) "
+                     "at the centre and above the leading and trailing bogie; this run: "
+                     + "/".join(f"{r['reproduced']:.3f}" for r in rows) + "."),
+            ("table", markdown_table(["point", "paper", "reproduced", "deviation", "tolerance",
+                                      "status"], body))]
 
 
 def key_number_rows(results: dict) -> list:

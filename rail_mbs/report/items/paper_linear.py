@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ...absorber import theory as absorber
 from ...absorber.plots import plot_fig2
 from ...linear.model import LinearModel
@@ -90,8 +92,12 @@ def peak_rows(outputs, speed_kmh, ctx):
     rows, numbers = [], {}
     for o in outputs:
         r = peak_reduction(w, wo, o)
+        # the grid's step at the peak: a frequency read off the grid is known to that step
+        i = int(np.argmin(np.abs(wo.f_hz - r["without_absorber_peak_hz"])))
+        step = float(np.max(np.diff(wo.f_hz)[max(i - 1, 0):i + 1]))
         numbers[o] = r | {"band_rms_0.3_3_with": w.band_rms(o, 0.3, 3.0),
-                          "band_rms_0.3_3_without": wo.band_rms(o, 0.3, 3.0)}
+                          "band_rms_0.3_3_without": wo.band_rms(o, 0.3, 3.0),
+                          "grid_step_at_peak_hz": step}
         red_rms = 100 * (1 - numbers[o]["band_rms_0.3_3_with"]
                          / numbers[o]["band_rms_0.3_3_without"])
         numbers[o]["band_rms_reduction_percent"] = red_rms
@@ -113,7 +119,8 @@ def fig05(ctx, out):
     out.table(table, "PSD peak reductions in 0.3–3 Hz (units: (m/s²)²/Hz, pitch (rad/s²)²/Hz)")
     out.numbers["peak_reduction"] = numbers
     paper_rows(ctx, out, "fig05",
-                bounce_peak_frequency_hz=numbers["bounce"]["without_absorber_peak_hz"])
+                bounce_peak_frequency_hz=numbers["bounce"]["without_absorber_peak_hz"],
+                bounce_peak_grid_step_hz=numbers["bounce"]["grid_step_at_peak_hz"])
     out.how("`rail_mbs.studies.linear.plot_fig5(speed_kmh=350)` (as `scripts/fig05_body_psd.py`):"
             " PEM on the default grid (0.005 Hz below 5 Hz), german-high, vehicle with and "
             "without absorber; peaks by `rail_mbs.studies.linear.peak_reduction`.")

@@ -134,3 +134,16 @@ def test_speeds_outside_the_rule_are_refused(tmp_path, run_cli, speeds):
     assert status == 2
     assert "--speeds" in err and "Traceback" not in err
     assert not (tmp_path / "r").exists()
+
+
+def test_ride_names_variants_the_linear_model_cannot_tell_apart(tmp_path, run_cli):
+    # HSLDS mounts act in the multibody model only: crh-trailer-hslds rides as crh-trailer
+    status, _, err = run_cli("ride", "--model", "crh-trailer", "--model", "crh-trailer-hslds",
+                             "--model", "crh-trailer-flexible", "--variant", "no-absorber",
+                             "--speeds", "300,350", "--out", tmp_path / "o")
+    assert status == 0, err
+    named = [line for line in err.splitlines() if "same Sperling indices" in line]
+    assert len(named) == 2
+    assert "crh-trailer-hslds gives the same Sperling indices as crh-trailer " in named[0]
+    assert "crh-trailer-hslds, no absorber" in named[1] and "flexible" not in err
+    assert (tmp_path / "o" / "ride.png").is_file()

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import sys
+
 from ..io import interrupts_deferred, save_figure, write_text
 from ..plotting import new_figure
 from ..studies.linear import ride_report
@@ -103,6 +106,21 @@ def _print_side_by_side(args, docs) -> None:
             print(f"{v:6.0f}  " + "  ".join(f"{d['sperling'][p][i]:7.3f}" for _, d in docs))
 
 
+def coinciding_variants(docs, points) -> dict:
+    """``{n: m}``: variant n's W_z equal (1e-12 relative) to the earlier variant m's at every
+    point and speed."""
+    same = {}
+    for n, (_, doc) in enumerate(docs):
+        for m in range(n):
+            if m not in same and doc["speeds_kmh"] == docs[m][1]["speeds_kmh"] and all(
+                    math.isclose(a, b, rel_tol=1e-12, abs_tol=0.0)
+                    for p in points for a, b in zip(doc["sperling"][p],
+                                                   docs[m][1]["sperling"][p])):
+                same[n] = m
+                break
+    return same
+
+
 def _write_outputs(args, docs) -> None:
     with result_folder(args.out, "ride", "ride.csv") as folder, \
             interrupts_deferred(f"interrupted; {args.out} holds the ride table whole"):
@@ -113,16 +131,29 @@ def _write_files(args, docs, folder) -> None:
     points = list(docs[0][1]["sperling"])   # the three points, then the extra floor points
     fig, axes = new_figure(1, len(points), width=5.0 * len(points), height=4.6)
     axes = list(axes.ravel()) if hasattr(axes, "ravel") else [axes]
-    for label, doc in docs:
+    same = coinciding_variants(docs, points)
+    for n, (label, doc) in enumerate(docs):
+        # a variant the linear model cannot tell from an earlier one (e.g. HSLDS mounts, which
+        # act in the multibody model only) would hide under it: drawn dashed and named
+        twin = same.get(n)
+        style = "s--" if twin is not None else "o-"
+        shown = label if twin is None else f"{label} (= {docs[twin][0]} here)"
         for ax, p in zip(axes, points):
-            ax.plot(doc["speeds_kmh"], doc["sperling"][p], "o-", label=label)
+            ax.plot(doc["speeds_kmh"], doc["sperling"][p], style, label=shown,
+                    ms=7 if twin is not None else 5, mfc="none" if twin is not None else None)
+    for n, twin in same.items():
+        print(f"ride: {docs[n][0]} gives the same Sperling indices as {docs[twin][0]} in the "
+              f"linear model (ride.png draws it dashed over it)", file=sys.stderr)
     for ax, p in zip(axes, points):
         ax.set_xlabel("speed (km/h)")
         ax.set_ylabel("Sperling W_z (RMS route)")
         ax.set_title(POINT_TITLES.get(p, f"floor point {p.removeprefix('floor_')} m"))
-    axes[0].legend(fontsize=8, loc="upper left")
+    # below the panels: inside one it would cover that panel's curves
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, fontsize=8, loc="lower center", ncol=min(len(names), 4))
     fig.suptitle(f"ride index vs speed, {args.spectrum}")
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    rows = -(-len(names) // 4)
+    fig.tight_layout(rect=(0, 0.04 + 0.05 * rows, 1, 0.94))
     save_figure(fig, folder.path("ride.png"))
     lines = ["variant,speed_kmh,point,sperling,sperling_cubic,wb_rms_m_s2,nmv_z_stationary"]
     for label, doc in docs:

@@ -629,14 +629,8 @@ def design_hslds_mounts(vehicle: Vehicle, unit: str | None = None):
     -------
     rail_mbs.isolator.design.IsolatorDesign
 
-    Raises
-    ------
-    InputError
-        The vehicle has no equipment (or no unit of that name).
-    rail_mbs.errors.IsolatorDesignError
-        No disc stack meets the request.
-    rail_mbs.errors.VehicleFileError
-        The hardware is not a working mount (message names file and key).
+    Raises: InputError (no equipment, or no such unit); IsolatorDesignError (no disc stack
+    meets the request), VehicleFileError (the hardware is no working mount): file and key named.
     """
     ab = vehicle.absorber if unit is None else vehicle.unit(unit)
     if ab is None:
@@ -647,8 +641,14 @@ def design_hslds_mounts(vehicle: Vehicle, unit: str | None = None):
         return _cached_hardware(hardware, float(ab.mass), int(ab.mounts),
                                 float(ab.stiffness_per_support) / per_support,
                                 float(ab.working_range), vehicle.path or vehicle.name)
-    return _cached_design(float(ab.mass), int(ab.mounts),
-                          float(ab.stiffness_per_support) / per_support, float(ab.working_range))
+    try:
+        return _cached_design(float(ab.mass), int(ab.mounts),
+                              float(ab.stiffness_per_support) / per_support, float(ab.working_range))
+    except IsolatorDesignError as exc:   # the request came from a file's keys: name them
+        key = ("absorber.working_range" if unit is None or vehicle.is_short_form
+               else f"equipment {ab.name}: working_range")
+        raise IsolatorDesignError(f"{vehicle.path or vehicle.name}: {key} = "
+                                  f"{ab.working_range:g} m: {exc}") from None
 
 
 @functools.lru_cache(maxsize=64)

@@ -426,6 +426,9 @@ def _check_units(vehicle: Vehicle, Z, loads, check: ModelCheck, speed_kmh: float
             except IsolatorDesignError as exc:
                 check.errors.append(f"no HSLDS mount carries unit '{unit.name}': {exc}")
                 design = None
+                # no mount, no sag: the row says so rather than missing its key
+                row["mount"] = {"kind": "hslds", "static_deflection_m": math.nan,
+                                "design_error": str(exc)}
             if design is not None:
                 working_range = design.working_range_m
                 stops = {"rebound_clearance_m": design.rebound_stop_clearance_m,

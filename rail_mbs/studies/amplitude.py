@@ -34,6 +34,8 @@ def amplitude_case(scale: float, *, isolator: str = "hslds", model=None,
         {output: array} (Welch), ``wall_time_s``.
     """
     vehicle = model if isinstance(model, Vehicle) else Vehicle.load(model)
+    if isolator == "hslds":   # with several units: HSLDS on the studied (largest) unit only
+        vehicle, isolator = vehicle.hslds_case()
     scenario = Scenario(speed_kmh=speed_kmh, spectrum=spectrum, seed=seed,
                         duration_s=duration_s, dt_s=dt_s, scale=scale)
     result = simulate(vehicle, scenario, isolator=isolator, quiet=quiet)

@@ -363,13 +363,14 @@ def _exudyn_check(vehicle, k_opt, mounts, speed_kmh, spectrum, duration_s, seed)
     """HSLDS mounts designed for ``k_opt`` per mount, run in the Exudyn model against PEM."""
     tuned = vehicle.with_overrides({"absorber.mounts": int(mounts),
                                     "absorber.stiffness_per_side": k_opt * mounts / 2.0})
-    tuned = tuned.with_isolator("hslds")
+    tuned, isolator = tuned.hslds_case()
+    tuned = tuned.with_isolator(isolator) if isolator else tuned
     try:
         design = design_hslds_mounts(tuned)
     except IsolatorDesignError as exc:
         return {"mount_stiffness_n_per_m": k_opt, "error": str(exc)}
     scenario = Scenario(speed_kmh=speed_kmh, spectrum=spectrum, seed=seed, duration_s=duration_s)
-    comparison = compare_with_pem(tuned, scenario, isolator="hslds")
+    comparison = compare_with_pem(tuned, scenario, isolator=isolator)
     summary = comparison.summary
     rigid = band_label(*RIGID_BAND_HZ)
     return {"mount_stiffness_n_per_m": k_opt, "isolator": "hslds",

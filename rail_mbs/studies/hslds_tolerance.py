@@ -49,7 +49,7 @@ def _tolerance_values(vehicle: Vehicle, tolerances) -> list:
     """Per tolerance its case: ``{}`` (nominal) or ``{key: value}``, the nominal value of the
     mount (or the absorber mass) changed by the relative amount, to 7 significant digits as a
     sweep file writes it."""
-    if vehicle.hslds_mount is None:
+    if vehicle.absorber is None or vehicle.mount_hardware(vehicle.absorber.name) is None:
         raise InputError(f"vehicle '{vehicle.name}': the tolerance study needs the mount as "
                          "hardware (an [hslds_mount] section, e.g. crh-trailer-hslds; write one "
                          "with `rail-mbs isolator design ... --toml`)")

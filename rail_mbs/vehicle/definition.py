@@ -503,11 +503,13 @@ class Vehicle:
             hslds_mount=None if short else self.hslds_mount,
             hslds_mounts=tuple((n, hw) for n, hw in self.hslds_mounts if n != name))
 
-    def with_isolator(self, kind: str) -> "Vehicle":
-        """A copy with every unit's isolator kind (``"linear"`` or ``"hslds"``) replaced."""
+    def with_isolator(self, kind: str, unit: str | None = None) -> "Vehicle":
+        """A copy with every unit's isolator kind (``"linear"`` or ``"hslds"``) replaced, or
+        only that of the unit named ``unit``."""
         check_choice("isolator", kind, ISOLATOR_KINDS, VehicleFileError)
+        chosen = [u for u in self.equipment if unit is None or u.name == unit]
         if kind == "hslds":
-            for unit in self.equipment:
+            for unit in chosen:
                 if unit.stiffness_per_support == 0:
                     key = "absorber.stiffness_per_support" if unit.short_form \
                         else f"equipment.{unit.name}.stiffness_per_support"
@@ -515,7 +517,15 @@ class Vehicle:
                         f"{self.path or self.name}: {key} = 0: an HSLDS mount (isolator "
                         "'hslds') is designed for a positive stiffness")
         return dataclasses.replace(self, equipment=tuple(
-            dataclasses.replace(unit, isolator=kind) for unit in self.equipment))
+            dataclasses.replace(u, isolator=kind) if u in chosen else u for u in self.equipment))
+
+    def hslds_case(self) -> tuple["Vehicle", str | None]:
+        """(vehicle, isolator argument) of a single-unit HSLDS study: every unit on HSLDS
+        mounts for one unit; with several, only :attr:`absorber` (stiff mounts of other units,
+        e.g. 8 Hz converters, admit no HSLDS design), the others as in the file."""
+        if len(self.equipment) <= 1:
+            return self, "hslds"
+        return self.with_isolator("hslds", unit=self.absorber.name), None
 
     # ---------------------------------------------------------------- equipment
     is_short_form = property(lambda self: len(self.equipment) == 1 and self.equipment[0].short_form,

@@ -25,7 +25,8 @@ def fig15(ctx, out):
     st = ctx.settings
     scenario = Scenario(speed_kmh=350.0, spectrum="german-high", seed=st.fig15_seed,
                         duration_s=st.fig15_duration_s)
-    comparison = compare_with_pem(ctx.vehicle, scenario, isolator="hslds")
+    hslds_vehicle, isolator = ctx.vehicle.hslds_case()
+    comparison = compare_with_pem(hslds_vehicle, scenario, isolator=isolator)
     out.figure(comparison.plot(), "fig15_exudyn_vs_pem.png",
                "Car body acceleration PSD: Exudyn nonlinear (Welch) vs linear PEM, 350 km/h")
     rows = []
@@ -84,7 +85,8 @@ def table3(ctx, out):
     paper_rows(ctx, out, "table3", **computed)
     out.text("Our own addition: the 8-mode vehicle with the absorber, both engines.")
     for isolator in ("linear", "hslds"):
-        rows = compare_modes(v, isolator)
+        case, kind_arg = (v, "linear") if isolator == "linear" else v.hslds_case()
+        rows = compare_modes(case, kind_arg)
         out.table(markdown_table(
             ["mode", "f_d linear (Hz)", "f_d Exudyn (Hz)", "Δf (%)", "ζ linear (%)",
              "ζ Exudyn (%)", "Δζ (%)"],
@@ -95,7 +97,7 @@ def table3(ctx, out):
                                    f"at the static equilibrium)")
         out.numbers[f"comparison_{isolator}"] = rows
     ctx.shared["modes_exudyn"] = modes_to_json(exudyn_modes(v, isolator=kind))["modes"]
-    ctx.shared["modes_exudyn_hslds"] = modes_to_json(exudyn_modes(v, isolator="hslds"))["modes"]
+    ctx.shared["modes_exudyn_hslds"] = modes_to_json(exudyn_modes(*v.hslds_case()))["modes"]
     if "modes_linear" not in ctx.shared:
         ctx.shared["modes_linear"] = modes_to_json(linear_modes(v))["modes"]
     out.how("`rail_mbs.mbs.analysis.compare_modes` (`rail-mbs modes --engine exudyn`): the "

@@ -147,3 +147,33 @@ def test_ride_names_variants_the_linear_model_cannot_tell_apart(tmp_path, run_cl
     assert "crh-trailer-hslds gives the same Sperling indices as crh-trailer " in named[0]
     assert "crh-trailer-hslds, no absorber" in named[1] and "flexible" not in err
     assert (tmp_path / "o" / "ride.png").is_file()
+
+
+def test_plot_channels_overlays_the_chosen_channels(tmp_path, run_cli):
+    from rail_mbs.mbs.plots import plot_channels
+    from rail_mbs.mbs.simulation import load_simulation
+
+    runs = []
+    for speed in ("250", "300"):
+        folder = tmp_path / f"run{speed}"
+        status, _, err = run_cli("simulate", "--speed", speed, "--duration", "3", "--out",
+                                 folder)
+        assert status == 0, err
+        runs.append(folder)
+    channels = ["car_body_acc_centre", "bogie_leading_z"]
+    status, _, err = run_cli("plot", *runs, "--channels", ",".join(channels), "--out",
+                             tmp_path / "p")
+    assert status == 0, err
+    assert (tmp_path / "p" / "time_history.png").is_file()
+    results = [load_simulation(r) for r in runs]
+    fig = plot_channels(results, ["a", "b"], channels, t_max=None)
+    panels = [ax for ax in fig.axes if ax.lines]
+    assert len(panels) == 2
+    for ax, channel in zip(panels, channels):
+        for line, result in zip(ax.lines, results):
+            keep = result.time_s >= result.default_discard_s()
+            assert list(line.get_ydata()) == list(result.signals[channel][keep])
+    status, _, err = run_cli("plot", *runs, "--channels", "no_such_channel", "--out",
+                             tmp_path / "q")
+    assert status == 2 and "no_such_channel" in err and "Traceback" not in err
+    assert not (tmp_path / "q").exists()

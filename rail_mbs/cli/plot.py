@@ -9,14 +9,23 @@ each run is labelled by its vehicle and scenario.
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from ..errors import InputError
 from ..io import interrupts_deferred, save_figure, write_text
-from ..mbs.plots import distinct_labels, plot_runs
+from ..mbs.plots import distinct_labels, plot_channels, plot_runs
 from ..mbs.simulation import load_simulation
 from ..vehicle.outputs import POINTS
 from ._common import positive_float, print_json, result_folder
+
+def name_list(text: str) -> list[str]:
+    """Comma-separated channel names, at least one."""
+    names = [part.strip() for part in text.split(",") if part.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"'{text}' holds no channel name")
+    return names
+
 
 RIDE_CSV_HEADER = ("run", "point", "sperling", "sperling_cubic", "wb_rms_m_s2", "nmv_z")
 
@@ -35,6 +44,11 @@ def register(sub) -> None:
                         "scenario)")
     p.add_argument("--t-max", type=positive_float, default=10.0, metavar="S",
                    help="seconds of time history drawn after the run-in (default 10)")
+    p.add_argument("--channels", type=name_list, default=None, metavar="NAME[,NAME...]",
+                   help="recorded channels to overlay in OUT/time_history.png, one panel each "
+                        "(names as in the run's history.npz, e.g. car_body_acc_centre,"
+                        "absorber_acc_z; default: car body centre acceleration and front "
+                        "isolator travel)")
     p.add_argument("--json", action="store_true", help="print the ride table as JSON")
     p.set_defaults(func=run)
 
@@ -69,6 +83,9 @@ def run(args) -> int:
                          "sperling": r.sperling, "sperling_cubic": r.sperling_lines,
                          "wb_rms_m_s2": r.wb_rms, "nmv_z": r.nmv_z})
     figures = plot_runs(results, labels, t_max=args.t_max)
+    if args.channels:
+        figures["time_history"] = plot_channels(results, labels, args.channels,
+                                                t_max=args.t_max)
     lines = [",".join(RIDE_CSV_HEADER)]
     for row in rows:
         run_name = '"' + row["run"].replace('"', '""') + '"'

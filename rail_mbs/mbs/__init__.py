@@ -92,6 +92,7 @@ _HOME = {
     "plot_time_history": "plots",
     "plot_simulation": "plots",
     "plot_runs": "plots",
+    "plot_channels": "plots",
     "distinct_labels": "plots",
     # result
     "SimulationResult": "result",

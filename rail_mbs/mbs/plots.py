@@ -15,7 +15,7 @@ from .equipment import channel_of_support
 from .signals import signal_unit
 from .track_forces import LOWPASS_CUTOFF_HZ, lowpass
 
-__all__ = ["plot_pem_comparison", "plot_time_history", "plot_simulation", "plot_runs",
+__all__ = ["plot_pem_comparison", "plot_time_history", "plot_simulation", "plot_runs", "plot_channels",
            "distinct_labels"]
 
 _ISOLATOR_LABELS = {"hslds": "HSLDS isolators", "linear": "linear isolators",
@@ -417,3 +417,32 @@ def distinct_labels(results):
     labels = [r.label for r in results]
     return [f"{label} (#{i + 1})" if labels.count(label) > 1 else label
             for i, label in enumerate(labels)]
+
+
+def plot_channels(results, labels, channels, t_max: float | None = 10.0):
+    """The runs' recorded ``channels`` over each other, one panel per channel, from the end
+    of the run-in over ``t_max`` s (None: the whole record); a channel a run did not record
+    is an :class:`InputError` naming it, the run and the channels it has."""
+    for result, label in zip(results, labels):
+        missing = [c for c in channels if c not in result.signals]
+        if missing:
+            raise InputError(f"channel '{missing[0]}' is not recorded in run {label}; it has: "
+                             f"{', '.join(sorted(result.signals))}")
+    fig, axes = new_figure(len(channels), 1, width=12.0, height=2.4 * len(channels) + 1.0,
+                           sharex=True)
+    axes = np.atleast_1d(axes).ravel()
+    for ax, channel in zip(axes, channels):
+        for result, label in zip(results, labels):
+            t = result.time_s
+            start = result.default_discard_s()
+            keep = (t >= start) & ((t <= start + t_max) if t_max is not None else True)
+            ax.plot(t[keep], result.signals[channel][keep], lw=0.6, label=label)
+        unit = signal_unit(channel)
+        ax.set_ylabel(channel.replace("_", " ") + (f"\n({unit})" if unit else ""), fontsize=8)
+    axes[-1].set_xlabel("time (s)")
+    # one legend below the panels: inside one it would cover that panel's curves
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, fontsize=8, loc="lower center", ncol=min(len(names), 2))
+    fig.suptitle("recorded channels after the run-in")
+    fig.tight_layout(rect=(0, 0.03 + 0.03 * -(-len(names) // 2), 1, 1))
+    return fig

@@ -146,3 +146,20 @@ def test_sweep_plot_against_the_first_numeric_key_with_units(tmp_path, run_cli):
     status, _, err = run_cli("sweep", path, "--workers", 1, "--out", tmp_path / "o", "--quiet",
                              "--x", "absorber")
     assert status == 2 and "--x absorber" in err and not (tmp_path / "o").exists()
+
+
+def test_psd_writes_the_first_vehicle_once(tmp_path, run_cli):
+    from rail_mbs.folders import load_psd_variants
+
+    out = tmp_path / "both"
+    status, stdout, err = run_cli("psd", "--speed", 300, "--model", "crh-trailer", "--variant",
+                                  "no-absorber", "--out", out)
+    assert status == 0, err
+    assert not (out / "psd_variant_1.csv").exists()      # psd.csv is the first vehicle
+    rows = list(csv.reader((out / "psd_comparison.csv").read_text().splitlines()))
+    assert [r[1] for r in rows[1:]] == ["psd.csv", "psd_variant_2.csv"]
+    variants = load_psd_variants(out)
+    assert list(variants) == ["crh-trailer", "crh-trailer, no absorber"]
+    first = np.loadtxt(out / "psd.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(variants["crh-trailer"]["bounce"], first[:, 1], rtol=1e-12)
+    assert "psd.csv (the first vehicle)" in stdout

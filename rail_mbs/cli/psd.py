@@ -25,7 +25,8 @@ def register(sub) -> None:
                                    "(rad/s^2)^2/Hz) on the default grid 0.1-40 Hz. Writes "
                                    "DIR/psd.csv and DIR/psd.png. With several --model (or "
                                    "--variant no-absorber) the curves are overlaid in psd.png, "
-                                   "psd.csv holds the first vehicle, psd_variant_N.csv each one, "
+                                   "psd.csv (with psd.json) holds the first vehicle, psd_variant_N.csv each further one "
+                                   "(N = 2, 3, ...), "
                                    "and psd_comparison.csv their band RMS side by side. A "
                                    "unit's own harmonic force is a line beside the PSD: "
                                    "DIR/psd_lines.csv (amplitude per output) and a marker "
@@ -69,14 +70,14 @@ def run(args) -> int:
         print(f"{label:<{width}}  " + "  ".join(f"{result.band_rms(o, lo, hi):>15.5g}"
                                                  for o in ("bounce", "centre")
                                                  for lo, hi in COMPARISON_BANDS_HZ))
-    print(f"wrote psd.png, psd.csv, psd_variant_1..{len(results)}.csv and psd_comparison.csv "
-          f"in {out}")
+    print(f"wrote psd.png, psd.csv (the first vehicle), psd_variant_2..{len(results)}.csv and "
+          f"psd_comparison.csv (which file holds which vehicle) in {out}")
     return 0
 
 
 def _write(args, variants, spectrum, results, folder) -> None:
     """psd.png, psd.csv (the first vehicle), its lines and units and, for several,
-    psd_variant_N.csv and psd_comparison.csv, into the staging folder; then swapped in whole."""
+    psd_variant_N.csv (N >= 2) and psd_comparison.csv, into the staging folder; then swapped in whole."""
     outputs = tuple(LinearModel.from_vehicle(variants[0][1], points=args.points).outputs)
     first = results[0][2]
     first.save(folder.path("psd.csv").parent)   # psd.csv, psd.json (what it is), psd_lines.csv
@@ -111,8 +112,10 @@ def _write(args, variants, spectrum, results, folder) -> None:
                                         for lo, hi in COMPARISON_BANDS_HZ]
         lines = [",".join(header)]
         for n, (label, _, result) in enumerate(results, start=1):
-            name = f"psd_variant_{n}.csv"
-            result.to_csv(folder.path(name))
+            # the first vehicle is psd.csv already: no second copy of it
+            name = "psd.csv" if n == 1 else f"psd_variant_{n}.csv"
+            if n > 1:
+                result.to_csv(folder.path(name))
             cells = [f"{result.band_rms(o, lo, hi):.10g}" for o in outputs
                      for lo, hi in COMPARISON_BANDS_HZ]
             lines.append(",".join(['"' + label.replace('"', '""') + '"', name] + cells))

@@ -645,10 +645,10 @@ def design_hslds_mounts(vehicle: Vehicle, unit: str | None = None):
         return _cached_design(float(ab.mass), int(ab.mounts),
                               float(ab.stiffness_per_support) / per_support, float(ab.working_range))
     except IsolatorDesignError as exc:   # the request came from a file's keys: name them
-        key = ("absorber.working_range" if unit is None or vehicle.is_short_form
-               else f"equipment {ab.name}: working_range")
-        raise IsolatorDesignError(f"{vehicle.path or vehicle.name}: {key} = "
-                                  f"{ab.working_range:g} m: {exc}") from None
+        key = "absorber" if unit is None or vehicle.is_short_form else f"equipment {ab.name}"
+        raise IsolatorDesignError(f"{vehicle.path or vehicle.name}: {key}.working_range = "
+                                  f"{ab.working_range:g} m with its mass, mounts and stiffness: "
+                                  f"{exc}") from None
 
 
 @functools.lru_cache(maxsize=64)

@@ -702,11 +702,16 @@ def _mount_hardware(table: dict | None) -> MountHardware | None:
 
 
 def _preload_rule(table: dict, section: str, origin: str) -> list[str]:
+    """Rules across a mount table's keys: one of preload_deflection/seat_height; d < D."""
     given = [k for k in ("preload_deflection", "seat_height") if k in table]
-    if len(given) == 1:
-        return []
-    return [f"{origin}: {section}: give exactly one of preload_deflection and seat_height "
-            f"(got {', '.join(given) or 'neither'})"]
+    errors = [] if len(given) == 1 else [
+        f"{origin}: {section}: give exactly one of preload_deflection and seat_height "
+        f"(got {', '.join(given) or 'neither'})"]
+    d, D = table.get("inner_diameter"), table.get("outer_diameter")
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (d, D)) and d >= D:
+        errors.append(f"{origin}: {section}.inner_diameter = {d:g} m: must be smaller than "
+                      f"{section}.outer_diameter = {D:g} m (an annular disc)")
+    return errors
 
 
 def _check_mount_section(data: dict, origin: str) -> list[str]:

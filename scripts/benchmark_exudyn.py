@@ -25,7 +25,7 @@ import sys
 import time
 
 import numpy as np
-from perfdoc import performance_section
+from perfdoc import best_of_interleaved, performance_section
 
 from rail_mbs.isolator.design import design_hslds_mounts
 from rail_mbs.mbs.ode_reference import solve_ivp_reference
@@ -125,14 +125,7 @@ stop_variants = {
                                                                  isolator_model=mount),
     "full-travel law, x4 (stops struck)": lambda: simulate(scenario=high, isolator_model=mount),
 }
-best = {}
-for _ in range(REPEATS):     # interleaved: A, B, C, A, B, C, ...
-    for name, run in stop_variants.items():
-        cpu = time.process_time()
-        result = run()
-        cpu = time.process_time() - cpu
-        if name not in best or cpu < best[name][1]:
-            best[name] = (result, cpu)
+best = best_of_interleaved(stop_variants, REPEATS)
 print(f"\n{'full-travel mount':<42} {'CPU s / sim s':>13} {'sim s / wall s':>14} "
       f"{'Newton it/step':>14} {'Jacobians':>9} {'stop contact':>12} {'past stop':>9}")
 for name, (result, cpu_s) in best.items():
@@ -165,14 +158,8 @@ wheelset_variants = {
     "wheelset bodies, Hertz contacts, 0.25 ms": Scenario(speed_kmh=350.0, duration_s=duration,
                                                          seed=0, wheelsets=True),
 }
-best = {}
-for _ in range(REPEATS):
-    for name, sc in wheelset_variants.items():
-        cpu = time.process_time()
-        result = simulate(scenario=sc, isolator="hslds")
-        cpu = time.process_time() - cpu
-        if name not in best or cpu < best[name][1]:
-            best[name] = (result, cpu)
+best = best_of_interleaved({name: (lambda sc=sc: simulate(scenario=sc, isolator="hslds"))
+                            for name, sc in wheelset_variants.items()}, REPEATS)
 print(f"\n{'wheelsets (HSLDS mounts)':<42} {'CPU s / sim s':>13} {'sim s / wall s':>14} "
       f"{'Newton it/step':>14} {'centre 0.3-3 Hz':>15} {'max Q (kN)':>10}")
 base_psd = best["wheels follow the rail, 1 ms"][0].welch(segment_s=SEGMENT_S)

@@ -9,9 +9,8 @@ rigid (target: at most 1.3). Usage: python scripts/benchmark_track_structure.py 
 (default 20); writes its section of docs/performance.md.
 """
 import sys
-import time
 
-from perfdoc import performance_section
+from perfdoc import best_of_interleaved, performance_section
 
 from rail_mbs.mbs.simulation import simulate
 from rail_mbs.scenario import Scenario
@@ -23,14 +22,8 @@ variants = {track: Scenario(speed_kmh=300.0, duration_s=duration, seed=0, wheels
 
 with performance_section(__file__, "Lumped track under the wheelsets: cost against the rigid "
                          "track", notes="target: lumped / rigid CPU time at most 1.3"):
-    best = {}
-    for _ in range(REPEATS):
-        for name, scenario in variants.items():
-            cpu = time.process_time()
-            result = simulate(scenario=scenario, isolator="linear")
-            cpu = time.process_time() - cpu
-            if name not in best or cpu < best[name][1]:
-                best[name] = (result, cpu)
+    best = best_of_interleaved({name: (lambda sc=sc: simulate(scenario=sc, isolator="linear"))
+                                for name, sc in variants.items()}, REPEATS)
     print(f"{duration:g} s at 300 km/h, german-high, wheelsets, dt 0.25 ms, linear isolators; "
           f"best of {REPEATS}")
     print("| track | CPU s per simulated s | simulated s per wall s | Newton it. per step |")

@@ -33,6 +33,7 @@ import platform
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -157,3 +158,18 @@ class performance_section:
             section += f"\n{self.notes.strip()}\n"
         write_section(Path(target), self.key, section)
         print(f"(written into {target}, section {self.key})", file=sys.stderr)
+
+
+def best_of_interleaved(runs: dict, repeats: int) -> dict:
+    """``{name: (result, cpu_s)}``: each callable of ``runs`` run ``repeats`` times, the
+    variants interleaved (A, B, C, A, B, C, ...: a load that changes meanwhile hits them all),
+    keeping for each its run of least CPU time (s)."""
+    best = {}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            cpu = time.process_time()
+            result = run()
+            cpu = time.process_time() - cpu
+            if name not in best or cpu < best[name][1]:
+                best[name] = (result, cpu)
+    return best

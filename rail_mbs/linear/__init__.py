@@ -25,8 +25,7 @@ _HOME = {
     "unit_psd_speeds": "equipment",
     "unit_receptance": "equipment",
     "unit_summary": "equipment",
-    "support_element_vector": "equipment",
-    "support_stiffness": "equipment",
+    "support_stiffness": "model",
     "predicted_travel": "equipment",
     "DEFAULT_CHECK_SPEED_KMH": "equipment",
     # modal

@@ -27,13 +27,12 @@ import numpy as np
 
 from ..ride.psd import PSDResult
 from ..units import kmh
-from ..vehicle.elements import force_elements, point_gradient
-from .model import LinearModel
+from .model import LinearModel, support_stiffness
 from .pem import default_frequency_grid, wheel_time_lags
 
 __all__ = ["UNIT_QUANTITIES", "unit_output_names", "unit_psd", "unit_psd_speeds",
            "unit_receptance", "unit_summary",
-           "support_element_vector", "support_stiffness", "predicted_travel",
+           "predicted_travel",
            "DEFAULT_CHECK_SPEED_KMH"]
 
 #: Speed (km/h) at which a mount's travel is predicted by default: the paper's design speed.
@@ -50,29 +49,9 @@ def unit_output_names(vehicle) -> tuple:
     return tuple(f"{unit.name}_{q}" for unit in vehicle.equipment for q in UNIT_QUANTITIES)
 
 
-def support_element_vector(model: LinearModel, element) -> np.ndarray:
-    """Row v with ``v . Z`` the elongation of a support element (upper point minus lower)."""
-    v = np.zeros(model.n_dof)
-    for attachment, sign in ((element.upper, +1.0), (element.lower, -1.0)):
-        v += sign * point_gradient(model.body_list, attachment.body, attachment.x_m)
-    return v
-
-
-def support_stiffness(element, omega) -> np.ndarray:
-    """Complex stiffness of a support at ``omega`` (rad/s): ``k + i w c`` plus a three-element
-    mount's series branch ``k2 i w c2 / (k2 + i w c2)``, N/m."""
-    jw = 1j * np.asarray(omega, dtype=float)
-    out = element.stiffness + jw * element.damping
-    if element.has_series_branch:
-        jwc = jw * element.series_damping
-        out = out + element.series_stiffness * jwc / (element.series_stiffness + jwc)
-    return out
-
-
 def _unit_rows(model: LinearModel, omega: np.ndarray):
     """Displacement rows (r, n) and the factor per row and frequency (f, r) that makes each
     row's displacement response the quantity of :data:`UNIT_QUANTITIES`."""
-    supports = {e.name: e for e in force_elements(model.vehicle) if e.unit}
     rows, factors = [], []
     jw = 1j * omega
     for unit in model.vehicle.equipment:
@@ -82,8 +61,7 @@ def _unit_rows(model: LinearModel, omega: np.ndarray):
             row[index] = 1.0
             rows.append(row)
             factors.append(jw ** 2)
-        vectors = [support_element_vector(model, supports[n]) for n in unit.support_names]
-        elements = [supports[n] for n in unit.support_names]
+        elements, vectors = zip(*model.support_vectors(unit.name))   # front, rear
         for v in vectors:                # travel
             rows.append(v)
             factors.append(np.ones_like(jw))

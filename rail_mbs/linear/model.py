@@ -27,7 +27,18 @@ from ..vehicle.elements import bodies, dof_names, dof_slices, force_elements, po
 from ..vehicle.outputs import OUTPUTS, floor_point_name
 
 __all__ = ["LinearModel", "SeriesBranch", "HarmonicSource", "FRF", "state_matrix",
-           "check_floor_points"]
+           "check_floor_points", "support_stiffness"]
+
+
+def support_stiffness(element, omega) -> np.ndarray:
+    """Complex stiffness of a support at ``omega`` (rad/s): ``k + i w c`` plus a three-element
+    mount's series branch ``k2 i w c2 / (k2 + i w c2)``, N/m."""
+    jw = 1j * np.asarray(omega, dtype=float)
+    out = element.stiffness + jw * element.damping
+    if element.has_series_branch:
+        jwc = jw * element.series_damping
+        out = out + element.series_stiffness * jwc / (element.series_stiffness + jwc)
+    return out
 
 
 @dataclass
@@ -341,12 +352,8 @@ class LinearModel:
             accelerance[unit.name] = -(omega ** 2)[:, None] * (Z @ rows.T)
             force = np.zeros(f.size, dtype=complex)
             for element, v in self.support_vectors(unit.name):
-                stiffness = element.stiffness + 1j * omega * element.damping
-                if element.has_series_branch:
-                    jwc = 1j * omega * element.series_damping
-                    stiffness = stiffness + element.series_stiffness * jwc / (
-                        element.series_stiffness + jwc)
-                force -= stiffness * (Z @ v)      # on the body: -kappa e, e = body - unit
+                # on the body: -kappa e, e = body - unit
+                force -= support_stiffness(element, omega) * (Z @ v)
             transmitted[unit.name] = force
         track = None
         if speed_kmh is not None:

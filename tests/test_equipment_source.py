@@ -353,11 +353,10 @@ def test_isolation_study_compares_three_mounts_at_one_load():
 
 
 # ------------------------------------------------------------------ the Exudyn model
-@pytest.mark.parametrize("amplitude, frequency", [(2000.0, 9.0), (150.0, 25.0)])
-def test_exudyn_steady_state_is_the_linear_harmonic_response(amplitude, frequency):
-    vehicle = with_source(amplitude=amplitude, frequency=frequency)
-    # a level track: the unit's force alone; the car body's own modes (< 1.5 Hz, 15-30 %
-    # damping) have died out after 4 s
+def _steady_state_matches_the_accelerance(vehicle, amplitude, frequency):
+    """Exudyn on level track, the unit's force alone: the steady amplitude at each car-body
+    point within 2 % of |accelerance| F (the car body's own modes, < 1.5 Hz and 15-30 %
+    damped, have died out after 4 s). Returns the run and the FRF."""
     result = simulate(vehicle, Scenario(spectrum="none", duration_s=8.0, dt_s=0.0005),
                       quiet=True)
     keep = result.time_s >= 4.0
@@ -367,6 +366,13 @@ def test_exudyn_steady_state_is_the_linear_harmonic_response(amplitude, frequenc
                                  result.signals[f"car_body_acc_{point}"][keep], frequency)
         assert got == pytest.approx(abs(frf.accelerance["converter_front"][0, i]) * amplitude,
                                     rel=0.02)
+    return result, frf
+
+
+@pytest.mark.parametrize("amplitude, frequency", [(2000.0, 9.0), (150.0, 25.0)])
+def test_exudyn_steady_state_is_the_linear_harmonic_response(amplitude, frequency):
+    vehicle = with_source(amplitude=amplitude, frequency=frequency)
+    result, frf = _steady_state_matches_the_accelerance(vehicle, amplitude, frequency)
     summary = result.summary(discard_s=4.0)
     assert summary["excitation"] == {"converter_front": {"amplitude_n": amplitude,
                                                          "frequency_hz": frequency}}
@@ -391,15 +397,7 @@ THREE_ELEMENT = {"equipment.converter_front.isolator": "three-element",
 def test_exudyn_three_element_mount_is_its_complex_stiffness(frequency):
     # the series node of the multibody model against k + i w c + k2 i w c2/(k2 + i w c2)
     vehicle = with_source(amplitude=2000.0, frequency=frequency).with_overrides(THREE_ELEMENT)
-    result = simulate(vehicle, Scenario(spectrum="none", duration_s=8.0, dt_s=0.0005),
-                      quiet=True)
-    keep = result.time_s >= 4.0
-    frf = LinearModel.from_vehicle(vehicle).frf([frequency])
-    for i, point in enumerate(POINTS):
-        got = harmonic_amplitude(result.time_s[keep],
-                                 result.signals[f"car_body_acc_{point}"][keep], frequency)
-        assert got == pytest.approx(abs(frf.accelerance["converter_front"][0, i]) * 2000.0,
-                                    rel=0.02)
+    result, frf = _steady_state_matches_the_accelerance(vehicle, 2000.0, frequency)
     assert result.summary(discard_s=4.0)["transmitted_force_amplitude_n"][
         "converter_front"] == pytest.approx(
         abs(frf.force_transmissibility["converter_front"][0]) * 2000.0, rel=0.02)
